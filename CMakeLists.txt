@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.18)
+project(seqmatchnet VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# All dependencies come from Debian's archive (scripts/install-deps.sh installs them).
+find_package(Torch REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+
+option(SEQMATCHNET_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+add_subdirectory(seqmatchnet)
+add_subdirectory(apps)
+if(SEQMATCHNET_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,5 @@
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(seqmatchnet ${APP_SOURCES})
+target_link_libraries(seqmatchnet PRIVATE seqmatchnet_lib CLI11::CLI11)
+target_precompile_headers(seqmatchnet REUSE_FROM seqmatchnet_lib)
+set_target_properties(seqmatchnet PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)

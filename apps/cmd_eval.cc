@@ -1,0 +1,63 @@
+// seqmatchnet eval CONFIG [--checkpoint FILE] [--split train|val|test] [--set ...] [--out DIR]
+
+#include <iostream>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "apps/commands.h"
+#include "apps/experiment_setup.h"
+#include "seqmatchnet/eval/evaluate.h"
+#include "seqmatchnet/train/checkpoint.h"
+
+namespace seqmatchnet::cli {
+
+namespace {
+
+struct EvalArgs {
+  std::string config;
+  std::string checkpoint;
+  std::string split = "test";
+  std::vector<std::string> overrides;
+  std::string out;
+};
+
+int run_eval(const EvalArgs& args) {
+  ExperimentSetup setup = setup_experiment(args.config, args.overrides, args.out, "eval-" + args.split);
+  const ExperimentOptions& o = setup.options;
+  SeqMatchTransform model{nullptr};
+  if (!args.checkpoint.empty()) {
+    model = load_checkpoint(args.checkpoint).model;
+    model->to(setup.device);
+    model->eval();
+  }
+  const Dataset data = load_dataset(o.data);
+  if (model && model->in_dim() != data.reference.dim()) {
+    throw UserError(args.checkpoint + ": checkpoint is for " + std::to_string(model->in_dim()) +
+                    "-D descriptors, the data are " + std::to_string(data.reference.dim()) + "-D");
+  }
+  const SplitData split = *select_split(data, o.data, args.split, /*whole_if_unset=*/true, o.eval.seq_len);
+  const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device);
+  nlohmann::json metrics = report.to_json();
+  metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
+  setup.run->write_metrics(metrics);
+  std::cout << fmt::format("{} ({} split, L={}, {} queries, radius {}): {}\n", model ? "trained" : "raw descriptors",
+                           args.split, o.eval.seq_len, report.num_queries, report.radius, report.summary());
+  return 0;
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& root, Action* selected) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* cmd = root.add_subcommand("eval", "Recall@N of a checkpoint (or of the raw descriptors) on a split");
+  cmd->add_option("config", args->config, "Experiment YAML file")->required();
+  cmd->add_option("--checkpoint", args->checkpoint, "Checkpoint (.pt from train); none = raw descriptors");
+  cmd->add_option("--split", args->split, "Split to evaluate")->check(CLI::IsMember({"train", "val", "test"}));
+  cmd->add_option("--set", args->overrides, "Override a config key: --set eval.seq_len=10 (repeatable)")
+      ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows
+  cmd->add_option("--out", args->out, "Run folder (default runs/<name>/eval-<split>)");
+  cmd->callback([args, selected] { *selected = [args] { return run_eval(*args); }; });
+}
+
+}  // namespace seqmatchnet::cli

@@ -1,0 +1,132 @@
+// seqmatchnet match --reference R --query Q [--checkpoint FILE | --model FILE.pt] [--seq-len L]
+//                   [--top-k K] --out FILE
+
+#include <filesystem>
+#include <optional>
+
+#include <spdlog/spdlog.h>
+
+#include "apps/commands.h"
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/config/experiment.h"
+#include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/windows.h"
+#include "seqmatchnet/match/retrieval.h"
+#include "seqmatchnet/match/sequence_distance.h"
+#include "seqmatchnet/model/export.h"
+#include "seqmatchnet/train/checkpoint.h"
+
+namespace seqmatchnet::cli {
+
+namespace {
+
+struct MatchArgs {
+  std::string reference, query, reference_bounds, query_bounds;
+  std::string checkpoint, model;
+  int64_t seq_len = 0;
+  int64_t top_k = 0;
+  std::string out;
+  std::string device = "cpu";
+  int64_t threads = 0;
+};
+
+// FILE.npy -> FILE_distances.npy (also for .h5 and file.h5:/dataset).
+std::string distances_path(const std::string& out) {
+  const auto colon = out.find(':');
+  const std::string file = colon == std::string::npos ? out : out.substr(0, colon);
+  const std::filesystem::path p(file);
+  const std::string renamed = (p.parent_path() / (p.stem().string() + "_distances" + p.extension().string())).string();
+  return colon == std::string::npos ? renamed : renamed + out.substr(colon);
+}
+
+int run_match(const MatchArgs& a) {
+  if (!a.checkpoint.empty() && !a.model.empty()) throw UserError("--checkpoint and --model: give one of them, not both");
+  const torch::Device device = resolve_device(a.device);
+  configure_threads(a.threads);
+  const Traversal reference = load_traversal_files("reference", {a.reference, "", a.reference_bounds});
+  const Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
+  if (reference.dim() != query.dim()) {
+    throw UserError(a.query + ": descriptors are " + std::to_string(query.dim()) + "-D, expected " +
+                    std::to_string(reference.dim()) + "-D like " + a.reference);
+  }
+  int64_t seq_len = 5;
+  torch::Tensor ref, qry;
+  if (!a.model.empty()) {
+    const TorchScriptTransform model(a.model);
+    if (model.in_dim() != reference.dim()) {
+      throw UserError(a.model + ": model is for " + std::to_string(model.in_dim()) + "-D descriptors, " + a.reference +
+                      " is " + std::to_string(reference.dim()) + "-D");
+    }
+    seq_len = model.seq_len();
+    ref = model.embed(reference.descriptors).to(device);
+    qry = model.embed(query.descriptors).to(device);
+  } else {
+    SeqMatchTransform model{nullptr};
+    if (!a.checkpoint.empty()) {
+      LoadedCheckpoint loaded = load_checkpoint(a.checkpoint);
+      model = loaded.model;
+      seq_len = loaded.state.seq_len;
+      if (model->in_dim() != reference.dim()) {
+        throw UserError(a.checkpoint + ": checkpoint is for " + std::to_string(model->in_dim()) + "-D descriptors, " +
+                        a.reference + " is " + std::to_string(reference.dim()) + "-D");
+      }
+      model->to(device);
+      model->eval();
+    }
+    ref = embed_frames(model, reference.descriptors, device);
+    qry = embed_frames(model, query.descriptors, device);
+  }
+  if (a.seq_len > 0) seq_len = a.seq_len;
+  for (const Traversal* t : {&reference, &query}) {
+    const std::string& file = t == &reference ? a.reference : a.query;
+    if (t->size() < seq_len) {
+      throw UserError(file + ": " + std::to_string(t->size()) + " frames, fewer than the sequence length " +
+                      std::to_string(seq_len));
+    }
+    if (!(window_starts(t->seq_bounds, seq_len) >= 0).any().item<bool>()) {
+      const std::string& bounds = t == &reference ? a.reference_bounds : a.query_bounds;
+      const int64_t longest = (t->seq_bounds.select(1, 1) - t->seq_bounds.select(1, 0)).max().item<int64_t>();
+      throw UserError(bounds + ": the longest sequence of " + file + " has " + std::to_string(longest) +
+                      " frames, fewer than the sequence length " + std::to_string(seq_len));
+    }
+  }
+  spdlog::info("matching {} query against {} reference frames, L = {}", query.size(), reference.size(), seq_len);
+  const torch::Tensor distances = sequence_distance_matrix(ref, qry, window_starts(reference.seq_bounds, seq_len),
+                                                           window_starts(query.seq_bounds, seq_len), seq_len);
+  if (a.top_k > 0) {
+    const Retrieval top = retrieve_top_k(distances, a.top_k);
+    write_matrix(a.out, to_int64_matrix(top.indices));
+    write_matrix(distances_path(a.out), to_float_matrix(top.distances));
+    spdlog::info("wrote top-{} reference indices [{}, {}] to {} and their distances to {}", top.indices.size(1),
+                 top.indices.size(0), top.indices.size(1), a.out, distances_path(a.out));
+  } else {
+    write_matrix(a.out, to_float_matrix(distances));
+    spdlog::info("wrote the [{}, {}] sequence distance matrix to {}", distances.size(0), distances.size(1), a.out);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_match_command(CLI::App& root, Action* selected) {
+  auto a = std::make_shared<MatchArgs>();
+  CLI::App* cmd = root.add_subcommand("match", "Sequence distances (or top-K matches) of a query traversal against a map");
+  cmd->add_option("--reference", a->reference, "Reference descriptors [N_ref, D] (.npy or file.h5:/dataset)")->required();
+  cmd->add_option("--query", a->query, "Query descriptors [N_query, D]")->required();
+  cmd->add_option("--reference-bounds", a->reference_bounds, "Optional [N_ref, 2] sequence bounds");
+  cmd->add_option("--query-bounds", a->query_bounds, "Optional [N_query, 2] sequence bounds");
+  cmd->add_option("--checkpoint", a->checkpoint, "Checkpoint from train (default: raw descriptors)");
+  cmd->add_option("--model", a->model, "TorchScript file from export");
+  cmd->add_option("--seq-len", a->seq_len, "Sequence length L (default: the model's, else 5)")->check(CLI::PositiveNumber);
+  cmd->add_option("--top-k", a->top_k,
+                  "Write the K nearest reference indices [N_query, K] to --out and their distances to "
+                  "<out>_distances instead of the full matrix")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--out", a->out, "Output: [N_ref, N_query] float32 .npy or file.h5:/dataset")->required();
+  cmd->add_option("--device", a->device, "cpu or cuda");
+  cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);
+  cmd->callback([a, selected] { *selected = [a] { return run_match(*a); }; });
+}
+
+}  // namespace seqmatchnet::cli

@@ -1,0 +1,58 @@
+// seqmatchnet train CONFIG [--set key=value]... [--out DIR] [--resume DIR]
+
+#include <iostream>
+
+#include <spdlog/spdlog.h>
+
+#include "apps/commands.h"
+#include "apps/experiment_setup.h"
+#include "seqmatchnet/train/trainer.h"
+
+namespace seqmatchnet::cli {
+
+namespace {
+
+struct TrainArgs {
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string out;
+  std::string resume;
+};
+
+int run_train(const TrainArgs& args) {
+  const bool resume = !args.resume.empty();
+  ExperimentSetup setup = setup_experiment(args.config, args.overrides, resume ? args.resume : args.out, "train");
+  const Dataset data = load_dataset(setup.options.data);
+  TrainerInputs inputs;
+  inputs.data = &data;
+  inputs.data_options = setup.options.data;
+  inputs.model = setup.options.model;
+  inputs.train = setup.options.train;
+  inputs.eval = setup.options.eval;
+  inputs.device = setup.device;
+  inputs.seed = static_cast<uint64_t>(setup.options.seed);
+  inputs.run_dir = setup.run->dir();
+  inputs.resume = resume;
+  const TrainReport report = train_model(inputs);
+  setup.run->write_metrics(report.to_json());
+  const std::string table = format_comparison_table(report, {1, 5, 20});
+  if (!table.empty()) std::cout << "\n" << table << std::flush;
+  spdlog::info("best epoch {}; checkpoints in {}/checkpoints, metrics in {}", report.best_epoch, setup.run->dir(),
+               setup.run->file("metrics.json"));
+  return 0;
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& root, Action* selected) {
+  auto args = std::make_shared<TrainArgs>();
+  CLI::App* cmd = root.add_subcommand("train", "Train a transform from a YAML experiment file, then evaluate it");
+  cmd->add_option("config", args->config, "Experiment YAML file")->required();
+  cmd->add_option("--set", args->overrides, "Override a config key: --set train.lr=0.01 (repeatable)")
+      ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows
+  cmd->add_option("--out", args->out, "Run folder (default runs/<name>/train)");
+  cmd->add_option("--resume", args->resume, "Continue the interrupted run in this folder (its checkpoints/last.pt)");
+  cmd->callback([args, selected] { *selected = [args] { return run_train(*args); }; });
+}
+
+}  // namespace seqmatchnet::cli

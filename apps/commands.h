@@ -1,0 +1,19 @@
+#pragma once
+// The subcommands of the `seqmatchnet` command line. Each add_* registers its CLI11 subcommand
+// and, when parsing selects it, stores the action to run in *selected.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace seqmatchnet::cli {
+
+using Action = std::function<int()>;
+
+void add_train_command(CLI::App& root, Action* selected);
+void add_eval_command(CLI::App& root, Action* selected);
+void add_match_command(CLI::App& root, Action* selected);
+void add_export_command(CLI::App& root, Action* selected);
+void add_synth_command(CLI::App& root, Action* selected);
+
+}  // namespace seqmatchnet::cli

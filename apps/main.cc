@@ -1,0 +1,61 @@
+// seqmatchnet: train, evaluate, match and export SeqMatchNet transforms of VPR descriptors.
+
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <c10/util/Exception.h>
+#include <spdlog/spdlog.h>
+
+#include "apps/commands.h"
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/common/run_folder.h"
+
+int main(int argc, char** argv) {
+  using namespace seqmatchnet;
+  CLI::App app{"seqmatchnet: sequence-matching-aware descriptor transforms for visual place recognition "
+               "(SeqMatchNet, Garg et al., CoRL 2021)"};
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "More log output");
+  cli::Action selected;
+  cli::add_train_command(app, &selected);
+  cli::add_eval_command(app, &selected);
+  cli::add_match_command(app, &selected);
+  cli::add_export_command(app, &selected);
+  cli::add_synth_command(app, &selected);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 reports an unknown command word as "A subcommand is required": name the word.
+    if (app.get_subcommands().empty()) {
+      for (int i = 1; i < argc; ++i) {
+        if (argv[i][0] == '-') continue;
+        std::fprintf(stderr,
+                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export or synth; "
+                     "see seqmatchnet --help)\n",
+                     argv[i]);
+        return kUserErrorExitCode;
+      }
+    }
+    std::fprintf(stderr, "seqmatchnet: error: %s (see seqmatchnet --help)\n", e.what());
+    return kUserErrorExitCode;
+  }
+  configure_console_logging(verbose);
+  try {
+    return selected();
+  } catch (const UserError& e) {
+    std::fprintf(stderr, "seqmatchnet: error: %s\n", e.what());
+    return kUserErrorExitCode;
+  } catch (const c10::Error& e) {
+    std::fprintf(stderr, "seqmatchnet: internal error: %s\n", e.what_without_backtrace());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "seqmatchnet: internal error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,27 @@
+# Two libraries, so that code without LibTorch compiles in seconds:
+#  - seqmatchnet_core: file formats, the route simulator, YAML reading, run folders (no LibTorch);
+#  - seqmatchnet_lib:  everything on tensors (windows, matching, model, training, evaluation).
+file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/config/yaml_reader.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/npy.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/hdf5_file.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/text_matrix.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/matrix_io.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator*.cc)
+file(GLOB_RECURSE SEQMATCHNET_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+set(SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_ALL_SOURCES})
+list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES})
+
+add_library(seqmatchnet_core STATIC ${SEQMATCHNET_CORE_SOURCES})
+target_include_directories(seqmatchnet_core PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(seqmatchnet_core
+  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads ${HDF5_C_LIBRARIES})
+
+add_library(seqmatchnet_lib STATIC ${SEQMATCHNET_TORCH_SOURCES})
+target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES})
+# <torch/torch.h> costs ~20 s per translation unit on 2 cores even from a precompiled header
+# (the header image is ~570 MB): parse it once, and compile the tensor code as a few unity
+# batches so the image is loaded a few times rather than once per file.
+target_precompile_headers(seqmatchnet_lib PRIVATE <torch/torch.h>)
+set_target_properties(seqmatchnet_lib PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)

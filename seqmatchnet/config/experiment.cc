@@ -1,0 +1,56 @@
+#include "seqmatchnet/config/experiment.h"
+
+#include <thread>
+
+#include "seqmatchnet/config/yaml_reader.h"
+
+namespace seqmatchnet {
+
+void ExperimentOptions::check() const {
+  require(!name.empty(), "", "name", "a non-empty run name");
+  require(seed >= 0, "", "seed", "an integer >= 0, got " + std::to_string(seed));
+  require(device == "cpu" || device.rfind("cuda", 0) == 0, "", "device", "cpu or cuda, got '" + device + "'");
+  require(threads >= 0, "", "threads", "an integer >= 0 (0 = every core), got " + std::to_string(threads));
+  data.check("data");
+  model.check("model");
+  train.check("train");
+  eval.check("eval");
+}
+
+ExperimentOptions load_experiment(const std::string& path, const std::vector<std::string>& overrides) {
+  YAML::Node root = load_yaml_file(path);
+  for (const auto& assignment : overrides) apply_override(root, assignment);
+  ExperimentOptions options;
+  try {
+    YamlReader::read(root, "", options);
+  } catch (const YAML::Exception& e) {
+    throw UserError(path + ": " + e.msg);
+  }
+  options.check();
+  return options;
+}
+
+std::string resolved_config_yaml(const ExperimentOptions& options) {
+  YAML::Emitter out;
+  out << YamlWriter::write(options);
+  return std::string(out.c_str()) + "\n";
+}
+
+torch::Device resolve_device(const std::string& device) {
+  if (device == "cpu") return torch::kCPU;
+  if (!torch::cuda::is_available()) {
+    throw UserError("device: '" + device + "' requested but no CUDA device is available (use device: cpu)");
+  }
+  try {
+    return torch::Device(device);
+  } catch (const c10::Error&) {
+    throw UserError("device: expected cpu, cuda or cuda:N, got '" + device + "'");
+  }
+}
+
+void configure_threads(int64_t threads) {
+  const int64_t n = threads > 0 ? threads : std::max<int64_t>(1, std::thread::hardware_concurrency());
+  torch::set_num_threads(static_cast<int>(n));
+}
+
+}  // namespace seqmatchnet

@@ -1,0 +1,54 @@
+#pragma once
+// An experiment file: every section's Options, read strictly from YAML plus --set overrides.
+
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+#include <yaml-cpp/yaml.h>
+
+#include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/eval/evaluate.h"
+#include "seqmatchnet/model/transform.h"
+#include "seqmatchnet/train/train_options.h"
+
+namespace seqmatchnet {
+
+struct ExperimentOptions {
+  std::string name = "experiment";  // run name (default output folder runs/<name>)
+  int64_t seed = 123;               // seeds the simulator-independent randomness (init, mining, order)
+  std::string device = "cpu";       // cpu | cuda (| cuda:N)
+  int64_t threads = 0;              // LibTorch intra-op threads; 0 = every hardware core
+  DataOptions data;
+  TransformOptions model;
+  TrainOptions train;
+  EvalOptions eval;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("name", name);
+    v("seed", seed);
+    v("device", device);
+    v("threads", threads);
+    v.section("data", data);
+    v.section("model", model);
+    v.section("train", train);
+    v.section("eval", eval);
+  }
+  void check() const;
+};
+
+// Reads `path` (YAML), applies `overrides` ("key.path=value", in order), fills and checks the
+// options. UserError naming the file or key on any problem.
+ExperimentOptions load_experiment(const std::string& path, const std::vector<std::string>& overrides);
+
+// The fully resolved config (defaults included) as YAML text, for the run folder's config.yaml.
+std::string resolved_config_yaml(const ExperimentOptions& options);
+
+// The torch device the options name; UserError when CUDA is asked for but not available.
+torch::Device resolve_device(const std::string& device);
+
+// Sets LibTorch's thread count (0 = hardware concurrency).
+void configure_threads(int64_t threads);
+
+}  // namespace seqmatchnet

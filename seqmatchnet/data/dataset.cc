@@ -1,0 +1,152 @@
+#include "seqmatchnet/data/dataset.h"
+
+#include <spdlog/spdlog.h>
+
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/windows.h"
+
+namespace seqmatchnet {
+
+namespace {
+
+void check_range(const std::vector<int64_t>& range, const std::string& key) {
+  if (range.empty()) return;
+  if (range.size() != 2 || range[0] < 0 || range[1] <= range[0]) {
+    std::string got = "[";
+    for (size_t i = 0; i < range.size(); ++i) got += (i ? ", " : "") + std::to_string(range[i]);
+    throw UserError(key + ": expected [begin, end) with 0 <= begin < end, got " + got + "]");
+  }
+}
+
+void check_files(const TraversalFilesOptions& files, const std::string& prefix) {
+  require(!files.descriptors.empty(), prefix, "descriptors", "a descriptor file (.npy or file.h5:/dataset) for data.source: files");
+  require(!files.positions.empty(), prefix, "positions", "a positions file (.npy, .csv, .txt or HDF5) for data.source: files");
+}
+
+}  // namespace
+
+void DataOptions::check(const std::string& prefix) const {
+  require(source == "synthetic" || source == "files", prefix, "source", "synthetic or files, got '" + source + "'");
+  if (source == "synthetic") synthetic.check(config_key(prefix, "synthetic"));
+  if (source == "files") {
+    check_files(reference, config_key(prefix, "reference"));
+    check_files(query, config_key(prefix, "query"));
+  }
+  for (const auto& [name, split] : {std::pair{"train", &splits.train}, {"val", &splits.val}, {"test", &splits.test}}) {
+    const std::string key = config_key(prefix, std::string("splits.") + name);
+    check_range(split->reference, key + ".reference");
+    check_range(split->query, key + ".query");
+    require(split->reference.empty() == split->query.empty(), key, split->reference.empty() ? "reference" : "query",
+            "a range for both traversals or for neither");
+  }
+  const std::string r = config_key(prefix, "radius");
+  require(radius.eval > 0, r, "eval", "a positive radius, got " + std::to_string(radius.eval));
+  require(radius.train_positive > 0, r, "train_positive", "a positive radius, got " + std::to_string(radius.train_positive));
+  require(radius.train_negative >= radius.train_positive, r, "train_negative",
+          "a radius >= train_positive (" + std::to_string(radius.train_positive) + "), got " +
+              std::to_string(radius.train_negative));
+}
+
+Traversal load_traversal_files(const std::string& name, const TraversalFilesOptions& files) {
+  DescriptorStats stats;
+  const Matrix<float> descriptors = read_descriptor_matrix(files.descriptors, &stats);
+  if (stats.zero_rows > 0) {
+    spdlog::warn("{}: {} all-zero descriptor rows (kept; their distance to every frame is sqrt(2))", files.descriptors,
+                 stats.zero_rows);
+  }
+  Matrix<double> positions;
+  if (files.positions.empty()) {
+    positions = Matrix<double>(descriptors.rows, 1);  // `match` needs no ground truth: frame index
+    for (int64_t i = 0; i < positions.rows; ++i) positions(i, 0) = static_cast<double>(i);
+  } else {
+    positions = read_position_matrix(files.positions);
+  }
+  const Matrix<int64_t> bounds = files.seq_bounds.empty() ? Matrix<int64_t>() : read_seq_bounds_matrix(files.seq_bounds);
+  if (positions.rows != descriptors.rows) {
+    throw UserError(files.positions + ": " + std::to_string(positions.rows) + " positions, expected one per frame of " +
+                    files.descriptors + " (" + std::to_string(descriptors.rows) + ")");
+  }
+  if (!bounds.empty() && bounds.rows != descriptors.rows) {
+    throw UserError(files.seq_bounds + ": " + std::to_string(bounds.rows) + " rows, expected one per frame of " +
+                    files.descriptors + " (" + std::to_string(descriptors.rows) + ")");
+  }
+  return make_traversal(name, descriptors, positions, bounds);
+}
+
+Dataset load_dataset(const DataOptions& options) {
+  options.check("data");
+  Dataset data;
+  if (options.source == "synthetic") {
+    const SimulatedRoute route = simulate_route(options.synthetic);
+    data.reference = make_traversal("reference", route.reference.descriptors, route.reference.positions,
+                                    route.reference.seq_bounds);
+    data.query = make_traversal("query", route.query.descriptors, route.query.positions, route.query.seq_bounds);
+  } else {
+    data.reference = load_traversal_files("reference", options.reference);
+    data.query = load_traversal_files("query", options.query);
+    if (data.reference.dim() != data.query.dim()) {
+      throw UserError(options.query.descriptors + ": descriptors are " + std::to_string(data.query.dim()) +
+                      "-D, expected " + std::to_string(data.reference.dim()) + "-D like " + options.reference.descriptors);
+    }
+    if (data.reference.positions.size(1) != data.query.positions.size(1)) {
+      throw UserError(options.query.positions + ": positions have " + std::to_string(data.query.positions.size(1)) +
+                      " columns, expected " + std::to_string(data.reference.positions.size(1)) + " like " +
+                      options.reference.positions);
+    }
+  }
+  return data;
+}
+
+namespace {
+
+// `key` names the split range; `whole` what to name when no range is set (the whole traversal);
+// `bounds` where the traversal's sequences come from.
+Traversal select_range(const Traversal& t, const std::vector<int64_t>& range, const std::string& key,
+                       const std::string& whole, const std::string& bounds, int64_t min_frames) {
+  const int64_t begin = range.empty() ? 0 : range[0];
+  const int64_t end = range.empty() ? t.size() : range[1];
+  if (end > t.size()) {
+    throw UserError(key + ": [" + std::to_string(begin) + ", " + std::to_string(end) + ") is outside the " + t.name +
+                    " traversal (" + std::to_string(t.size()) + " frames)");
+  }
+  if (end - begin < min_frames) {
+    throw UserError((range.empty() ? whole : key) + ": " + std::to_string(end - begin) +
+                    " frames, fewer than the sequence length " + std::to_string(min_frames));
+  }
+  Traversal out = range.empty() ? t : t.slice(begin, end);
+  // Enough frames in all, but maybe in sequences too short for one window: then every sequence
+  // distance would be infinite and Recall@N meaningless.
+  if (out.size() > 0 && min_frames > 0 && !(window_starts(out.seq_bounds, min_frames) >= 0).any().item<bool>()) {
+    const int64_t longest = (out.seq_bounds.select(1, 1) - out.seq_bounds.select(1, 0)).max().item<int64_t>();
+    throw UserError(bounds + ": the longest sequence of " + (range.empty() ? whole : key) + " has " +
+                    std::to_string(longest) + " frames, fewer than the sequence length " + std::to_string(min_frames));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<SplitData> select_split(const Dataset& data, const DataOptions& options, const std::string& name,
+                                      bool whole_if_unset, int64_t min_frames) {
+  const SplitOptions& split = name == "train" ? options.splits.train : name == "val" ? options.splits.val : options.splits.test;
+  if (!split.is_set() && !whole_if_unset) return std::nullopt;
+  const std::string key = "data.splits." + name;
+  SplitData out;
+  out.name = name;
+  // Without a range the whole traversal is used: name its file (or the simulated route).
+  const bool files = options.source == "files";
+  const std::string whole_reference = files ? options.reference.descriptors : "data.synthetic (reference traversal)";
+  const std::string whole_query = files ? options.query.descriptors : "data.synthetic (query traversal)";
+  const auto bounds_of = [&](const TraversalFilesOptions& f) {
+    return !files ? std::string("data.synthetic.num_sequences") : f.seq_bounds.empty() ? f.descriptors : f.seq_bounds;
+  };
+  const std::string reference_bounds = bounds_of(options.reference);
+  const std::string query_bounds = bounds_of(options.query);
+  out.reference = select_range(data.reference, split.reference, key + ".reference", whole_reference, reference_bounds,
+                               min_frames);
+  out.query = select_range(data.query, split.query, key + ".query", whole_query, query_bounds, min_frames);
+  return out;
+}
+
+}  // namespace seqmatchnet

@@ -1,0 +1,116 @@
+#pragma once
+// The data of an experiment: a reference and a query traversal, their splits and radii, from
+// the embedded route simulator or from the user's files.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "seqmatchnet/config/fields.h"
+#include "seqmatchnet/data/simulator.h"
+#include "seqmatchnet/data/traversal.h"
+
+namespace seqmatchnet {
+
+// Files of one traversal (data.reference / data.query).
+struct TraversalFilesOptions {
+  std::string descriptors;  // [N, D] float: "file.npy" or "file.h5:/dataset"
+  std::string positions;    // [N, 1..3]: .npy, .csv, .txt or HDF5 (frame index or UTM metres)
+  std::string seq_bounds;   // optional [N, 2] [start, end) per frame; empty = one continuous sequence
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("descriptors", descriptors);
+    v("positions", positions);
+    v("seq_bounds", seq_bounds);
+  }
+};
+
+// Frame ranges [begin, end) of one split; an empty list means "not set".
+struct SplitOptions {
+  std::vector<int64_t> reference;
+  std::vector<int64_t> query;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("reference", reference);
+    v("query", query);
+  }
+  bool is_set() const { return !reference.empty() || !query.empty(); }
+};
+
+struct SplitsOptions {
+  SplitOptions train;  // unset: the whole traversals
+  SplitOptions val;    // unset: no validation (the best checkpoint is the last epoch)
+  SplitOptions test;   // unset: train reports no test block; eval uses the whole traversals
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v.section("train", train);
+    v.section("val", val);
+    v.section("test", test);
+  }
+};
+
+// Radii in position units (frames or metres), as the release's posDistThr / nonTrivPosDistSqThr.
+struct RadiusOptions {
+  double eval = 10.0;            // a retrieved reference frame within this radius is a true match
+  double train_positive = 10.0;  // non-trivial positives: reference frames within this radius
+  double train_negative = 40.0;  // potential negatives: reference frames farther than this
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("eval", eval);
+    v("train_positive", train_positive);
+    v("train_negative", train_negative);
+  }
+};
+
+struct DataOptions {
+  std::string source = "synthetic";  // synthetic (embedded route simulator) | files
+  SimulatorOptions synthetic;        // used when source == synthetic
+  TraversalFilesOptions reference;   // used when source == files
+  TraversalFilesOptions query;
+  SplitsOptions splits;
+  RadiusOptions radius;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("source", source);
+    v.section("synthetic", synthetic);
+    v.section("reference", reference);
+    v.section("query", query);
+    v.section("splits", splits);
+    v.section("radius", radius);
+  }
+  void check(const std::string& prefix) const;
+};
+
+// Both traversals, whole.
+struct Dataset {
+  Traversal reference;
+  Traversal query;
+};
+
+// Loads (or simulates) the traversals. Throws UserError on any bad file, on descriptors whose
+// dimension differs between traversals, and on splits outside the traversals. Warns about
+// all-zero descriptor rows.
+Dataset load_dataset(const DataOptions& options);
+
+// Loads one traversal from files (the `match` command uses this without a config).
+Traversal load_traversal_files(const std::string& name, const TraversalFilesOptions& files);
+
+// One split of both traversals.
+struct SplitData {
+  std::string name;  // train | val | test
+  Traversal reference;
+  Traversal query;
+};
+
+// The split `name` (train | val | test). Unset splits give the whole traversals when
+// `whole_if_unset`, nullopt otherwise. Throws UserError when a range is outside its traversal or
+// has fewer than `min_frames` frames (a sequence of that length must fit).
+std::optional<SplitData> select_split(const Dataset& data, const DataOptions& options, const std::string& name,
+                                      bool whole_if_unset, int64_t min_frames);
+
+}  // namespace seqmatchnet

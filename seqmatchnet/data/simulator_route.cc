@@ -1,0 +1,101 @@
+#include "seqmatchnet/data/simulator_route.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "seqmatchnet/data/simulator_field.h"
+
+namespace seqmatchnet::sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMaxHeadingDeviation = kPi / 3.0;  // keeps the route from turning back on itself
+constexpr double kTurnLength = 150.0;               // metres between heading knots: city-block bends
+constexpr double kHeadingSpread = 1.2;              // stddev of the knots before tanh: most turns are gentle
+constexpr double kSpeedKnotLength = 40.0;           // metres between speed knots: accelerating, braking
+constexpr double kLateralKnotLength = 25.0;         // metres between lateral knots: lane changes
+
+}  // namespace
+
+Route::Route(double length, Rng& rng) : length_(length) {
+  // Bends are >= ~100 m in radius, so 25 cm samples are plenty; very long routes get coarser
+  // samples to stay within ~10^6 of them.
+  step_ = std::max(0.25, length / 1e6);
+  const int64_t samples = static_cast<int64_t>(std::ceil(length / step_)) + 2;
+  const double east0 = uniform(rng, 3.0e5, 7.0e5);  // a UTM-like origin, far from (0, 0)
+  const double north0 = uniform(rng, 5.0e6, 6.0e6);
+  const double base = uniform(rng, 0.0, 2.0 * kPi);
+  const SmoothField bends(0.0, length + 2.0 * step_, kTurnLength, 1, kHeadingSpread, rng);
+  const auto heading_at = [&](double s) { return base + kMaxHeadingDeviation * std::tanh(bends.evaluate(s)); };
+
+  east_.resize(static_cast<size_t>(samples));
+  north_.resize(static_cast<size_t>(samples));
+  heading_.resize(static_cast<size_t>(samples));
+  east_[0] = east0;
+  north_[0] = north0;
+  for (int64_t k = 0; k < samples; ++k) {
+    const double s = static_cast<double>(k) * step_;
+    heading_[k] = heading_at(s);
+    if (k + 1 < samples) {  // midpoint rule: chord error O(step^3 * curvature^2), negligible
+      const double mid = heading_at(s + 0.5 * step_);
+      east_[k + 1] = east_[k] + step_ * std::cos(mid);
+      north_[k + 1] = north_[k] + step_ * std::sin(mid);
+    }
+  }
+}
+
+void Route::position(double s, double lateral, double& east, double& north) const {
+  const double u = std::clamp(s, 0.0, length_) / step_;
+  const size_t i = std::min(static_cast<size_t>(u), east_.size() - 2);
+  const double t = u - static_cast<double>(i);
+  const double heading = (1.0 - t) * heading_[i] + t * heading_[i + 1];
+  east = (1.0 - t) * east_[i] + t * east_[i + 1] - lateral * std::sin(heading);
+  north = (1.0 - t) * north_[i] + t * north_[i + 1] + lateral * std::cos(heading);
+}
+
+std::vector<double> reference_arc_lengths(int64_t frames, double spacing) {
+  std::vector<double> s(static_cast<size_t>(frames));
+  for (int64_t k = 0; k < frames; ++k) s[k] = static_cast<double>(k) * spacing;
+  return s;
+}
+
+QueryMotion drive_query(double route_length, double spacing, double speed_jitter, double offset,
+                        double max_lateral, Rng& rng) {
+  const SmoothField speed(0.0, route_length, kSpeedKnotLength, 1, 1.0, rng);
+  const SmoothField drift(0.0, route_length, kLateralKnotLength, 1, 1.0, rng);
+  QueryMotion motion;
+  // The frame *rate* per metre, (1 + jitter * tanh) / spacing, is symmetric around 1 / spacing,
+  // so the query has as many frames on average as the reference has between offset and the
+  // route's end (a symmetric step would pile frames up in the slow stretches).
+  for (double s = offset; s <= route_length; s += spacing / (1.0 + speed_jitter * std::tanh(speed.evaluate(s)))) {
+    motion.arc_length.push_back(s);
+    motion.lateral.push_back(max_lateral * std::tanh(drift.evaluate(s)));
+  }
+  return motion;
+}
+
+Matrix<double> frame_positions(const Route& route, const std::vector<double>& arc_length,
+                               const std::vector<double>& lateral) {
+  const int64_t n = static_cast<int64_t>(arc_length.size());
+  Matrix<double> positions(n, 2);
+  for (int64_t k = 0; k < n; ++k) {
+    route.position(arc_length[k], lateral.empty() ? 0.0 : lateral[k], positions(k, 0), positions(k, 1));
+  }
+  return positions;
+}
+
+Matrix<int64_t> split_sequences(int64_t frames, int64_t count) {
+  Matrix<int64_t> bounds(frames, 2);
+  for (int64_t q = 0; q < count; ++q) {
+    const int64_t start = q * frames / count;
+    const int64_t end = (q + 1) * frames / count;
+    for (int64_t k = start; k < end; ++k) {
+      bounds(k, 0) = start;
+      bounds(k, 1) = end;
+    }
+  }
+  return bounds;
+}
+
+}  // namespace seqmatchnet::sim

@@ -1,0 +1,68 @@
+#include "seqmatchnet/data/traversal.h"
+
+#include "seqmatchnet/common/error.h"
+
+namespace seqmatchnet {
+
+Traversal Traversal::slice(int64_t begin, int64_t end) const {
+  Traversal out;
+  out.name = name + "[" + std::to_string(begin) + ":" + std::to_string(end) + "]";
+  out.descriptors = descriptors.slice(0, begin, end);
+  out.positions = positions.slice(0, begin, end);
+  out.seq_bounds = (seq_bounds.slice(0, begin, end).clamp(begin, end) - begin).contiguous();
+  return out;
+}
+
+namespace {
+
+template <typename T>
+torch::Tensor tensor_from(const Matrix<T>& m, torch::ScalarType type) {
+  return torch::from_blob(const_cast<T*>(m.values.data()), {m.rows, m.cols}, type).clone();
+}
+
+template <typename T>
+Matrix<T> matrix_from(const torch::Tensor& t, torch::ScalarType type) {
+  const torch::Tensor c = t.to(torch::kCPU, type).contiguous().reshape({t.size(0), -1});
+  Matrix<T> m(c.size(0), c.size(1));
+  std::copy(c.data_ptr<T>(), c.data_ptr<T>() + c.numel(), m.values.begin());
+  return m;
+}
+
+}  // namespace
+
+Traversal make_traversal(const std::string& name, const Matrix<float>& descriptors,
+                         const Matrix<double>& positions, const Matrix<int64_t>& seq_bounds) {
+  if (positions.rows != descriptors.rows) {
+    throw UserError(name + ": positions have " + std::to_string(positions.rows) + " rows, descriptors " +
+                    std::to_string(descriptors.rows) + " (expected one position per frame)");
+  }
+  Traversal t;
+  t.name = name;
+  t.descriptors = tensor_from(descriptors, torch::kFloat32);
+  t.positions = tensor_from(positions, torch::kFloat64);
+  if (seq_bounds.empty()) {
+    t.seq_bounds = torch::tensor({int64_t{0}, descriptors.rows}, torch::kInt64).repeat({descriptors.rows, 1});
+    return t;
+  }
+  if (seq_bounds.rows != descriptors.rows || seq_bounds.cols != 2) {
+    throw UserError(name + ": sequence bounds are [" + std::to_string(seq_bounds.rows) + ", " +
+                    std::to_string(seq_bounds.cols) + "], expected [" + std::to_string(descriptors.rows) +
+                    ", 2] (one [start, end) per frame)");
+  }
+  for (int64_t i = 0; i < seq_bounds.rows; ++i) {
+    const int64_t start = seq_bounds(i, 0), end = seq_bounds(i, 1);
+    if (!(start <= i && i < end && end <= descriptors.rows)) {
+      throw UserError(name + ": sequence bound of frame " + std::to_string(i) + " is [" + std::to_string(start) +
+                      ", " + std::to_string(end) + "), expected start <= " + std::to_string(i) + " < end <= " +
+                      std::to_string(descriptors.rows));
+    }
+  }
+  t.seq_bounds = tensor_from(seq_bounds, torch::kInt64);
+  return t;
+}
+
+Matrix<float> to_float_matrix(const torch::Tensor& t) { return matrix_from<float>(t, torch::kFloat32); }
+Matrix<double> to_double_matrix(const torch::Tensor& t) { return matrix_from<double>(t, torch::kFloat64); }
+Matrix<int64_t> to_int64_matrix(const torch::Tensor& t) { return matrix_from<int64_t>(t, torch::kInt64); }
+
+}  // namespace seqmatchnet

@@ -1,0 +1,37 @@
+#pragma once
+// One traversal of a route: per-frame descriptors, positions and sequence bounds.
+
+#include <string>
+
+#include <torch/torch.h>
+
+#include "seqmatchnet/common/matrix.h"
+
+namespace seqmatchnet {
+
+struct Traversal {
+  std::string name;           // for messages: "reference", "query", or a file name
+  torch::Tensor descriptors;  // [N, D] float32 (as read; the model L2-normalises)
+  torch::Tensor positions;    // [N, P] float64, P in 1..3: frame index or UTM metres
+  torch::Tensor seq_bounds;   // [N, 2] int64: [start, end) of the disjoint sequence holding frame i
+
+  int64_t size() const { return descriptors.size(0); }
+  int64_t dim() const { return descriptors.size(1); }
+
+  // Frames [begin, end) as a traversal of their own: bounds are clipped to the range and made
+  // relative to `begin`, so that no window of the slice reaches outside it.
+  Traversal slice(int64_t begin, int64_t end) const;
+};
+
+// Builds a traversal from plain matrices. `seq_bounds` may be empty (one continuous sequence).
+// Checks that the row counts agree and that every bound holds its own frame; throws UserError
+// naming `name` otherwise.
+Traversal make_traversal(const std::string& name, const Matrix<float>& descriptors,
+                         const Matrix<double>& positions, const Matrix<int64_t>& seq_bounds);
+
+// Inverse of make_traversal for writing files: [N, D] float32 / [N, P] float64 / [N, 2] int64.
+Matrix<float> to_float_matrix(const torch::Tensor& t);
+Matrix<double> to_double_matrix(const torch::Tensor& t);
+Matrix<int64_t> to_int64_matrix(const torch::Tensor& t);
+
+}  // namespace seqmatchnet

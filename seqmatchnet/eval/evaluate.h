@@ -1,0 +1,41 @@
+#pragma once
+// Evaluation, paper Sec. 3.3: every query frame is the centre of a query sequence of length L,
+// compared with every reference sequence window; Recall@N of the nearest reference frames.
+
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "seqmatchnet/config/fields.h"
+#include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/eval/recall.h"
+#include "seqmatchnet/model/transform.h"
+
+namespace seqmatchnet {
+
+struct EvalOptions {
+  int64_t seq_len = 5;                                      // L at test time (1 = single-frame)
+  std::vector<int64_t> recall_at = {1, 5, 10, 20, 100};     // N of Recall@N
+  std::vector<double> radii = {1, 5, 10, 20, 40, 100, 200};  // extra localisation radii
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("seq_len", seq_len);
+    v("recall_at", recall_at);
+    v("radii", radii);
+  }
+  void check(const std::string& prefix) const;
+};
+
+// The sequence distance matrix [N_ref, M_query] of a split's traversals after `model` (raw,
+// L2-normalised descriptors when `model` is empty), with windows of length `seq_len`.
+torch::Tensor split_sequence_distances(SeqMatchTransform model, const Traversal& reference, const Traversal& query,
+                                       int64_t seq_len, const torch::Device& device);
+
+// Evaluates `model` (or the raw descriptors when empty) on `split` with localisation radius
+// `radius`.
+RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const EvalOptions& options, double radius,
+                      const torch::Device& device);
+
+}  // namespace seqmatchnet

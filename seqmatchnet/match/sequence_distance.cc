@@ -1,0 +1,86 @@
+#include "seqmatchnet/match/sequence_distance.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "seqmatchnet/match/frame_distance.h"
+
+namespace seqmatchnet {
+
+torch::Tensor sequence_distance(const torch::Tensor& a, const torch::Tensor& b) {
+  return paired_distance(a, b).mean(-1);
+}
+
+torch::Tensor centre_frame_distance(const torch::Tensor& a, const torch::Tensor& b) {
+  const int64_t centre = a.size(-2) / 2;
+  return paired_distance(a.select(-2, centre), b.select(-2, centre));
+}
+
+torch::Tensor conv2d_identity_aggregate(const torch::Tensor& frame_distances, int64_t seq_len) {
+  const auto kernel =
+      (torch::eye(seq_len, frame_distances.options()) / static_cast<double>(seq_len)).view({1, 1, seq_len, seq_len});
+  return torch::conv2d(frame_distances.unsqueeze(0).unsqueeze(0), kernel).squeeze(0).squeeze(0);
+}
+
+namespace {
+
+// Replaces -1 starts by 0 so they can be used as indices; returns the mask of valid ones.
+torch::Tensor valid_and_clamped(const torch::Tensor& starts, torch::Tensor* clamped) {
+  const torch::Tensor valid = starts >= 0;
+  *clamped = starts.clamp_min(0);
+  return valid;
+}
+
+}  // namespace
+
+torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
+                                       const torch::Tensor& reference_starts, const torch::Tensor& query_starts,
+                                       int64_t seq_len, const SequenceMatrixOptions& options) {
+  const torch::NoGradGuard no_grad;
+  const int64_t n = reference.size(0), m = query.size(0);
+  const auto device = reference.device();
+  torch::Tensor ref_starts, q_starts;
+  const torch::Tensor ref_valid = valid_and_clamped(reference_starts.to(device), &ref_starts);
+  const torch::Tensor q_valid = valid_and_clamped(query_starts.to(torch::kCPU), &q_starts);
+  torch::Tensor out = torch::empty({n, m}, reference.options());
+  const int64_t block = std::max<int64_t>(1, options.max_block_elements / std::max<int64_t>(n, 1) - seq_len + 1);
+  for (int64_t j0 = 0; j0 < m; j0 += block) {
+    const int64_t j1 = std::min(m, j0 + block);
+    // Query frames the windows of columns [j0, j1) touch: starts are monotone within a sequence
+    // but not across bounds, so take the min/max.
+    const auto cols = q_starts.slice(0, j0, j1);
+    const int64_t f0 = cols.min().item<int64_t>();
+    const int64_t f1 = std::min(m, cols.max().item<int64_t>() + seq_len);
+    const torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1));
+    const torch::Tensor valid = conv2d_identity_aggregate(frames, seq_len);  // [N-L+1, F-L+1]
+    const torch::Tensor rows = valid.index_select(0, ref_starts.clamp_max(n - seq_len));
+    out.slice(1, j0, j1).copy_(rows.index_select(1, (cols - f0).clamp_max(f1 - f0 - seq_len).to(device)));
+  }
+  const float inf = std::numeric_limits<float>::infinity();
+  out.masked_fill_(~ref_valid.unsqueeze(1), inf);
+  out.masked_fill_(~q_valid.to(device).unsqueeze(0), inf);
+  return out;
+}
+
+torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const torch::Tensor& query,
+                                        const torch::Tensor& reference_starts,
+                                        const torch::Tensor& query_starts_subset, int64_t seq_len) {
+  const torch::NoGradGuard no_grad;
+  const auto device = reference.device();
+  torch::Tensor ref_starts;
+  const torch::Tensor ref_valid = valid_and_clamped(reference_starts.to(device), &ref_starts);
+  const torch::Tensor q_frames = (query_starts_subset.unsqueeze(1) +
+                                  torch::arange(seq_len, query_starts_subset.options()).unsqueeze(0)).to(device);
+  const auto [distinct, position] = at::_unique(q_frames.flatten(), /*sorted=*/true, /*return_inverse=*/true);
+  const torch::Tensor frames = frame_distance_matrix(reference, query.index_select(0, distinct));  // [N, U]
+  const torch::Tensor where = position.view_as(q_frames);                                       // [K, L]
+  torch::Tensor out = torch::zeros({reference.size(0), query_starts_subset.size(0)}, reference.options());
+  for (int64_t t = 0; t < seq_len; ++t) {
+    const torch::Tensor rows = frames.index_select(0, (ref_starts + t).clamp_max(reference.size(0) - 1));
+    out.add_(rows.index_select(1, where.select(1, t)));
+  }
+  out.div_(static_cast<double>(seq_len));
+  return out.masked_fill_(~ref_valid.unsqueeze(1), std::numeric_limits<float>::infinity());
+}
+
+}  // namespace seqmatchnet

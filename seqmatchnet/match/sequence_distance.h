@@ -1,0 +1,46 @@
+#pragma once
+// Sequence matching distances: paper Eq. 3 (one pair of sequences) and Eq. 4 (all pairs, as a
+// 2-D convolution of M_single with an L x L identity kernel).
+
+#include <torch/torch.h>
+
+namespace seqmatchnet {
+
+// Paper Eq. 3: a, b [..., L, D] order-aligned sequences of L2-normalised descriptors.
+// Returns [...] the mean over t of ||a_t - b_t|| (differentiable).
+torch::Tensor sequence_distance(const torch::Tensor& a, const torch::Tensor& b);
+
+// The single-frame variant ("centerOnly"): only the centre frames a[..., L/2, :], b[..., L/2, :].
+torch::Tensor centre_frame_distance(const torch::Tensor& a, const torch::Tensor& b);
+
+// Paper Eq. 4 on the valid region: frame_distances [N, M] -> [N-L+1, M-L+1] with
+// out[a, b] = 1/L sum_t frame_distances[a+t, b+t], computed by torch::conv2d with the identity
+// kernel I_L / L. Requires N, M >= L.
+torch::Tensor conv2d_identity_aggregate(const torch::Tensor& frame_distances, int64_t seq_len);
+
+struct SequenceMatrixOptions {
+  // Largest single-frame block kept in memory at once, in elements (N_ref x block columns);
+  // bounds memory for long routes. 2^26 floats = 256 MiB.
+  int64_t max_block_elements = int64_t{1} << 26;
+};
+
+// The sequence distance matrix between every reference window and every query window.
+// reference: [N, D], query: [M, D] L2-normalised rows. reference_starts: [N], query_starts: [M]
+// int64 window starts (data/windows.h), -1 for frames without a window.
+// Returns [N, M] float: out[i, j] = 1/L sum_t ||r_{s_i+t} - q_{s_j+t}||, i.e. Eq. 4 with the
+// release's border behaviour (rows/columns near a bound take the nearest window that fits);
+// +inf where either frame has no window. Computed in blocks of query columns (one batched
+// product and one conv2d per block), so memory beyond the output stays bounded.
+torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
+                                       const torch::Tensor& reference_starts, const torch::Tensor& query_starts,
+                                       int64_t seq_len, const SequenceMatrixOptions& options = {});
+
+// The same numbers for an arbitrary subset of query windows (e.g. the queries mined at one cache
+// refresh), without the full matrix: one product of all reference frames with the distinct query
+// frames the subset needs, then L shifted gathers ("shifted diagonal sum").
+// query_starts_subset: [K] int64 (all >= 0). Returns [N, K].
+torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const torch::Tensor& query,
+                                        const torch::Tensor& reference_starts,
+                                        const torch::Tensor& query_starts_subset, int64_t seq_len);
+
+}  // namespace seqmatchnet

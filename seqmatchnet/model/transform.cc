@@ -1,0 +1,45 @@
+#include "seqmatchnet/model/transform.h"
+
+namespace seqmatchnet {
+
+void TransformOptions::check(const std::string& prefix) const {
+  require(out_dim >= 0, prefix, "out_dim", "0 (same as the input) or a positive integer, got " + std::to_string(out_dim));
+  require(init == "identity" || init == "random", prefix, "init", "identity or random, got '" + init + "'");
+}
+
+SeqMatchTransformImpl::SeqMatchTransformImpl(int64_t in_dim, int64_t out_dim)
+    : in_dim_(in_dim), out_dim_(out_dim) {
+  linear_ = register_module("linear", torch::nn::Linear(torch::nn::LinearOptions(in_dim, out_dim).bias(true)));
+}
+
+torch::Tensor SeqMatchTransformImpl::forward(const torch::Tensor& x) { return l2_normalise(linear_(x)); }
+
+void SeqMatchTransformImpl::reset_to_identity() {
+  const torch::NoGradGuard no_grad;
+  linear_->weight.copy_(torch::eye(out_dim_, in_dim_, linear_->weight.options()));
+  linear_->bias.zero_();
+}
+
+SeqMatchTransform make_transform(const TransformOptions& options, int64_t in_dim) {
+  SeqMatchTransform model(in_dim, options.out_dim > 0 ? options.out_dim : in_dim);
+  if (options.init == "identity") model->reset_to_identity();
+  return model;
+}
+
+torch::Tensor l2_normalise(const torch::Tensor& x) {
+  // eps keeps all-zero rows at zero instead of NaN.
+  return torch::nn::functional::normalize(x, torch::nn::functional::NormalizeFuncOptions().p(2).dim(-1).eps(1e-12));
+}
+
+torch::Tensor embed_frames(SeqMatchTransform model, const torch::Tensor& descriptors, const torch::Device& device,
+                           int64_t chunk) {
+  const torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> parts;
+  for (int64_t i = 0; i < descriptors.size(0); i += chunk) {
+    const torch::Tensor x = descriptors.slice(0, i, i + chunk).to(device);
+    parts.push_back(model ? model->forward(x) : l2_normalise(x));
+  }
+  return torch::cat(parts, 0);
+}
+
+}  // namespace seqmatchnet

@@ -1,0 +1,58 @@
+#pragma once
+// The learnt transform of paper Eq. 1: X' = W X + B, then L2 normalisation.
+
+#include <string>
+
+#include <torch/torch.h>
+
+#include "seqmatchnet/config/fields.h"
+
+namespace seqmatchnet {
+
+struct TransformOptions {
+  int64_t out_dim = 0;            // output dimension; 0 = the input dimension D (the paper keeps D)
+  std::string init = "identity";  // identity: W = I, B = 0, training starts at the raw descriptors;
+                                  // random: LibTorch's default Linear init (as the authors' release)
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("out_dim", out_dim);
+    v("init", init);
+  }
+  void check(const std::string& prefix) const;
+};
+
+class SeqMatchTransformImpl : public torch::nn::Module {
+ public:
+  // in_dim: descriptor dimension D; out_dim: resolved output dimension (> 0).
+  SeqMatchTransformImpl(int64_t in_dim, int64_t out_dim);
+
+  // x: [..., D] float -> [..., out_dim], L2-normalised along the last axis (zero rows stay zero).
+  torch::Tensor forward(const torch::Tensor& x);
+
+  // W = I (truncated or zero-padded when out_dim != D), B = 0.
+  void reset_to_identity();
+
+  int64_t in_dim() const { return in_dim_; }
+  int64_t out_dim() const { return out_dim_; }
+  torch::nn::Linear& linear() { return linear_; }
+
+ private:
+  int64_t in_dim_;
+  int64_t out_dim_;
+  torch::nn::Linear linear_{nullptr};
+};
+TORCH_MODULE(SeqMatchTransform);
+
+// Builds the transform for descriptors of dimension `in_dim`, initialised as `options.init` says.
+SeqMatchTransform make_transform(const TransformOptions& options, int64_t in_dim);
+
+// L2-normalises rows of x [..., D] (the raw-descriptor baseline uses this without a transform).
+torch::Tensor l2_normalise(const torch::Tensor& x);
+
+// Applies `model` (or only L2 normalisation when it is empty) to descriptors [N, D] in chunks,
+// without gradients, on the model's device. Returns [N, out_dim].
+torch::Tensor embed_frames(SeqMatchTransform model, const torch::Tensor& descriptors,
+                           const torch::Device& device, int64_t chunk = 8192);
+
+}  // namespace seqmatchnet

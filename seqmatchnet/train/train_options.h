@@ -1,0 +1,56 @@
+#pragma once
+// The `train` section of an experiment: loss, mining, optimiser and schedule. Defaults are the
+// authors' release's.
+
+#include <string>
+
+#include "seqmatchnet/config/fields.h"
+
+namespace seqmatchnet {
+
+struct TrainOptions {
+  int64_t seq_len = 5;               // L of the training sequences
+  std::string loss = "seqmatch";     // single (centre frame only) | seqmatch (Eq. 3 over L frames)
+  std::string mining = "seqmatch";   // single | seqmatch: the metric that ranks negatives
+  double margin = 0.1;               // as the release: the triplet hinge uses sqrt(margin)
+  int64_t epochs = 50;               // passes over the training queries
+  int64_t batch_size = 16;           // queries per optimiser step
+  int64_t negatives = 10;            // at most this many margin-violating negatives per query
+  int64_t negative_pool = 1000;      // random potential negatives sampled per query and refresh
+  int64_t hard_candidates = 100;     // violating negatives are taken among this many nearest
+  int64_t cache_refresh = 1000;      // queries between rebuilds of the embedding/distance cache
+  std::string optimizer = "sgd";     // sgd | adam
+  double lr = 0.001;                 // learning rate at epoch 0
+  double momentum = 0.9;             // SGD momentum
+  double weight_decay = 0.001;       // L2 penalty (both optimisers)
+  int64_t lr_step = 5;               // the rate is multiplied by lr_gamma every lr_step epochs
+  double lr_gamma = 0.5;
+  int64_t patience = 0;              // stop after this many epochs without a better val R@5; 0 = never
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("seq_len", seq_len);
+    v("loss", loss);
+    v("mining", mining);
+    v("margin", margin);
+    v("epochs", epochs);
+    v("batch_size", batch_size);
+    v("negatives", negatives);
+    v("negative_pool", negative_pool);
+    v("hard_candidates", hard_candidates);
+    v("cache_refresh", cache_refresh);
+    v("optimizer", optimizer);
+    v("lr", lr);
+    v("momentum", momentum);
+    v("weight_decay", weight_decay);
+    v("lr_step", lr_step);
+    v("lr_gamma", lr_gamma);
+    v("patience", patience);
+  }
+  void check(const std::string& prefix) const;
+
+  // The hinge margin actually used: sqrt(margin), as the release.
+  double hinge_margin() const;
+};
+
+}  // namespace seqmatchnet

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests of the code without LibTorch (file formats, simulator, YAML): quick to build.
+file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/data/*_test.cc)
+add_executable(seqmatchnet_core_tests ${CORE_TEST_SOURCES})
+target_link_libraries(seqmatchnet_core_tests PRIVATE seqmatchnet_core GTest::gtest GTest::gtest_main)
+gtest_discover_tests(seqmatchnet_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Everything on tensors, and the command line end to end.
+file(GLOB_RECURSE ALL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+set(TORCH_TEST_SOURCES ${ALL_TEST_SOURCES})
+list(REMOVE_ITEM TORCH_TEST_SOURCES ${CORE_TEST_SOURCES})
+add_executable(seqmatchnet_tests ${TORCH_TEST_SOURCES})
+target_link_libraries(seqmatchnet_tests PRIVATE seqmatchnet_lib GTest::gtest GTest::gtest_main)
+target_precompile_headers(seqmatchnet_tests REUSE_FROM seqmatchnet_lib)
+set_target_properties(seqmatchnet_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+target_compile_definitions(seqmatchnet_tests PRIVATE
+  SEQMATCHNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SEQMATCHNET_BINARY="$<TARGET_FILE:seqmatchnet>")
+add_dependencies(seqmatchnet_tests seqmatchnet)
+gtest_discover_tests(seqmatchnet_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)

@@ -1,0 +1,533 @@
+// YamlReader / YamlWriter / apply_override / load_yaml_file on a small Options struct of their
+// own, so that these tests need nothing but seqmatchnet_core (no LibTorch).
+
+#include "seqmatchnet/config/yaml_reader.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "seqmatchnet/common/error.h"
+
+namespace seqmatchnet {
+namespace yaml_reader_test {
+
+namespace fs = std::filesystem;
+
+struct DeepOptions {
+  int64_t level = 1;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("level", level);
+  }
+};
+
+struct InnerOptions {
+  int64_t count = 3;
+  double ratio = 0.5;
+  std::string label = "inner";
+  DeepOptions deep;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("count", count);
+    v("ratio", ratio);
+    v("label", label);
+    v.section("deep", deep);
+  }
+};
+
+struct TestOptions {
+  bool flag = false;
+  int64_t number = 7;
+  double value = 1.5;
+  std::string text = "hello";
+  std::vector<int64_t> ints = {1, 2};
+  std::vector<double> reals = {0.5};
+  std::vector<std::string> words = {"a", "b"};
+  InnerOptions inner;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("flag", flag);
+    v("number", number);
+    v("value", value);
+    v("text", text);
+    v("ints", ints);
+    v("reals", reals);
+    v("words", words);
+    v.section("inner", inner);
+  }
+};
+
+TestOptions read_text(const std::string& yaml) {
+  TestOptions options;
+  YamlReader::read(YAML::Load(yaml), "", options);
+  return options;
+}
+
+// The message of the UserError that reading `yaml` throws ("" if none is thrown).
+std::string read_error(const std::string& yaml) {
+  try {
+    read_text(yaml);
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string override_error(YAML::Node& root, const std::string& assignment) {
+  try {
+    apply_override(root, assignment);
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void expect_defaults_except_number(const TestOptions& o) {
+  EXPECT_FALSE(o.flag);
+  EXPECT_DOUBLE_EQ(o.value, 1.5);
+  EXPECT_EQ(o.text, "hello");
+  EXPECT_EQ(o.ints, (std::vector<int64_t>{1, 2}));
+  EXPECT_EQ(o.reals, (std::vector<double>{0.5}));
+  EXPECT_EQ(o.words, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(o.inner.count, 3);
+  EXPECT_DOUBLE_EQ(o.inner.ratio, 0.5);
+  EXPECT_EQ(o.inner.label, "inner");
+  EXPECT_EQ(o.inner.deep.level, 1);
+}
+
+// ---- Reading -------------------------------------------------------------------------------
+
+TEST(YamlReaderTest, MissingKeysKeepTheirDefaults) {
+  const TestOptions o = read_text("number: 9\n");
+  EXPECT_EQ(o.number, 9);
+  expect_defaults_except_number(o);
+}
+
+TEST(YamlReaderTest, EmptyDocumentAndEmptySectionKeepAllDefaults) {
+  const TestOptions a = read_text("");
+  EXPECT_EQ(a.number, 7);
+  expect_defaults_except_number(a);
+  const TestOptions b = read_text("inner:\n");  // a section given as null
+  EXPECT_EQ(b.number, 7);
+  expect_defaults_except_number(b);
+  const TestOptions c = read_text("inner: {deep: {}}\n");
+  EXPECT_EQ(c.number, 7);
+  expect_defaults_except_number(c);
+}
+
+TEST(YamlReaderTest, ReadsEveryFieldType) {
+  const TestOptions o = read_text(
+      "flag: true\n"
+      "number: -42\n"
+      "value: 1e-3\n"
+      "text: some words\n"
+      "ints: [3, 1, 4]\n"
+      "reals: [2, 0.25]\n"
+      "words: [x, 'y z']\n"
+      "inner:\n"
+      "  count: 11\n"
+      "  ratio: 2\n"
+      "  label: deep text\n"
+      "  deep:\n"
+      "    level: 5\n");
+  EXPECT_TRUE(o.flag);
+  EXPECT_EQ(o.number, -42);
+  EXPECT_DOUBLE_EQ(o.value, 0.001);
+  EXPECT_EQ(o.text, "some words");
+  EXPECT_EQ(o.ints, (std::vector<int64_t>{3, 1, 4}));
+  EXPECT_EQ(o.reals, (std::vector<double>{2.0, 0.25}));
+  EXPECT_EQ(o.words, (std::vector<std::string>{"x", "y z"}));
+  EXPECT_EQ(o.inner.count, 11);
+  EXPECT_DOUBLE_EQ(o.inner.ratio, 2.0);
+  EXPECT_EQ(o.inner.label, "deep text");
+  EXPECT_EQ(o.inner.deep.level, 5);
+}
+
+TEST(YamlReaderTest, BoolSpellings) {
+  EXPECT_TRUE(read_text("flag: true").flag);
+  EXPECT_TRUE(read_text("flag: True").flag);
+  EXPECT_TRUE(read_text("flag: yes").flag);
+  EXPECT_FALSE(read_text("flag: false").flag);
+  EXPECT_FALSE(read_text("flag: no").flag);
+  EXPECT_FALSE(read_text("flag: False").flag);
+}
+
+TEST(YamlReaderTest, IntegersAreDecimalEvenWithLeadingZeros) {
+  // YAML 1.2 (and every user): "010" is ten and "08" is eight, not octal / an error.
+  EXPECT_EQ(read_text("number: 010").number, 10);
+  EXPECT_EQ(read_text("number: 08").number, 8);
+  EXPECT_EQ(read_text("number: +5").number, 5);
+  EXPECT_EQ(read_text("number: 0x1F").number, 31);  // YAML 1.2 hexadecimal
+  EXPECT_EQ(read_text("number: 0o17").number, 15);  // YAML 1.2 octal
+  EXPECT_EQ(read_text("number: -0x10").number, -16);
+  EXPECT_EQ(read_text("number: 9223372036854775807").number, INT64_MAX);
+  EXPECT_EQ(read_text("number: -9223372036854775808").number, INT64_MIN);
+  for (const char* bad : {"0x", "0o", "0o9", "0xg", "'0x 5'", "'- 5'", "+-5", "0x-5", "1_000"}) {
+    EXPECT_NE(read_error(std::string("number: ") + bad).find("expected an integer"), std::string::npos) << bad;
+  }
+}
+
+TEST(YamlReaderTest, UnknownTopLevelKeyIsNamed) {
+  const std::string message = read_error("nmber: 3\n");
+  EXPECT_EQ(message.rfind("nmber: unknown config key", 0), 0u) << message;
+  EXPECT_NE(message.find("number"), std::string::npos) << "should list the known keys: " << message;
+}
+
+TEST(YamlReaderTest, UnknownNestedKeyNamesTheFullDottedPath) {
+  const std::string message = read_error("inner:\n  cuont: 1\n");
+  EXPECT_EQ(message.rfind("inner.cuont: unknown config key", 0), 0u) << message;
+  EXPECT_NE(message.find("known keys of inner: count, ratio, label, deep"), std::string::npos) << message;
+
+  const std::string deeper = read_error("inner:\n  deep:\n    levle: 2\n");
+  EXPECT_EQ(deeper.rfind("inner.deep.levle: unknown config key", 0), 0u) << deeper;
+  EXPECT_NE(deeper.find("known keys of inner.deep: level"), std::string::npos) << deeper;
+}
+
+TEST(YamlReaderTest, UnknownKeyAfterValidOnesIsStillRejected) {
+  const std::string message = read_error("number: 3\ntext: ok\nbogus: 1\n");
+  EXPECT_EQ(message.rfind("bogus: unknown config key", 0), 0u) << message;
+}
+
+TEST(YamlReaderTest, WrongTypeForBool) {
+  EXPECT_EQ(read_error("flag: maybe"), "flag: expected true or false, found 'maybe'");
+  EXPECT_EQ(read_error("flag: 1"), "flag: expected true or false, found '1'");
+  EXPECT_EQ(read_error("flag: [true]"), "flag: expected true or false, found a list");
+}
+
+TEST(YamlReaderTest, WrongTypeForInteger) {
+  EXPECT_EQ(read_error("number: abc"), "number: expected an integer, found 'abc'");
+  EXPECT_EQ(read_error("number: 1.5"), "number: expected an integer, found '1.5'");
+  EXPECT_EQ(read_error("number: 12abc"), "number: expected an integer, found '12abc'");
+  EXPECT_EQ(read_error("number: 99999999999999999999"), "number: expected an integer, found '99999999999999999999'");
+  EXPECT_EQ(read_error("number: [1]"), "number: expected an integer, found a list");
+  EXPECT_EQ(read_error("number: {a: 1}"), "number: expected an integer, found a mapping");
+  EXPECT_EQ(read_error("number: ~"), "number: expected an integer, found null");
+  EXPECT_EQ(read_error("inner: {count: x}"), "inner.count: expected an integer, found 'x'");
+}
+
+TEST(YamlReaderTest, WrongTypeForDouble) {
+  EXPECT_EQ(read_error("value: abc"), "value: expected a number, found 'abc'");
+  EXPECT_EQ(read_error("value: nan"), "value: expected a number, found 'nan'");
+  EXPECT_EQ(read_error("value: .inf"), "value: expected a number, found '.inf'");
+  EXPECT_EQ(read_error("value: 1e999"), "value: expected a number, found '1e999'");
+  EXPECT_EQ(read_error("value: [0.5]"), "value: expected a number, found a list");
+  EXPECT_EQ(read_error("inner: {ratio: fast}"), "inner.ratio: expected a number, found 'fast'");
+}
+
+TEST(YamlReaderTest, WrongTypeForStringAndSection) {
+  EXPECT_EQ(read_error("text: [a, b]"), "text: expected a string, found a list");
+  EXPECT_EQ(read_error("text: {a: b}"), "text: expected a string, found a mapping");
+  EXPECT_EQ(read_error("inner: 5"), "inner: expected a mapping of keys, found '5'");
+  EXPECT_EQ(read_error("inner: [1, 2]"), "inner: expected a mapping of keys, found a list");
+  EXPECT_EQ(read_error("inner: {deep: 3}"), "inner.deep: expected a mapping of keys, found '3'");
+}
+
+TEST(YamlReaderTest, WrongTypeForLists) {
+  EXPECT_EQ(read_error("ints: 5"), "ints: expected a list of integers, found '5'");
+  EXPECT_EQ(read_error("ints: [1, x, 3]"), "ints[1]: expected an integer, found 'x'");
+  EXPECT_EQ(read_error("ints: [1, 2.5]"), "ints[1]: expected an integer, found '2.5'");
+  EXPECT_EQ(read_error("reals: {a: 1}"), "reals: expected a list of numbers, found a mapping");
+  EXPECT_EQ(read_error("reals: [0.5, nope]"), "reals[1]: expected a number, found 'nope'");
+  EXPECT_EQ(read_error("words: hello"), "words: expected a list of strings, found 'hello'");
+  EXPECT_EQ(read_error("words: [a, [b]]"), "words[1]: expected a string, found a list");
+}
+
+TEST(YamlReaderTest, NullGivesEmptyStringAndEmptyLists) {
+  const TestOptions o = read_text("text: ~\nints: null\nreals:\nwords: ~\ninner: {label: null}\n");
+  EXPECT_EQ(o.text, "");
+  EXPECT_TRUE(o.ints.empty());
+  EXPECT_TRUE(o.reals.empty());
+  EXPECT_TRUE(o.words.empty());
+  EXPECT_EQ(o.inner.label, "");
+  EXPECT_EQ(o.number, 7);
+}
+
+TEST(YamlReaderTest, EmptyFlowListGivesEmptyList) {
+  const TestOptions o = read_text("ints: []\nwords: []\n");
+  EXPECT_TRUE(o.ints.empty());
+  EXPECT_TRUE(o.words.empty());
+}
+
+TEST(YamlReaderTest, ErrorsCarryThePrefixGivenToRead) {
+  TestOptions options;
+  try {
+    YamlReader::read(YAML::Load("bogus: 1"), "outer", options);
+    FAIL() << "expected a UserError";
+  } catch (const UserError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("outer.bogus: unknown config key (known keys of outer:", 0), 0u) << e.what();
+  }
+  try {
+    YamlReader::read(YAML::Load("number: x"), "outer", options);
+    FAIL() << "expected a UserError";
+  } catch (const UserError& e) {
+    EXPECT_STREQ(e.what(), "outer.number: expected an integer, found 'x'");
+  }
+}
+
+// ---- --set overrides ---------------------------------------------------------------------
+
+TEST(ApplyOverrideTest, CreatesNestedMapsInAnEmptyTree) {
+  YAML::Node root;
+  apply_override(root, "inner.deep.level=4");
+  ASSERT_TRUE(root.IsMap());
+  ASSERT_TRUE(root["inner"].IsMap());
+  ASSERT_TRUE(root["inner"]["deep"].IsMap());
+  EXPECT_EQ(root["inner"]["deep"]["level"].as<std::string>(), "4");
+  TestOptions o;
+  YamlReader::read(root, "", o);
+  EXPECT_EQ(o.inner.deep.level, 4);
+  EXPECT_EQ(o.inner.count, 3);
+}
+
+TEST(ApplyOverrideTest, ParsesNumbersListsAndNull) {
+  YAML::Node root = YAML::Load("number: 1\n");
+  apply_override(root, "value=0.25");
+  apply_override(root, "ints=[4, 5, 6]");
+  apply_override(root, "reals=[1e-2]");
+  apply_override(root, "words=[p, q]");
+  apply_override(root, "text=");
+  apply_override(root, "flag=true");
+  TestOptions o;
+  YamlReader::read(root, "", o);
+  EXPECT_EQ(o.number, 1);
+  EXPECT_DOUBLE_EQ(o.value, 0.25);
+  EXPECT_EQ(o.ints, (std::vector<int64_t>{4, 5, 6}));
+  EXPECT_EQ(o.reals, (std::vector<double>{0.01}));
+  EXPECT_EQ(o.words, (std::vector<std::string>{"p", "q"}));
+  EXPECT_EQ(o.text, "");
+  EXPECT_TRUE(o.flag);
+}
+
+TEST(ApplyOverrideTest, ValueMayContainEqualsSign) {
+  YAML::Node root;
+  apply_override(root, "text=a=b");
+  TestOptions o;
+  YamlReader::read(root, "", o);
+  EXPECT_EQ(o.text, "a=b");
+}
+
+TEST(ApplyOverrideTest, KeepsSiblingsAndReplacesTheValue) {
+  YAML::Node root = YAML::Load("number: 3\ninner:\n  count: 2\n  ratio: 0.1\n");
+  apply_override(root, "inner.count=9");
+  apply_override(root, "number=11");
+  apply_override(root, "number=12");  // later overrides win
+  TestOptions o;
+  YamlReader::read(root, "", o);
+  EXPECT_EQ(o.number, 12);
+  EXPECT_EQ(o.inner.count, 9);
+  EXPECT_DOUBLE_EQ(o.inner.ratio, 0.1);
+}
+
+TEST(ApplyOverrideTest, FillsANullSection) {
+  YAML::Node root = YAML::Load("inner:\n");
+  apply_override(root, "inner.label=x");
+  TestOptions o;
+  YamlReader::read(root, "", o);
+  EXPECT_EQ(o.inner.label, "x");
+}
+
+TEST(ApplyOverrideTest, RejectsMissingEqualsSign) {
+  YAML::Node root;
+  EXPECT_EQ(override_error(root, "inner.count"), "--set inner.count: expected key.path=value");
+  EXPECT_EQ(override_error(root, "=5"), "--set =5: expected key.path=value");
+  EXPECT_EQ(override_error(root, ""), "--set : expected key.path=value");
+}
+
+TEST(ApplyOverrideTest, RejectsEmptyKeyPartsAndScalarSections) {
+  YAML::Node root = YAML::Load("number: 3\n");
+  EXPECT_EQ(override_error(root, "inner..count=1"), "--set inner..count=1: empty key in 'inner..count'");
+  EXPECT_EQ(override_error(root, "number.x=1"), "--set number.x=1: 'number' is not a section");
+  const std::string bad_yaml = override_error(root, "ints=[1, 2");
+  EXPECT_EQ(bad_yaml.rfind("--set ints=[1, 2: value is not valid YAML", 0), 0u) << bad_yaml;
+}
+
+TEST(ApplyOverrideTest, UnknownKeyFromOverrideIsReportedByTheReader) {
+  YAML::Node root;
+  apply_override(root, "inner.cuont=1");
+  TestOptions o;
+  try {
+    YamlReader::read(root, "", o);
+    FAIL() << "expected a UserError";
+  } catch (const UserError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("inner.cuont: unknown config key", 0), 0u) << e.what();
+  }
+}
+
+// ---- Writing -----------------------------------------------------------------------------
+
+std::string emit(const YAML::Node& node) {
+  YAML::Emitter out;
+  out << node;
+  return out.c_str();
+}
+
+TEST(YamlWriterTest, WritesEveryFieldIncludingDefaults) {
+  const YAML::Node node = YamlWriter::write(TestOptions{});
+  ASSERT_TRUE(node.IsMap());
+  EXPECT_EQ(node.size(), 8u);
+  EXPECT_EQ(node["number"].as<std::string>(), "7");
+  EXPECT_EQ(node["text"].as<std::string>(), "hello");
+  EXPECT_EQ(node["flag"].as<std::string>(), "false");
+  ASSERT_TRUE(node["ints"].IsSequence());
+  EXPECT_EQ(node["ints"].size(), 2u);
+  ASSERT_TRUE(node["inner"]["deep"].IsMap());
+  EXPECT_EQ(node["inner"]["deep"]["level"].as<std::string>(), "1");
+}
+
+TEST(YamlWriterTest, EmptyStringAndListsAreWrittenAsNull) {
+  TestOptions o;
+  o.text.clear();
+  o.ints.clear();
+  o.words.clear();
+  const YAML::Node node = YamlWriter::write(o);
+  EXPECT_TRUE(node["text"].IsNull());
+  EXPECT_TRUE(node["ints"].IsNull());
+  EXPECT_TRUE(node["words"].IsNull());
+}
+
+TEST(YamlWriterTest, RoundTripOfDefaults) {
+  const TestOptions defaults;
+  TestOptions back;
+  back.number = -1;  // must be overwritten by the read
+  back.text = "changed";
+  YamlReader::read(YAML::Load(emit(YamlWriter::write(defaults))), "", back);
+  EXPECT_EQ(back.number, 7);
+  EXPECT_EQ(back.text, "hello");
+  expect_defaults_except_number(back);
+}
+
+TEST(YamlWriterTest, RoundTripOfNonDefaultValues) {
+  TestOptions o;
+  o.flag = true;
+  o.number = 9007199254740993;  // 2^53 + 1: not representable as a double
+  o.value = 0.1;                // needs 17 significant digits to survive
+  o.text = "a: b # not a comment";
+  o.ints = {-3, 0, 1000000000000};
+  o.reals = {1e-7, 3.0, 2.0 / 3.0};
+  o.words = {"x y", "[z]", "p,q"};
+  o.inner.count = 0;
+  o.inner.ratio = -123.456;
+  o.inner.label = "";
+  o.inner.deep.level = 42;
+
+  const std::string text = emit(YamlWriter::write(o));
+  TestOptions back;
+  YamlReader::read(YAML::Load(text), "", back);
+  EXPECT_EQ(back.flag, o.flag) << text;
+  EXPECT_EQ(back.number, o.number) << text;
+  EXPECT_EQ(back.value, o.value) << text;  // exact, not approximate
+  EXPECT_EQ(back.text, o.text) << text;
+  EXPECT_EQ(back.ints, o.ints) << text;
+  EXPECT_EQ(back.reals, o.reals) << text;
+  EXPECT_EQ(back.words, o.words) << text;
+  EXPECT_EQ(back.inner.count, o.inner.count) << text;
+  EXPECT_EQ(back.inner.ratio, o.inner.ratio) << text;
+  EXPECT_EQ(back.inner.label, o.inner.label) << text;
+  EXPECT_EQ(back.inner.deep.level, o.inner.deep.level) << text;
+
+  // Writing what was read gives the same text again.
+  EXPECT_EQ(emit(YamlWriter::write(back)), text);
+}
+
+TEST(YamlWriterTest, RoundTripOfStringsThatLookLikeOtherTypes) {
+  TestOptions o;
+  o.text = "null";  // a string, not a null
+  o.words = {"~", "true", "123"};
+  o.inner.label = "Null";
+  const std::string text = emit(YamlWriter::write(o));
+  TestOptions back;
+  YamlReader::read(YAML::Load(text), "", back);
+  EXPECT_EQ(back.text, "null") << text;
+  EXPECT_EQ(back.words, o.words) << text;
+  EXPECT_EQ(back.inner.label, "Null") << text;
+}
+
+// ---- Files -------------------------------------------------------------------------------
+
+class LoadYamlFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("seqmatchnet_yaml_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string p = (dir_ / name).string();
+    std::ofstream(p) << text;
+    return p;
+  }
+  std::string load_error(const std::string& path) const {
+    try {
+      load_yaml_file(path);
+    } catch (const UserError& e) {
+      return e.what();
+    }
+    return "";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(LoadYamlFileTest, ReadsAMapping) {
+  const YAML::Node node = load_yaml_file(write("ok.yaml", "number: 5\ninner: {count: 2}\n"));
+  TestOptions o;
+  YamlReader::read(node, "", o);
+  EXPECT_EQ(o.number, 5);
+  EXPECT_EQ(o.inner.count, 2);
+}
+
+TEST_F(LoadYamlFileTest, EmptyFileIsAnEmptyMapping) {
+  const YAML::Node node = load_yaml_file(write("empty.yaml", ""));
+  EXPECT_TRUE(node.IsMap());
+  EXPECT_EQ(node.size(), 0u);
+  const YAML::Node comments = load_yaml_file(write("comments.yaml", "# nothing here\n"));
+  EXPECT_TRUE(comments.IsMap());
+}
+
+TEST_F(LoadYamlFileTest, MissingFileNamesThePath) {
+  const std::string path = (dir_ / "absent.yaml").string();
+  EXPECT_EQ(load_error(path), path + ": config file not found");
+}
+
+TEST_F(LoadYamlFileTest, SyntaxErrorNamesThePathAndLine) {
+  const std::string path = write("bad.yaml", "number: 1\ninner: [1, 2\n");
+  const std::string message = load_error(path);
+  EXPECT_EQ(message.rfind(path + ":", 0), 0u) << message;
+  EXPECT_NE(message.find("invalid YAML"), std::string::npos) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+TEST_F(LoadYamlFileTest, TopLevelMustBeAMapping) {
+  const std::string list = write("list.yaml", "- a\n- b\n");
+  EXPECT_EQ(load_error(list), list + ": expected a YAML mapping at the top level");
+  const std::string scalar = write("scalar.yaml", "just text\n");
+  EXPECT_EQ(load_error(scalar), scalar + ": expected a YAML mapping at the top level");
+}
+
+TEST_F(LoadYamlFileTest, AFolderIsNotAConfigFile) {
+  // An ifstream opens a folder without complaint and reads nothing: the config must not be
+  // silently taken as empty (all defaults).
+  const std::string message = load_error(dir_.string());
+  ASSERT_FALSE(message.empty()) << "a folder was accepted as an empty config";
+  EXPECT_EQ(message.rfind(dir_.string() + ":", 0), 0u) << message;
+}
+
+}  // namespace yaml_reader_test
+}  // namespace seqmatchnet

@@ -1,0 +1,310 @@
+#include "seqmatchnet/data/matrix_io.h"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/hdf5_file.h"
+#include "seqmatchnet/data/npy.h"
+
+namespace seqmatchnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+class MatrixIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("seqmatchnet_matrix_io_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string text_file(const std::string& name, const std::string& text) const {
+    std::ofstream(path(name), std::ios::binary) << text;
+    return path(name);
+  }
+  size_t files_in_dir() const {
+    return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
+  }
+
+  fs::path dir_;
+};
+
+// A .npy file as numpy.save writes it (format 1.0).
+void write_raw_npy(const std::string& path, const std::string& descr, const std::string& shape,
+                   const std::string& data) {
+  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
+  header += std::string((64 - (10 + header.size() + 1) % 64) % 64, ' ') + "\n";
+  std::string bytes = "\x93NUMPY\x01";
+  bytes += '\0';
+  bytes += static_cast<char>(header.size() & 0xff);
+  bytes += static_cast<char>(header.size() >> 8);
+  std::ofstream(path, std::ios::binary) << bytes << header << data;
+}
+
+template <typename T>
+std::string raw(const std::vector<T>& values) {
+  std::string bytes(values.size() * sizeof(T), '\0');
+  std::memcpy(bytes.data(), values.data(), bytes.size());
+  return bytes;
+}
+
+template <typename T>
+Matrix<T> matrix(int64_t rows, int64_t cols, std::vector<T> values) {
+  Matrix<T> m(rows, cols);
+  m.values = std::move(values);
+  return m;
+}
+
+template <typename F>
+std::string error_of(F f) {
+  try {
+    f();
+  } catch (const UserError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
+    return message;
+  }
+  ADD_FAILURE() << "expected a UserError";
+  return "";
+}
+
+::testing::AssertionResult contains(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
+}
+
+// ---- Descriptors ----------------------------------------------------------------------------
+
+TEST_F(MatrixIoTest, DescriptorsFromNpyCountZeroRows) {
+  const auto m = matrix<float>(3, 2, {0, 0, 1, 2, 0, 0});
+  write_matrix(path("q.npy"), m);
+  DescriptorStats stats;
+  const Matrix<float> back = read_descriptor_matrix(path("q.npy"), &stats);
+  EXPECT_EQ(back.rows, 3);
+  EXPECT_EQ(back.cols, 2);
+  EXPECT_EQ(back.values, m.values);
+  EXPECT_EQ(stats.zero_rows, 2);
+  EXPECT_EQ(read_descriptor_matrix(path("q.npy")).values, m.values);  // stats are optional
+}
+
+TEST_F(MatrixIoTest, DescriptorsFromHdf5) {
+  const auto m = matrix<float>(2, 3, {1, 2, 3, 4, 5, 6});
+  const std::string spec = path("run.H5") + ":/features/desc";
+  write_matrix(spec, m);
+  DescriptorStats stats;
+  const Matrix<float> back = read_descriptor_matrix(spec, &stats);
+  EXPECT_EQ(back.values, m.values);
+  EXPECT_EQ(stats.zero_rows, 0);
+  EXPECT_EQ(read_descriptor_matrix(path("run.H5")).values, m.values);  // the only dataset
+}
+
+TEST_F(MatrixIoTest, DescriptorsFromFloat16Npy) {
+  write_raw_npy(path("h.npy"), "<f2", "(1, 2)", raw(std::vector<uint16_t>{0x3C00, 0xC100}));
+  EXPECT_EQ(read_descriptor_matrix(path("h.npy")).values, (std::vector<float>{1.0f, -2.5f}));
+}
+
+TEST_F(MatrixIoTest, DescriptorsMustBeFloat) {
+  write_raw_npy(path("q.npy"), "<i4", "(1, 2)", raw(std::vector<int32_t>{1, 2}));
+  const std::string message = error_of([&] { read_descriptor_matrix(path("q.npy")); });
+  EXPECT_TRUE(contains(message, path("q.npy") + ": expected a float16/float32/float64 array, found dtype '<i4'"));
+}
+
+TEST_F(MatrixIoTest, Hdf5IntegerDatasetIsNotDescriptors) {
+  write_matrix(path("i.h5") + ":/desc", matrix<int64_t>(1, 2, {1, 2}));
+  const std::string spec = path("i.h5") + ":/desc";
+  const std::string message = error_of([&] { read_descriptor_matrix(spec); });
+  EXPECT_TRUE(contains(message, spec + ": expected a floating-point dataset, found a 64-bit signed integer dataset"));
+}
+
+TEST_F(MatrixIoTest, DescriptorRowWithNanIsNamed) {
+  auto m = matrix<float>(4, 2, {1, 2, 3, 4, 5, std::nanf(""), 7, 8});
+  write_matrix(path("q.npy"), m);
+  const std::string message = error_of([&] { read_descriptor_matrix(path("q.npy")); });
+  EXPECT_TRUE(contains(message, path("q.npy") + ": row 2 contains NaN or Inf (descriptors must be finite)"));
+}
+
+TEST_F(MatrixIoTest, DescriptorRowWithInfIsNamed) {
+  auto m = matrix<float>(2, 2, {-std::numeric_limits<float>::infinity(), 2, 3, 4});
+  const std::string spec = path("q.h5") + ":/d";
+  write_matrix(spec, m);
+  const std::string message = error_of([&] { read_descriptor_matrix(spec); });
+  EXPECT_TRUE(contains(message, spec + ": row 0 contains NaN or Inf (descriptors must be finite)"));
+}
+
+TEST_F(MatrixIoTest, OneDimensionalDescriptorsAreRejected) {
+  write_raw_npy(path("v.npy"), "<f4", "(3,)", raw(std::vector<float>{1, 2, 3}));
+  const std::string message = error_of([&] { read_descriptor_matrix(path("v.npy")); });
+  EXPECT_TRUE(contains(message, path("v.npy") + ": expected a 2-D [N, D] array, found 1-D [3]"));
+}
+
+TEST_F(MatrixIoTest, EmptyDescriptorsAreRejected) {
+  write_matrix(path("e.npy"), Matrix<float>(0, 8));
+  EXPECT_TRUE(contains(error_of([&] { read_descriptor_matrix(path("e.npy")); }),
+                       "expected a 2-D [N, D] array with N >= 1 and D >= 1, found [0, 8]"));
+}
+
+TEST_F(MatrixIoTest, DescriptorsAreNotReadFromText) {
+  const std::string p = text_file("q.csv", "1,2\n3,4\n");
+  const std::string message = error_of([&] { read_descriptor_matrix(p); });
+  EXPECT_TRUE(contains(message, p + ": descriptors must be a .npy file or an HDF5 dataset"));
+}
+
+TEST_F(MatrixIoTest, UnknownExtensionListsTheAcceptedForms) {
+  const std::string p = text_file("q.mat", "x");
+  const std::string message = error_of([&] { read_descriptor_matrix(p); });
+  EXPECT_TRUE(contains(message, p + ": unsupported file type"));
+  EXPECT_TRUE(contains(message, ".npy"));
+  EXPECT_TRUE(contains(message, "file.h5:/group/name"));
+  EXPECT_TRUE(contains(error_of([&] { read_position_matrix(p); }), ".csv/.txt"));
+}
+
+TEST_F(MatrixIoTest, MissingDescriptorFileNamesTheSpec) {
+  const std::string spec = path("gone.h5") + ":/desc";
+  EXPECT_TRUE(contains(error_of([&] { read_descriptor_matrix(spec); }), spec + ": file not found"));
+  EXPECT_TRUE(contains(error_of([&] { read_descriptor_matrix(path("gone.npy")); }),
+                       path("gone.npy") + ": file not found"));
+}
+
+TEST_F(MatrixIoTest, MissingHdf5DatasetListsWhatExists) {
+  write_matrix(path("x.h5") + ":/a", matrix<float>(1, 1, {1}));
+  const std::string spec = path("x.h5") + ":/desc";
+  const std::string message = error_of([&] { read_descriptor_matrix(spec); });
+  EXPECT_TRUE(contains(message, spec + ": no such dataset (the file holds: /a)"));
+}
+
+// ---- Positions ------------------------------------------------------------------------------
+
+TEST_F(MatrixIoTest, PositionsFromEveryFormat) {
+  const auto m = matrix<double>(2, 2, {500000.5, 4000000.25, 500001.5, 4000001.25});
+  write_matrix(path("p.npy"), m);
+  write_matrix(path("p.h5") + ":/utm", m);
+  const std::string csv = text_file("p.csv", "easting,northing\n500000.5,4000000.25\n500001.5,4000001.25\n");
+  EXPECT_EQ(read_position_matrix(path("p.npy")).values, m.values);
+  EXPECT_EQ(read_position_matrix(path("p.h5") + ":/utm").values, m.values);
+  EXPECT_EQ(read_position_matrix(csv).values, m.values);
+}
+
+TEST_F(MatrixIoTest, IntegerFrameIndicesAreOneColumnPositions) {
+  write_raw_npy(path("idx.npy"), "<i8", "(3,)", raw(std::vector<int64_t>{0, 5, 9}));
+  const Matrix<double> m = read_position_matrix(path("idx.npy"));
+  EXPECT_EQ(m.rows, 3);
+  EXPECT_EQ(m.cols, 1);
+  EXPECT_EQ(m.values, (std::vector<double>{0, 5, 9}));
+}
+
+TEST_F(MatrixIoTest, PositionsWithFiveColumnsAreRejected) {
+  write_matrix(path("p.npy"), Matrix<double>(4, 5, 1.0));
+  const std::string message = error_of([&] { read_position_matrix(path("p.npy")); });
+  EXPECT_TRUE(contains(message,
+                       path("p.npy") + ": expected [N, 1..3] positions (frame index or UTM metres), found [4, 5]"));
+}
+
+TEST_F(MatrixIoTest, NonFinitePositionRowIsNamed) {
+  write_matrix(path("p.npy"), matrix<double>(3, 1, {1, 2, std::numeric_limits<double>::infinity()}));
+  EXPECT_TRUE(contains(error_of([&] { read_position_matrix(path("p.npy")); }),
+                       path("p.npy") + ": row 2 contains NaN or Inf (positions must be finite)"));
+}
+
+TEST_F(MatrixIoTest, TextPositionErrorsNameTheLine) {
+  const std::string p = text_file("pos.csv", "1,2\n3,4\n5,6,7\n");
+  EXPECT_TRUE(contains(error_of([&] { read_position_matrix(p); }), p + ":3: expected 2 numbers like line 1, found 3"));
+}
+
+// ---- Sequence bounds ------------------------------------------------------------------------
+
+TEST_F(MatrixIoTest, SeqBoundsFromEveryFormat) {
+  const auto m = matrix<int64_t>(3, 2, {0, 2, 0, 2, 2, 3});
+  write_matrix(path("b.npy"), m);
+  write_matrix(path("b.hdf5"), m);
+  const std::string txt = text_file("b.txt", "# start end\n0 2\n0 2\n2 3\n");
+  EXPECT_EQ(read_seq_bounds_matrix(path("b.npy")).values, m.values);
+  EXPECT_EQ(read_seq_bounds_matrix(path("b.hdf5")).values, m.values);
+  EXPECT_EQ(read_seq_bounds_matrix(txt).values, m.values);
+  write_matrix(path("f.npy"), matrix<double>(1, 2, {4, 8}));  // integral floats are fine
+  EXPECT_EQ(read_seq_bounds_matrix(path("f.npy")).values, (std::vector<int64_t>{4, 8}));
+}
+
+TEST_F(MatrixIoTest, SeqBoundsWithStartNotBeforeEndNameTheRow) {
+  write_matrix(path("b.npy"), matrix<int64_t>(5, 2, {0, 2, 0, 2, 2, 4, 2, 4, 10, 10}));
+  const std::string message = error_of([&] { read_seq_bounds_matrix(path("b.npy")); });
+  EXPECT_TRUE(contains(message, path("b.npy") + ": row 4: expected 0 <= start < end, found start 10, end 10"));
+}
+
+TEST_F(MatrixIoTest, SeqBoundsWithNegativeStartAreRejected) {
+  const std::string spec = path("b.h5") + ":/bounds";
+  write_matrix(spec, matrix<int64_t>(2, 2, {0, 1, -1, 2}));
+  EXPECT_TRUE(contains(error_of([&] { read_seq_bounds_matrix(spec); }),
+                       spec + ": row 1: expected 0 <= start < end, found start -1, end 2"));
+}
+
+TEST_F(MatrixIoTest, SeqBoundsMustHaveTwoColumns) {
+  write_matrix(path("b.npy"), Matrix<int64_t>(3, 3, 1));
+  EXPECT_TRUE(contains(error_of([&] { read_seq_bounds_matrix(path("b.npy")); }),
+                       path("b.npy") + ": expected [N, 2] sequence bounds (start, end) with N >= 1, found [3, 3]"));
+  write_raw_npy(path("v.npy"), "<i8", "(2,)", raw(std::vector<int64_t>{0, 2}));
+  EXPECT_TRUE(contains(error_of([&] { read_seq_bounds_matrix(path("v.npy")); }), "found 1-D [2]"));
+}
+
+TEST_F(MatrixIoTest, SeqBoundsMustBeIntegral) {
+  const std::string p = text_file("b.csv", "0,2\n2,3.5\n");
+  EXPECT_TRUE(contains(error_of([&] { read_seq_bounds_matrix(p); }), p + ": element (1, 1) is 3.5, expected an integer"));
+  write_matrix(path("b.npy"), matrix<double>(1, 2, {0.5, 2}));
+  EXPECT_TRUE(contains(error_of([&] { read_seq_bounds_matrix(path("b.npy")); }),
+                       path("b.npy") + ": element (0, 0) is 0.5, expected an integer"));
+}
+
+// ---- Writing --------------------------------------------------------------------------------
+
+TEST_F(MatrixIoTest, WriteMatrixRoundTripsEveryType) {
+  const auto f = matrix<float>(1, 2, {0.25f, -8.0f});
+  const auto d = matrix<double>(2, 1, {0.1, 1e200});
+  const auto i = matrix<int64_t>(1, 3, {-1, 0, int64_t{1} << 60});
+  write_matrix(path("f.npy"), f);
+  write_matrix(path("d.npy"), d);
+  write_matrix(path("i.npy"), i);
+  write_matrix(path("all.h5") + ":/f", f);  // each write replaces the file
+  EXPECT_EQ(read_npy_float32(path("f.npy")).values, f.values);
+  EXPECT_EQ(read_npy_float64(path("d.npy")).values, d.values);
+  EXPECT_EQ(read_npy_int64(path("i.npy")).values, i.values);
+  EXPECT_EQ(read_hdf5_float32({path("all.h5"), "/f"}).values, f.values);
+  write_matrix(path("d.h5"), d);
+  write_matrix(path("i.h5") + ":g/i", i);
+  EXPECT_EQ(read_hdf5_float64({path("d.h5"), "/data"}).values, d.values);
+  EXPECT_EQ(read_hdf5_int64({path("i.h5"), "/g/i"}).values, i.values);
+}
+
+TEST_F(MatrixIoTest, WriteToTextIsRefused) {
+  const std::string p = path("out.csv");
+  const std::string message = error_of([&] { write_matrix(p, Matrix<double>(1, 1, 1.0)); });
+  EXPECT_TRUE(contains(message, p + ": cannot write this file type; expected a .npy file or an HDF5 dataset"));
+  EXPECT_EQ(files_in_dir(), 0u);
+}
+
+TEST_F(MatrixIoTest, WriteIntoMissingFolderLeavesNothingBehind) {
+  const std::string npy = path("missing/out.npy");
+  const std::string h5 = path("missing/out.h5") + ":/d";
+  EXPECT_TRUE(contains(error_of([&] { write_matrix(npy, Matrix<float>(2, 2, 1.0f)); }), npy + ": cannot write"));
+  EXPECT_TRUE(contains(error_of([&] { write_matrix(h5, Matrix<int64_t>(2, 2, 1)); }), h5 + ": cannot write"));
+  EXPECT_EQ(files_in_dir(), 0u);
+}
+
+}  // namespace
+}  // namespace seqmatchnet

@@ -1,0 +1,447 @@
+// The route simulator: shapes, determinism, geometry, sequence bounds, corruption, aliasing,
+// option checking, and the calibration the rest of the product relies on (raw single-frame
+// matching is hard, sequence matching helps, a linear map shared by both traversals helps more).
+
+#include "seqmatchnet/data/simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "seqmatchnet/common/error.h"
+
+namespace seqmatchnet {
+namespace {
+
+using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The configuration the test suite uses elsewhere: small and fast.
+SimulatorOptions small_options() {
+  SimulatorOptions o;
+  o.dim = 64;
+  o.reference_frames = 2000;
+  return o;
+}
+
+// Everything but place appearance switched off, so that structure shows in raw distances.
+SimulatorOptions clean_options() {
+  SimulatorOptions o = small_options();
+  o.noise = 0.05;
+  o.condition_strength = 0.0;
+  o.appearance_change = 0.0;
+  o.distortion = 0.0;
+  o.gain_jitter = 0.0;
+  o.corrupt_prob = 0.0;
+  o.aliasing = 0.0;
+  return o;
+}
+
+RowMatrixXf to_eigen(const Matrix<float>& m) {
+  return Eigen::Map<const RowMatrixXf>(m.values.data(), m.rows, m.cols);
+}
+
+double position_distance(const Matrix<double>& a, int64_t i, const Matrix<double>& b, int64_t j) {
+  return std::hypot(a(i, 0) - b(j, 0), a(i, 1) - b(j, 1));
+}
+
+double descriptor_distance(const Matrix<float>& a, int64_t i, const Matrix<float>& b, int64_t j) {
+  double d2 = 0.0;
+  for (int64_t c = 0; c < a.cols; ++c) {
+    const double diff = static_cast<double>(a(i, c)) - b(j, c);
+    d2 += diff * diff;
+  }
+  return std::sqrt(d2);
+}
+
+// ---- Brute-force sequence matching, as the product evaluates it -----------------------------
+
+// Start of the window of length L centred on each frame, shifted inward at its bound.
+std::vector<int64_t> window_starts(const Matrix<int64_t>& bounds, int64_t L) {
+  std::vector<int64_t> s(static_cast<size_t>(bounds.rows));
+  for (int64_t i = 0; i < bounds.rows; ++i) {
+    s[i] = std::clamp(i - L / 2, bounds(i, 0), bounds(i, 1) - L);
+  }
+  return s;
+}
+
+struct Retrieval {
+  double recall_at_1 = 0.0;  // share of queries whose best reference frame is within the radius
+  double far_share = 0.0;    // share of queries whose best reference frame is > 100 m away
+};
+
+// Rows of r and q must be unit-norm. Sequence distance: mean over t of ||r_{s_i+t} - q_{s_j+t}||.
+Retrieval retrieve(const RowMatrixXf& r, const RowMatrixXf& q, const SimulatedTraversal& ref,
+                   const SimulatedTraversal& query, int64_t L, double radius) {
+  const Eigen::MatrixXf dist = (2.0f - 2.0f * (q * r.transpose()).array()).max(0.0f).sqrt().matrix();
+  const std::vector<int64_t> sr = window_starts(ref.seq_bounds, L);
+  const std::vector<int64_t> sq = window_starts(query.seq_bounds, L);
+  int64_t correct = 0, far = 0;
+  for (int64_t j = 0; j < q.rows(); ++j) {
+    double best = std::numeric_limits<double>::infinity();
+    int64_t best_i = -1;
+    for (int64_t i = 0; i < r.rows(); ++i) {
+      double d = 0.0;
+      for (int64_t t = 0; t < L; ++t) d += dist(sq[j] + t, sr[i] + t);
+      if (d < best) best = d, best_i = i;
+    }
+    const double error = position_distance(ref.positions, best_i, query.positions, j);
+    correct += error <= radius;
+    far += error > 100.0;
+  }
+  return {static_cast<double>(correct) / q.rows(), static_cast<double>(far) / q.rows()};
+}
+
+// The "oracle" linear map, fitted on both traversals and applied to both: centre, project out
+// the top `rank` principal directions (where the condition component lives), re-normalise.
+void remove_top_principal_directions(RowMatrixXf& r, RowMatrixXf& q, int64_t rank) {
+  RowMatrixXf all(r.rows() + q.rows(), r.cols());
+  all << r, q;
+  const Eigen::RowVectorXf mean = all.colwise().mean();
+  all.rowwise() -= mean;
+  const Eigen::MatrixXd covariance = (all.transpose() * all).cast<double>() / static_cast<double>(all.rows());
+  // Singular vectors of the (symmetric PSD) covariance, largest first.
+  const Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner> svd(covariance, Eigen::ComputeFullV);
+  const Eigen::MatrixXf top = svd.matrixV().leftCols(rank).cast<float>();
+  const Eigen::MatrixXf projection = Eigen::MatrixXf::Identity(r.cols(), r.cols()) - top * top.transpose();
+  r = (r.rowwise() - mean) * projection;
+  q = (q.rowwise() - mean) * projection;
+  r.rowwise().normalize();
+  q.rowwise().normalize();
+}
+
+// ---- Determinism and shapes -------------------------------------------------------------------
+
+template <typename T>
+bool same_bytes(const Matrix<T>& a, const Matrix<T>& b) {
+  return a.rows == b.rows && a.cols == b.cols &&
+         std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(T)) == 0;
+}
+
+TEST(SimulatorTest, SameSeedGivesIdenticalBytes) {
+  const SimulatorOptions o = small_options();
+  const SimulatedRoute a = simulate_route(o);
+  const SimulatedRoute b = simulate_route(o);
+  EXPECT_TRUE(same_bytes(a.reference.descriptors, b.reference.descriptors));
+  EXPECT_TRUE(same_bytes(a.reference.positions, b.reference.positions));
+  EXPECT_TRUE(same_bytes(a.reference.seq_bounds, b.reference.seq_bounds));
+  EXPECT_TRUE(same_bytes(a.query.descriptors, b.query.descriptors));
+  EXPECT_TRUE(same_bytes(a.query.positions, b.query.positions));
+  EXPECT_TRUE(same_bytes(a.query.seq_bounds, b.query.seq_bounds));
+}
+
+TEST(SimulatorTest, DifferentSeedGivesDifferentRoute) {
+  SimulatorOptions o = small_options();
+  const SimulatedRoute a = simulate_route(o);
+  o.seed = 2;
+  const SimulatedRoute b = simulate_route(o);
+  EXPECT_FALSE(same_bytes(a.reference.descriptors, b.reference.descriptors));
+  EXPECT_FALSE(same_bytes(a.reference.positions, b.reference.positions));
+  EXPECT_FALSE(same_bytes(a.query.positions, b.query.positions));
+}
+
+TEST(SimulatorTest, ChangingOneKnobKeepsOtherRandomStreams) {
+  SimulatorOptions o = small_options();
+  const SimulatedRoute a = simulate_route(o);
+  o.corrupt_prob = 0.3;
+  const SimulatedRoute b = simulate_route(o);
+  EXPECT_TRUE(same_bytes(a.reference.positions, b.reference.positions));
+  EXPECT_TRUE(same_bytes(a.query.positions, b.query.positions));
+  EXPECT_FALSE(same_bytes(a.query.descriptors, b.query.descriptors));
+}
+
+TEST(SimulatorTest, ShapesFollowOptions) {
+  const SimulatorOptions o = small_options();
+  const SimulatedRoute r = simulate_route(o);
+  EXPECT_EQ(r.reference.descriptors.rows, o.reference_frames);
+  EXPECT_EQ(r.reference.descriptors.cols, o.dim);
+  EXPECT_EQ(r.query.descriptors.cols, o.dim);
+  // The query drives the route minus the offset, with speed jitter averaging out.
+  const double expected = (o.route_length() - o.query_offset) / o.frame_spacing;
+  EXPECT_NEAR(static_cast<double>(r.query.descriptors.rows), expected, 0.1 * expected);
+  for (const SimulatedTraversal* t : {&r.reference, &r.query}) {
+    EXPECT_EQ(t->positions.rows, t->descriptors.rows);
+    EXPECT_EQ(t->positions.cols, 2);
+    EXPECT_EQ(t->seq_bounds.rows, t->descriptors.rows);
+    EXPECT_EQ(t->seq_bounds.cols, 2);
+  }
+}
+
+void expect_rows_normalised(const Matrix<float>& m) {
+  for (int64_t i = 0; i < m.rows; ++i) {
+    double norm2 = 0.0;
+    for (int64_t c = 0; c < m.cols; ++c) norm2 += static_cast<double>(m(i, c)) * m(i, c);
+    ASSERT_NEAR(std::sqrt(norm2), 1.0, 1e-5) << "row " << i;
+  }
+}
+
+TEST(SimulatorTest, RowsAreL2NormalisedAtAnyDimension) {
+  for (const int64_t dim : {int64_t{8}, int64_t{64}, int64_t{128}, int64_t{4096}}) {
+    SimulatorOptions o;
+    o.dim = dim;
+    o.condition_rank = std::min<int64_t>(4, dim / 2);
+    o.reference_frames = dim == 4096 ? 200 : 1000;
+    o.corrupt_prob = 0.2;
+    const SimulatedRoute r = simulate_route(o);
+    EXPECT_EQ(r.reference.descriptors.cols, dim);
+    expect_rows_normalised(r.reference.descriptors);
+    expect_rows_normalised(r.query.descriptors);
+  }
+}
+
+// ---- Geometry -----------------------------------------------------------------------------------
+
+TEST(SimulatorTest, ReferenceFramesAreFrameSpacingApart) {
+  for (const double spacing : {2.0, 5.0}) {
+    SimulatorOptions o = small_options();
+    o.frame_spacing = spacing;
+    const Matrix<double> p = simulate_route(o).reference.positions;
+    for (int64_t i = 1; i < p.rows; ++i) {
+      ASSERT_NEAR(position_distance(p, i - 1, p, i), spacing, 0.01 * spacing) << "frame " << i;
+    }
+    // UTM-like coordinates, not a route around (0, 0).
+    EXPECT_GT(std::abs(p(0, 0)), 1e5);
+    EXPECT_GT(std::abs(p(0, 1)), 1e5);
+  }
+}
+
+TEST(SimulatorTest, QueryFramesAreOffsetButAlwaysNearAReferenceFrame) {
+  const SimulatorOptions o = small_options();
+  const SimulatedRoute r = simulate_route(o);
+  const Matrix<double>& ref = r.reference.positions;
+  const Matrix<double>& query = r.query.positions;
+  int64_t displaced = 0;
+  for (int64_t k = 0; k < std::min(ref.rows, query.rows); ++k) {
+    displaced += position_distance(ref, k, query, k) > o.frame_spacing;
+  }
+  EXPECT_GT(displaced, 0.9 * static_cast<double>(query.rows));
+  for (int64_t j = 0; j < query.rows; ++j) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int64_t i = 0; i < ref.rows; ++i) nearest = std::min(nearest, position_distance(ref, i, query, j));
+    ASSERT_LE(nearest, o.frame_spacing) << "query frame " << j;
+  }
+}
+
+// ---- Sequence bounds ----------------------------------------------------------------------------
+
+// Bounds hold their frame, are shared by all frames of a segment, and tile [0, N).
+int64_t count_partition_segments(const Matrix<int64_t>& b) {
+  int64_t segments = 0;
+  int64_t expected_start = 0;
+  for (int64_t i = 0; i < b.rows; ++i) {
+    EXPECT_LE(b(i, 0), i);
+    EXPECT_LT(i, b(i, 1));
+    if (i == b(i, 0)) {
+      EXPECT_EQ(b(i, 0), expected_start);
+      expected_start = b(i, 1);
+      ++segments;
+    } else {
+      EXPECT_EQ(b(i, 0), b(i - 1, 0));
+      EXPECT_EQ(b(i, 1), b(i - 1, 1));
+    }
+  }
+  EXPECT_EQ(expected_start, b.rows);
+  return segments;
+}
+
+TEST(SimulatorTest, OneSequenceCoversTheWholeTraversal) {
+  const SimulatedRoute r = simulate_route(small_options());
+  for (const SimulatedTraversal* t : {&r.reference, &r.query}) {
+    for (int64_t i = 0; i < t->seq_bounds.rows; ++i) {
+      ASSERT_EQ(t->seq_bounds(i, 0), 0);
+      ASSERT_EQ(t->seq_bounds(i, 1), t->seq_bounds.rows);
+    }
+  }
+}
+
+TEST(SimulatorTest, SequenceBoundsPartitionIntoNumSequences) {
+  SimulatorOptions o = small_options();
+  o.num_sequences = 7;
+  const SimulatedRoute r = simulate_route(o);
+  for (const SimulatedTraversal* t : {&r.reference, &r.query}) {
+    EXPECT_EQ(count_partition_segments(t->seq_bounds), 7);
+    for (int64_t i = 0; i < t->seq_bounds.rows; ++i) {
+      ASSERT_GE(t->seq_bounds(i, 1) - t->seq_bounds(i, 0), 20);  // room for windows
+    }
+  }
+}
+
+// ---- Corruption and aliasing ---------------------------------------------------------------------
+
+// Frames far from both neighbours: with noise and conditions off, neighbours 2 m apart look
+// alike (distance ~0.2) and a corrupted frame looks like nothing nearby (~1.2).
+int64_t count_outlier_frames(const Matrix<float>& d) {
+  int64_t outliers = 0;
+  for (int64_t i = 1; i + 1 < d.rows; ++i) {
+    outliers += descriptor_distance(d, i, d, i - 1) > 0.8 && descriptor_distance(d, i, d, i + 1) > 0.8;
+  }
+  return outliers;
+}
+
+TEST(SimulatorTest, CorruptedFrameShareIsNearCorruptProb) {
+  SimulatorOptions o = clean_options();
+  EXPECT_EQ(count_outlier_frames(simulate_route(o).reference.descriptors), 0);
+  const double p = 0.2;
+  o.corrupt_prob = p;
+  const SimulatedRoute r = simulate_route(o);
+  // Outliers: the corrupted frames, plus clean frames both of whose neighbours are corrupted.
+  const double expected = p + (1.0 - p) * p * p;
+  for (const SimulatedTraversal* t : {&r.reference, &r.query}) {
+    const double share = static_cast<double>(count_outlier_frames(t->descriptors)) / (t->descriptors.rows - 2);
+    EXPECT_NEAR(share, expected, 0.03);  // ~3 standard deviations at N = 2000
+  }
+}
+
+// Reference frames with a look-alike more than 100 m away.
+int64_t count_far_look_alikes(const SimulatedTraversal& t) {
+  int64_t frames = 0;
+  for (int64_t i = 0; i < t.descriptors.rows; ++i) {
+    for (int64_t j = 0; j < t.descriptors.rows; ++j) {
+      if (position_distance(t.positions, i, t.positions, j) > 100.0 &&
+          descriptor_distance(t.descriptors, i, t.descriptors, j) < 0.5) {
+        ++frames;
+        break;
+      }
+    }
+  }
+  return frames;
+}
+
+TEST(SimulatorTest, AliasingCreatesFarApartLookAlikes) {
+  SimulatorOptions o = clean_options();
+  EXPECT_EQ(count_far_look_alikes(simulate_route(o).reference), 0);
+  o.aliasing = 0.25;
+  const int64_t look_alikes = count_far_look_alikes(simulate_route(o).reference);
+  // Copies cover ~25% of the route; their flat middle (and its sources) is several percent.
+  EXPECT_GT(look_alikes, o.reference_frames / 20);
+}
+
+// ---- Option checking ----------------------------------------------------------------------------
+
+template <typename T>
+void expect_rejected(const std::string& key, T SimulatorOptions::*field, T bad) {
+  SimulatorOptions o;
+  o.*field = bad;
+  try {
+    o.check("data.synthetic");
+    ADD_FAILURE() << key << " = " << bad << " was accepted";
+  } catch (const UserError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.rfind("data.synthetic." + key + ": expected ", 0), 0u) << message;
+    EXPECT_NE(message.find(", got "), std::string::npos) << message;
+  }
+}
+
+TEST(SimulatorTest, CheckAcceptsDefaults) {
+  EXPECT_NO_THROW(SimulatorOptions().check("data.synthetic"));
+  EXPECT_NO_THROW(small_options().check("data.synthetic"));
+}
+
+TEST(SimulatorTest, CheckRejectsEachBadValueNamingItsKey) {
+  using O = SimulatorOptions;
+  expect_rejected<int64_t>("reference_frames", &O::reference_frames, 5);
+  expect_rejected<int64_t>("dim", &O::dim, 1);
+  expect_rejected<int64_t>("latent_dim", &O::latent_dim, 1);
+  expect_rejected<int64_t>("latent_dim", &O::latent_dim, 5000);
+  expect_rejected<double>("frame_spacing", &O::frame_spacing, 0.0);
+  expect_rejected<double>("frame_spacing", &O::frame_spacing, std::nan(""));
+  expect_rejected<double>("speed_jitter", &O::speed_jitter, 0.95);
+  expect_rejected<double>("query_offset", &O::query_offset, -1.0);
+  expect_rejected<double>("query_offset", &O::query_offset, 3000.0);  // > route length / 2
+  expect_rejected<double>("lateral_offset", &O::lateral_offset, 0.6);
+  expect_rejected<double>("appearance_length", &O::appearance_length, 0.1);
+  expect_rejected<double>("aliasing", &O::aliasing, 0.6);
+  expect_rejected<double>("alias_length", &O::alias_length, 0.0);
+  expect_rejected<double>("alias_similarity", &O::alias_similarity, 1.1);
+  expect_rejected<int64_t>("condition_rank", &O::condition_rank, 33);  // > min(128, 64) / 2
+  expect_rejected<int64_t>("condition_rank", &O::condition_rank, -1);
+  expect_rejected<double>("condition_strength", &O::condition_strength, -0.5);
+  expect_rejected<double>("condition_length", &O::condition_length, 0.2);
+  expect_rejected<double>("appearance_change", &O::appearance_change, -0.1);
+  expect_rejected<double>("distortion", &O::distortion, 1.5);
+  expect_rejected<double>("gain_jitter", &O::gain_jitter, -1.0);
+  expect_rejected<double>("noise", &O::noise, std::numeric_limits<double>::infinity());
+  expect_rejected<double>("corrupt_prob", &O::corrupt_prob, 1.5);
+  expect_rejected<int64_t>("num_sequences", &O::num_sequences, 0);
+  expect_rejected<int64_t>("num_sequences", &O::num_sequences, 151);  // > 3000 / 20
+}
+
+TEST(SimulatorTest, CheckMessageReadsAsDocumented) {
+  SimulatorOptions o;
+  o.dim = 1;
+  try {
+    o.check("data.synthetic");
+    FAIL() << "dim = 1 was accepted";
+  } catch (const UserError& e) {
+    EXPECT_STREQ(e.what(), "data.synthetic.dim: expected an integer in [2, 16384], got 1");
+  }
+}
+
+TEST(SimulatorTest, SimulateRouteChecksItsOptions) {
+  SimulatorOptions o = small_options();
+  o.corrupt_prob = -0.1;
+  EXPECT_THROW(simulate_route(o), UserError);
+}
+
+// Every key once, in declaration order, with the types the config reader understands.
+struct KeyCollector {
+  std::vector<std::string> keys;
+  void operator()(const char* key, int64_t&) { keys.emplace_back(key); }
+  void operator()(const char* key, double&) { keys.emplace_back(key); }
+};
+
+TEST(SimulatorTest, VisitFieldsListsEveryKeyOnce) {
+  SimulatorOptions o;
+  KeyCollector c;
+  o.visit_fields(c);
+  const std::set<std::string> unique(c.keys.begin(), c.keys.end());
+  EXPECT_EQ(unique.size(), c.keys.size());
+  for (const char* key : {"seed", "reference_frames", "dim", "frame_spacing", "speed_jitter", "query_offset",
+                          "appearance_length", "aliasing", "condition_rank", "condition_strength", "distortion",
+                          "gain_jitter", "noise", "corrupt_prob", "num_sequences"}) {
+    EXPECT_EQ(unique.count(key), 1u) << key;
+  }
+}
+
+// ---- Calibration ----------------------------------------------------------------------------------
+
+// On the test configuration, for two seeds:
+//  (a) raw single-frame Recall@1 is low but not hopeless;
+//  (b) raw sequence matching (L = 5) is clearly better, but far from solved;
+//  (c) a linear map shared by both traversals (projecting out the condition subspace) leaves a
+//      lot to gain over raw sequence matching: the headroom a learnt transform can take;
+//  (d) single-frame errors include gross ones (aliasing, conditions): > 100 m off.
+TEST(SimulatorTest, CalibrationLeavesRoomForSequencesAndLearning) {
+  for (const int64_t seed : {int64_t{1}, int64_t{2}}) {
+    SimulatorOptions o = small_options();
+    o.seed = seed;
+    const SimulatedRoute route = simulate_route(o);
+    RowMatrixXf r = to_eigen(route.reference.descriptors);
+    RowMatrixXf q = to_eigen(route.query.descriptors);
+    const double radius = 2.0 * o.frame_spacing;
+    const Retrieval single = retrieve(r, q, route.reference, route.query, 1, radius);
+    const Retrieval sequence = retrieve(r, q, route.reference, route.query, 5, radius);
+    remove_top_principal_directions(r, q, o.condition_rank);
+    const Retrieval oracle = retrieve(r, q, route.reference, route.query, 5, radius);
+    RecordProperty("seed" + std::to_string(seed) + "_raw_L1", std::to_string(single.recall_at_1));
+    RecordProperty("seed" + std::to_string(seed) + "_raw_L5", std::to_string(sequence.recall_at_1));
+    RecordProperty("seed" + std::to_string(seed) + "_oracle_L5", std::to_string(oracle.recall_at_1));
+
+    EXPECT_GE(single.recall_at_1, 0.15) << "seed " << seed;                          // (a)
+    EXPECT_LE(single.recall_at_1, 0.45) << "seed " << seed;
+    EXPECT_GE(sequence.recall_at_1, single.recall_at_1 + 0.15) << "seed " << seed;  // (b)
+    EXPECT_LE(sequence.recall_at_1, 0.8) << "seed " << seed;
+    EXPECT_GE(oracle.recall_at_1, sequence.recall_at_1 + 0.1) << "seed " << seed;   // (c)
+    EXPECT_GT(single.far_share, 0.05) << "seed " << seed;                           // (d)
+  }
+}
+
+}  // namespace
+}  // namespace seqmatchnet

@@ -1,0 +1,107 @@
+// End to end on the embedded simulator: training with sequence-matching loss and mining beats
+// the raw descriptors, and an interrupted run resumed from its checkpoint ends exactly where an
+// uninterrupted one does.
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/train/trainer.h"
+
+namespace seqmatchnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+TrainerInputs small_route_inputs(const Dataset& data, const std::string& dir) {
+  TrainerInputs in;
+  in.data = &data;
+  in.data_options.source = "synthetic";
+  in.data_options.synthetic.seed = 7;
+  in.data_options.synthetic.reference_frames = 2000;
+  in.data_options.synthetic.dim = 64;
+  in.data_options.splits.train = {{0, 1400}, {0, 1400}};
+  in.data_options.splits.test = {{1400, 2000}, {1400, 1990}};
+  in.data_options.radius.eval = 4;
+  in.data_options.radius.train_positive = 4;
+  in.data_options.radius.train_negative = 20;
+  in.train.seq_len = 5;
+  in.train.epochs = 3;
+  in.train.optimizer = "adam";
+  in.train.lr = 0.0005;
+  in.train.weight_decay = 0;
+  in.eval.seq_len = 5;
+  in.seed = 123;
+  in.run_dir = dir;
+  return in;
+}
+
+struct TrainSynthetic : ::testing::Test {
+  void SetUp() override {
+    root = fs::temp_directory_path() / ("seqmatchnet_train_" + std::to_string(::getpid()));
+    fs::create_directories(root);
+  }
+  void TearDown() override { fs::remove_all(root); }
+  fs::path root;
+};
+
+// Margin stated in the spirit: at L = 5 on this fixed seed, the trained transform must
+// lift test Recall@1 by at least 0.05 over the raw descriptors.
+TEST_F(TrainSynthetic, SeqMatchTrainingBeatsRawDescriptorsAtL5) {
+  DataOptions options = small_route_inputs(Dataset{}, "").data_options;
+  const Dataset data = load_dataset(options);
+  const TrainerInputs in = small_route_inputs(data, (root / "run").string());
+  const TrainReport report = train_model(in);
+  ASSERT_TRUE(report.test && report.raw_sequence_test && report.raw_single_test);
+  const double raw1 = report.raw_sequence_test->at(1), trained1 = report.test->at(1);
+  std::printf("raw L=1 R@1 %.3f, raw L=5 R@1 %.3f, trained L=5 R@1 %.3f\n", report.raw_single_test->at(1), raw1,
+              trained1);
+  EXPECT_GT(report.raw_sequence_test->at(1), report.raw_single_test->at(1));  // sequence matching helps
+  EXPECT_GE(trained1, raw1 + 0.05);
+  EXPECT_EQ(report.history.size(), 3u);
+  EXPECT_TRUE(fs::exists(root / "run/checkpoints/best.pt"));
+  EXPECT_TRUE(fs::exists(root / "run/checkpoints/last.pt"));
+  for (const auto& entry : fs::directory_iterator(root / "run/checkpoints")) {
+    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << "temporary file left: " << entry.path();
+  }
+}
+
+TEST_F(TrainSynthetic, ResumeEqualsUninterruptedRun) {
+  DataOptions options = small_route_inputs(Dataset{}, "").data_options;
+  options.synthetic.reference_frames = 600;
+  options.synthetic.dim = 16;
+  options.splits.train = {{0, 400}, {0, 400}};
+  options.splits.test = {{400, 600}, {400, 590}};
+  const Dataset data = load_dataset(options);
+
+  TrainerInputs full = small_route_inputs(data, (root / "full").string());
+  full.data_options = options;
+  full.train.cache_refresh = 150;  // several refreshes per epoch
+  full.train.epochs = 3;
+  train_model(full);
+
+  TrainerInputs first = full;
+  first.run_dir = (root / "resumed").string();
+  first.train.epochs = 2;  // "interrupted" after epoch 2
+  train_model(first);
+  TrainerInputs rest = first;
+  rest.train.epochs = 3;
+  rest.resume = true;
+  const TrainReport resumed = train_model(rest);
+  EXPECT_EQ(resumed.history.size(), 3u);
+
+  LoadedCheckpoint a = load_checkpoint((root / "full/checkpoints/last.pt").string());
+  LoadedCheckpoint b = load_checkpoint((root / "resumed/checkpoints/last.pt").string());
+  EXPECT_EQ(a.state.epoch, 3);
+  EXPECT_EQ(b.state.epoch, 3);
+  EXPECT_TRUE(torch::allclose(a.model->linear()->weight, b.model->linear()->weight, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(a.model->linear()->bias, b.model->linear()->bias, 1e-5, 1e-6));
+  // And training moved the weights away from the identity start.
+  EXPECT_GT((a.model->linear()->weight - torch::eye(16)).abs().max().item<double>(), 1e-3);
+}
+
+}  // namespace
+}  // namespace seqmatchnet
