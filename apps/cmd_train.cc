@@ -1,11 +1,13 @@
 // seqmatchnet train CONFIG [--set key=value]... [--out DIR] [--resume DIR]
 
+#include <filesystem>
 #include <iostream>
 
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
+#include "seqmatchnet/common/error.h"
 #include "seqmatchnet/train/trainer.h"
 
 namespace seqmatchnet::cli {
@@ -21,6 +23,13 @@ struct TrainArgs {
 
 int run_train(const TrainArgs& args) {
   const bool resume = !args.resume.empty();
+  if (resume) {
+    // Checked before the run folder is set up, so that a mistyped --resume leaves no empty run behind.
+    const std::string last = (std::filesystem::path(args.resume) / "checkpoints" / "last.pt").string();
+    if (!std::filesystem::is_regular_file(last)) {
+      throw UserError(last + ": checkpoint not found (--resume expects the folder of an interrupted train run)");
+    }
+  }
   ExperimentSetup setup = setup_experiment(args.config, args.overrides, resume ? args.resume : args.out, "train");
   const Dataset data = load_dataset(setup.options.data);
   TrainerInputs inputs;

@@ -2,6 +2,7 @@
 // A plain row-major 2-D array: what the file readers and the simulator produce, before the
 // data becomes a torch::Tensor. Kept free of LibTorch so that I/O and simulation compile fast.
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 

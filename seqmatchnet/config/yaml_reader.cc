@@ -142,9 +142,18 @@ YAML::Node to_node(const std::vector<double>& v) { return list_node(v); }
 YAML::Node to_node(const std::vector<std::string>& v) { return list_node(v); }
 
 void reject_unknown_keys(const YAML::Node& node, const std::string& prefix, const std::vector<std::string>& known) {
+  std::vector<std::string> seen;
   for (const auto& entry : node) {
     const std::string key = entry.first.as<std::string>();
-    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    if (std::find(known.begin(), known.end(), key) != known.end()) {
+      // yaml-cpp keeps duplicate keys and lookups return the first: a second `train:` section
+      // would be ignored without a word.
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
+        throw UserError(config_key(prefix, key) + ": given twice, expected each key once");
+      }
+      seen.push_back(key);
+      continue;
+    }
     std::ostringstream names;
     for (size_t i = 0; i < known.size(); ++i) names << (i ? ", " : "") << known[i];
     throw UserError(config_key(prefix, key) + ": unknown config key (known keys" +

@@ -54,7 +54,7 @@ struct SimulatorOptions {
   int64_t dim = 128;                // descriptor dimension D
   int64_t latent_dim = 64;          // dimension of the latent appearance space (capped at dim)
   double frame_spacing = 2.0;       // metres between consecutive reference frames
-  double speed_jitter = 0.25;       // query frames per metre vary smoothly within (1 +- this) / frame_spacing
+  double speed_jitter = 0.25;       // query frames per metre vary smoothly within (1 +- this) of the mean
   double query_offset = 7.0;        // query starts this far along the route, in metres
   double lateral_offset = 0.25;     // query drives up to this many frame spacings beside the path
   double appearance_length = 10.0;  // metres between appearance knots: how fast places change
@@ -111,7 +111,7 @@ struct SimulatedTraversal {
 
 struct SimulatedRoute {
   SimulatedTraversal reference;  // reference_frames frames, frame_spacing apart along the route
-  SimulatedTraversal query;      // about as many frames (the route minus query_offset)
+  SimulatedTraversal query;      // floor((route_length - query_offset) / frame_spacing) + 1 frames
 };
 
 // Simulates both traversals. Calls options.check("data.synthetic") first.

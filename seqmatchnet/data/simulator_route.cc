@@ -60,18 +60,49 @@ std::vector<double> reference_arc_lengths(int64_t frames, double spacing) {
   return s;
 }
 
+int64_t query_frame_count(double route_length, double spacing, double offset) {
+  return static_cast<int64_t>(std::floor((route_length - offset) / spacing + 1e-9)) + 1;
+}
+
+namespace {
+
+// n arc lengths in [begin, end] at which the integral of rate(s) from `begin` reaches equal
+// shares 0, 1 / (n - 1), ..., 1 of its total: sampling at a varying rate with the count fixed.
+// rate must be positive; it is integrated with the midpoint rule over cells of ~`resolution`.
+template <class Rate>
+std::vector<double> equal_share_points(double begin, double end, int64_t n, double resolution, const Rate& rate) {
+  if (n == 1) return {begin};
+  const int64_t cells = std::max<int64_t>(1, static_cast<int64_t>(std::ceil((end - begin) / resolution)));
+  const double cell = (end - begin) / static_cast<double>(cells);
+  std::vector<double> cumulative(static_cast<size_t>(cells) + 1, 0.0);
+  for (int64_t c = 0; c < cells; ++c) {
+    cumulative[c + 1] = cumulative[c] + cell * rate(begin + (static_cast<double>(c) + 0.5) * cell);
+  }
+  std::vector<double> points;
+  points.reserve(static_cast<size_t>(n));
+  int64_t c = 0;
+  for (int64_t k = 0; k < n; ++k) {
+    const double target = cumulative.back() * static_cast<double>(k) / static_cast<double>(n - 1);
+    while (c + 1 < cells && cumulative[c + 1] < target) ++c;
+    const double within = std::clamp((target - cumulative[c]) / (cumulative[c + 1] - cumulative[c]), 0.0, 1.0);
+    points.push_back(std::min(end, begin + (static_cast<double>(c) + within) * cell));
+  }
+  return points;
+}
+
+}  // namespace
+
 QueryMotion drive_query(double route_length, double spacing, double speed_jitter, double offset,
                         double max_lateral, Rng& rng) {
   const SmoothField speed(0.0, route_length, kSpeedKnotLength, 1, 1.0, rng);
   const SmoothField drift(0.0, route_length, kLateralKnotLength, 1, 1.0, rng);
+  // The frame rate varies (braking, accelerating), but the frame count is fixed: configured
+  // splits fit the query for every seed, and its last frame lies at the route's end.
+  const auto rate = [&](double s) { return 1.0 + speed_jitter * std::tanh(speed.evaluate(s)); };
   QueryMotion motion;
-  // The frame *rate* per metre, (1 + jitter * tanh) / spacing, is symmetric around 1 / spacing,
-  // so the query has as many frames on average as the reference has between offset and the
-  // route's end (a symmetric step would pile frames up in the slow stretches).
-  for (double s = offset; s <= route_length; s += spacing / (1.0 + speed_jitter * std::tanh(speed.evaluate(s)))) {
-    motion.arc_length.push_back(s);
-    motion.lateral.push_back(max_lateral * std::tanh(drift.evaluate(s)));
-  }
+  motion.arc_length = equal_share_points(offset, route_length, query_frame_count(route_length, spacing, offset),
+                                         spacing / 8.0, rate);
+  for (const double s : motion.arc_length) motion.lateral.push_back(max_lateral * std::tanh(drift.evaluate(s)));
   return motion;
 }
 

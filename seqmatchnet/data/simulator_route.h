@@ -36,9 +36,12 @@ class Route {
 // Arc lengths of the reference frames: 0, spacing, 2 * spacing, ...
 std::vector<double> reference_arc_lengths(int64_t frames, double spacing);
 
-// The query's drive: arc lengths from `offset` to the end of the route with steps of
-// spacing / (1 + speed_jitter * smooth(s)), smooth(s) in (-1, 1) varying over tens of metres;
-// and a smooth lateral offset in (-max_lateral, max_lateral) per frame.
+// Frames of the query: floor((route_length - offset) / spacing) + 1, whatever the seed.
+int64_t query_frame_count(double route_length, double spacing, double offset);
+
+// The query's drive: query_frame_count() arc lengths from `offset` to the end of the route,
+// the frame rate per metre varying smoothly (over tens of metres) within (1 +- speed_jitter)
+// times its mean; and a smooth lateral offset in (-max_lateral, max_lateral) per frame.
 struct QueryMotion {
   std::vector<double> arc_length;
   std::vector<double> lateral;

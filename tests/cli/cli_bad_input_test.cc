@@ -235,6 +235,11 @@ TEST_F(CliBadInputTest, TypoInNestedKeyNamesTheDottedPath) {
   expect_user_error(r, {"train.lrr", "unknown config key", "lr"});
 }
 
+TEST_F(CliBadInputTest, SectionGivenTwice) {
+  const RunResult r = eval_failing(synthetic_config("train:\n  epochs: 1\ntrain:\n  epochs: 5\n"));
+  expect_user_error(r, {"train", "given twice"});
+}
+
 TEST_F(CliBadInputTest, TypoInNestedKeyFromSet) {
   const RunResult r = eval_failing(synthetic_config(), "--set data.synthetic.dimm=8");
   expect_user_error(r, {"data.synthetic.dimm", "unknown config key"});
@@ -541,6 +546,13 @@ TEST_F(CliBadInputTest, EvalCheckpointForOtherDimension) {
   save_checkpoint(path("dim4.pt"), make_transform(TransformOptions{}, 4), nullptr, state);
   const RunResult r = eval_failing(files_config(), "--checkpoint '" + path("dim4.pt") + "'");
   expect_user_error(r, {"dim4.pt", "4-D", "8-D"});
+}
+
+TEST_F(CliBadInputTest, TrainResumeOfAFolderWithoutCheckpoint) {
+  const RunResult r = run("train '" + synthetic_config() + "' --resume '" + path("no_such_run") + "'");
+  expect_user_error(r, {"no_such_run", "last.pt", "checkpoint not found"});
+  EXPECT_FALSE(fs::exists(path("no_such_run"))) << "a failed --resume created the run folder";
+  expect_no_temporaries();
 }
 
 TEST_F(CliBadInputTest, EvalWithMissingCheckpoint) {

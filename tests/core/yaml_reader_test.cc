@@ -199,6 +199,13 @@ TEST(YamlReaderTest, UnknownKeyAfterValidOnesIsStillRejected) {
   EXPECT_EQ(message.rfind("bogus: unknown config key", 0), 0u) << message;
 }
 
+TEST(YamlReaderTest, DuplicateKeyIsAnError) {
+  // yaml-cpp would silently use the first of the two.
+  EXPECT_EQ(read_error("number: 1\nflag: true\nnumber: 2\n"), "number: given twice, expected each key once");
+  EXPECT_EQ(read_error("inner:\n  count: 1\n  count: 2\n"), "inner.count: given twice, expected each key once");
+  EXPECT_EQ(read_error("inner: {count: 1}\ninner: {ratio: 2}\n"), "inner: given twice, expected each key once");
+}
+
 TEST(YamlReaderTest, WrongTypeForBool) {
   EXPECT_EQ(read_error("flag: maybe"), "flag: expected true or false, found 'maybe'");
   EXPECT_EQ(read_error("flag: 1"), "flag: expected true or false, found '1'");

@@ -163,9 +163,13 @@ TEST(SimulatorTest, ShapesFollowOptions) {
   EXPECT_EQ(r.reference.descriptors.rows, o.reference_frames);
   EXPECT_EQ(r.reference.descriptors.cols, o.dim);
   EXPECT_EQ(r.query.descriptors.cols, o.dim);
-  // The query drives the route minus the offset, with speed jitter averaging out.
-  const double expected = (o.route_length() - o.query_offset) / o.frame_spacing;
-  EXPECT_NEAR(static_cast<double>(r.query.descriptors.rows), expected, 0.1 * expected);
+  // The query drives the route minus the offset; its speed varies but its frame count does not.
+  EXPECT_EQ(r.query.descriptors.rows, 1996);  // floor((3998 m - 7 m) / 2 m) + 1
+  for (const int64_t seed : {int64_t{2}, int64_t{3}}) {
+    SimulatorOptions other = o;
+    other.seed = seed;
+    EXPECT_EQ(simulate_route(other).query.descriptors.rows, 1996) << "seed " << seed;
+  }
   for (const SimulatedTraversal* t : {&r.reference, &r.query}) {
     EXPECT_EQ(t->positions.rows, t->descriptors.rows);
     EXPECT_EQ(t->positions.cols, 2);

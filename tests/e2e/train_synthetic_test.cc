@@ -49,7 +49,7 @@ struct TrainSynthetic : ::testing::Test {
 };
 
 // Margin stated in the spirit: at L = 5 on this fixed seed, the trained transform must
-// lift test Recall@1 by at least 0.05 over the raw descriptors.
+// lift test Recall@1 by at least 0.10 over the raw descriptors.
 TEST_F(TrainSynthetic, SeqMatchTrainingBeatsRawDescriptorsAtL5) {
   DataOptions options = small_route_inputs(Dataset{}, "").data_options;
   const Dataset data = load_dataset(options);
@@ -60,7 +60,7 @@ TEST_F(TrainSynthetic, SeqMatchTrainingBeatsRawDescriptorsAtL5) {
   std::printf("raw L=1 R@1 %.3f, raw L=5 R@1 %.3f, trained L=5 R@1 %.3f\n", report.raw_single_test->at(1), raw1,
               trained1);
   EXPECT_GT(report.raw_sequence_test->at(1), report.raw_single_test->at(1));  // sequence matching helps
-  EXPECT_GE(trained1, raw1 + 0.05);
+  EXPECT_GE(trained1, raw1 + 0.10);
   EXPECT_EQ(report.history.size(), 3u);
   EXPECT_TRUE(fs::exists(root / "run/checkpoints/best.pt"));
   EXPECT_TRUE(fs::exists(root / "run/checkpoints/last.pt"));
