@@ -23,7 +23,7 @@ struct EvalArgs {
 };
 
 int run_eval(const EvalArgs& args) {
-  ExperimentSetup setup = setup_experiment(args.config, args.overrides, args.out, "eval-" + args.split);
+  ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   const ExperimentOptions& o = setup.options;
   SeqMatchTransform model{nullptr};
   if (!args.checkpoint.empty()) {
@@ -37,6 +37,7 @@ int run_eval(const EvalArgs& args) {
                     "-D descriptors, the data are " + std::to_string(data.reference.dim()) + "-D");
   }
   const SplitData split = *select_split(data, o.data, args.split, /*whole_if_unset=*/true, o.eval.seq_len);
+  open_run_folder(setup, args.out, "eval-" + args.split);
   const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device);
   nlohmann::json metrics = report.to_json();
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);

@@ -30,8 +30,9 @@ int run_train(const TrainArgs& args) {
       throw UserError(last + ": checkpoint not found (--resume expects the folder of an interrupted train run)");
     }
   }
-  ExperimentSetup setup = setup_experiment(args.config, args.overrides, resume ? args.resume : args.out, "train");
+  ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   const Dataset data = load_dataset(setup.options.data);
+  open_run_folder(setup, resume ? args.resume : args.out, "train");
   TrainerInputs inputs;
   inputs.data = &data;
   inputs.data_options = setup.options.data;

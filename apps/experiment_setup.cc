@@ -4,17 +4,20 @@
 
 namespace seqmatchnet::cli {
 
-ExperimentSetup setup_experiment(const std::string& config, const std::vector<std::string>& overrides,
-                                 const std::string& out, const std::string& default_leaf) {
+ExperimentSetup load_experiment_setup(const std::string& config, const std::vector<std::string>& overrides) {
   ExperimentSetup setup;
   setup.options = load_experiment(config, overrides);
   setup.device = resolve_device(setup.options.device);
   configure_threads(setup.options.threads);
+  spdlog::info("{}: {} threads, device {}", config, torch::get_num_threads(), setup.device.str());
+  return setup;
+}
+
+void open_run_folder(ExperimentSetup& setup, const std::string& out, const std::string& default_leaf) {
   const std::string dir = out.empty() ? "runs/" + setup.options.name + "/" + default_leaf : out;
   setup.run = std::make_unique<RunFolder>(dir);
   setup.run->write_config(resolved_config_yaml(setup.options));
-  spdlog::info("{}: {} threads, device {}, output {}", config, torch::get_num_threads(), setup.device.str(), dir);
-  return setup;
+  spdlog::info("output folder {}", dir);
 }
 
 }  // namespace seqmatchnet::cli

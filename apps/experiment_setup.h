@@ -18,9 +18,11 @@ struct ExperimentSetup {
   std::unique_ptr<RunFolder> run;
 };
 
-// Loads CONFIG with --set overrides, picks the device, sets the thread count, creates the run
-// folder (`out`, or runs/<name>/<default_leaf>) and writes its config.yaml.
-ExperimentSetup setup_experiment(const std::string& config, const std::vector<std::string>& overrides,
-                                 const std::string& out, const std::string& default_leaf);
+// Loads CONFIG with --set overrides, picks the device and sets the thread count.
+ExperimentSetup load_experiment_setup(const std::string& config, const std::vector<std::string>& overrides);
+
+// Creates the run folder (`out`, or runs/<name>/<default_leaf>) and writes its config.yaml. Called
+// once the inputs have been read, so that bad input leaves no run folder behind.
+void open_run_folder(ExperimentSetup& setup, const std::string& out, const std::string& default_leaf);
 
 }  // namespace seqmatchnet::cli

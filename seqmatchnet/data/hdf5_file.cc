@@ -8,12 +8,12 @@
 #include <filesystem>
 #include <limits>
 #include <new>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/format_text.h"
 
 namespace seqmatchnet {
 namespace {
@@ -61,19 +61,6 @@ class Handle {
   hid_t id_ = -1;
   Closer closer_ = nullptr;
 };
-
-std::string dims_text(const std::vector<hsize_t>& dims) {
-  std::string text = "[";
-  for (size_t i = 0; i < dims.size(); ++i) text += (i ? ", " : "") + std::to_string(dims[i]);
-  return text + "]";
-}
-
-std::string number_text(double v) {
-  std::ostringstream out;
-  out.precision(10);
-  out << v;
-  return out.str();
-}
 
 bool has_hdf5_extension(const std::string& file) {
   std::string lower = file;
@@ -190,7 +177,7 @@ void read_shape(OpenDataset& d) {
   d.dims.assign(static_cast<size_t>(rank), 0);
   H5Sget_simple_extent_dims(space.get(), d.dims.data(), nullptr);
   if (rank == 0) fail(d.where, "expected a 1-D or 2-D dataset, found a scalar");
-  if (rank > 2) fail(d.where, "expected a 1-D or 2-D dataset, found " + std::to_string(rank) + "-D " + dims_text(d.dims));
+  if (rank > 2) fail(d.where, "expected a 1-D or 2-D dataset, found " + std::to_string(rank) + "-D " + shape_text(d.dims));
 }
 
 OpenDataset open_dataset(const Hdf5Spec& spec) {
@@ -217,7 +204,7 @@ Matrix<T> allocate(const OpenDataset& d) {
   const hsize_t rows = d.dims[0];
   const hsize_t cols = d.rank() == 2 ? d.dims[1] : 1;
   const hsize_t limit = static_cast<hsize_t>(std::numeric_limits<int64_t>::max()) / sizeof(T);
-  const std::string too_large = "not enough memory to load " + dims_text(d.dims);
+  const std::string too_large = "not enough memory to load " + shape_text(d.dims);
   if (rows > limit || (rows != 0 && cols > limit / rows)) fail(d.where, too_large);
   try {
     return Matrix<T>(static_cast<int64_t>(rows), static_cast<int64_t>(cols));

@@ -10,12 +10,12 @@
 #include <limits>
 #include <map>
 #include <new>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/format_text.h"
 
 // Elements are decoded with memcpy into native integers and floats, which is only right on a
 // little-endian host; every platform LibTorch ships for is one.
@@ -30,19 +30,6 @@ constexpr size_t kMaxHeaderEcho = 160;  // how much of a damaged header an error
 
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
   throw UserError(path + ": " + what);
-}
-
-std::string shape_text(const std::vector<int64_t>& shape) {
-  std::string text = "[";
-  for (size_t i = 0; i < shape.size(); ++i) text += (i ? ", " : "") + std::to_string(shape[i]);
-  return text + "]";
-}
-
-std::string number_text(double v) {
-  std::ostringstream out;
-  out.precision(10);
-  out << v;
-  return out.str();
 }
 
 // ---- Header ---------------------------------------------------------------------------------

@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
@@ -26,6 +25,7 @@
 #include "seqmatchnet/data/npy.h"
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/checkpoint.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace cli_bad_input_test {
@@ -85,28 +85,23 @@ Matrix<double> frame_positions(int64_t rows) {
   return m;
 }
 
-class CliBadInputTest : public ::testing::Test {
+class CliBadInputTest : public test::TempFolderTest {
  protected:
+  CliBadInputTest() : TempFolderTest("seqmatchnet_cli_") {}
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("seqmatchnet_cli_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    output_file_ = dir_.string() + ".output.txt";  // beside the folder, so listings stay clean
+    TempFolderTest::SetUp();
+    output_file_ = dir().string() + ".output.txt";  // beside the folder, so listings stay clean
   }
   void TearDown() override {
     if (std::getenv("SEQMATCHNET_KEEP_TEST_DIRS")) return;  // for debugging a failure by hand
+    TempFolderTest::TearDown();
     std::error_code ec;
-    fs::remove_all(dir_, ec);
     fs::remove(output_file_, ec);
   }
 
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
   // Runs `seqmatchnet ARGS` in the test's folder.
   RunResult run(const std::string& args) const {
-    const std::string command = "cd '" + dir_.string() + "' && '" + std::string(SEQMATCHNET_BINARY) + "' " + args +
+    const std::string command = "cd '" + dir().string() + "' && '" + std::string(SEQMATCHNET_BINARY) + "' " + args +
                                 " > '" + output_file_ + "' 2>&1 < /dev/null";
     const int status = std::system(command.c_str());
     RunResult result;
@@ -138,15 +133,14 @@ class CliBadInputTest : public ::testing::Test {
 
   // No temporary (".tmp.") file anywhere under the test folder.
   void expect_no_temporaries() const {
-    for (const auto& entry : fs::recursive_directory_iterator(dir_)) {
+    for (const auto& entry : fs::recursive_directory_iterator(dir())) {
       EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos)
           << "left behind: " << entry.path();
     }
   }
 
   std::string write_config(const std::string& name, const std::string& yaml) const {
-    write_text(dir_ / name, yaml);
-    return path(name);
+    return write_file(name, yaml);
   }
 
   // A valid config on a tiny simulated route (fast to simulate).
@@ -202,7 +196,6 @@ class CliBadInputTest : public ::testing::Test {
     return r;
   }
 
-  fs::path dir_;
   std::string output_file_;
 };
 

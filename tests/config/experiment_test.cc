@@ -4,56 +4,30 @@
 #include "seqmatchnet/config/experiment.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <filesystem>
-#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "seqmatchnet/common/error.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace experiment_test {
 
-namespace fs = std::filesystem;
-
-class ExperimentTest : public ::testing::Test {
+class ExperimentTest : public test::TempFolderTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("seqmatchnet_experiment_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string write(const std::string& name, const std::string& text) const {
-    const std::string p = (dir_ / name).string();
-    std::ofstream(p) << text;
-    return p;
-  }
+  ExperimentTest() : TempFolderTest("seqmatchnet_experiment_") {}
   // The UserError message of load_experiment ("" when it succeeds).
   static std::string load_error(const std::string& path, const std::vector<std::string>& overrides = {}) {
-    try {
-      load_experiment(path, overrides);
-    } catch (const UserError& e) {
-      return e.what();
-    }
-    return "";
+    return test::user_error_message([&] { load_experiment(path, overrides); });
   }
-
-  fs::path dir_;
 };
 
 bool starts_with(const std::string& text, const std::string& prefix) { return text.rfind(prefix, 0) == 0; }
 
 TEST_F(ExperimentTest, EmptyFileGivesTheDefaults) {
-  const ExperimentOptions o = load_experiment(write("empty.yaml", ""), {});
+  const ExperimentOptions o = load_experiment(write_file("empty.yaml", ""), {});
   const ExperimentOptions defaults;
   EXPECT_EQ(o.name, "experiment");
   EXPECT_EQ(o.seed, 123);
@@ -65,18 +39,18 @@ TEST_F(ExperimentTest, EmptyFileGivesTheDefaults) {
 }
 
 TEST_F(ExperimentTest, FileValuesAndOverrides) {
-  const std::string path = write("exp.yaml",
-                                 "name: my-run\n"
-                                 "seed: 5\n"
-                                 "data:\n"
-                                 "  synthetic:\n"
-                                 "    reference_frames: 500\n"
-                                 "    dim: 64\n"
-                                 "train:\n"
-                                 "  lr: 0.01\n"
-                                 "  epochs: 3\n"
-                                 "eval:\n"
-                                 "  seq_len: 4\n");
+  const std::string path = write_file("exp.yaml",
+                                      "name: my-run\n"
+                                      "seed: 5\n"
+                                      "data:\n"
+                                      "  synthetic:\n"
+                                      "    reference_frames: 500\n"
+                                      "    dim: 64\n"
+                                      "train:\n"
+                                      "  lr: 0.01\n"
+                                      "  epochs: 3\n"
+                                      "eval:\n"
+                                      "  seq_len: 4\n");
   const ExperimentOptions o = load_experiment(
       path, {"train.epochs=7", "eval.recall_at=[1, 2, 3]", "data.synthetic.dim=32", "model.out_dim=16",
              "train.optimizer=adam", "data.radius.eval=2.5"});
@@ -100,12 +74,12 @@ TEST_F(ExperimentTest, FileValuesAndOverrides) {
 
 TEST_F(ExperimentTest, LaterOverridesWin) {
   const ExperimentOptions o =
-      load_experiment(write("exp.yaml", "train:\n  epochs: 3\n"), {"train.epochs=4", "train.epochs=9"});
+      load_experiment(write_file("exp.yaml", "train:\n  epochs: 3\n"), {"train.epochs=4", "train.epochs=9"});
   EXPECT_EQ(o.train.epochs, 9);
 }
 
 TEST_F(ExperimentTest, OverridesAreCheckedLikeTheFile) {
-  const std::string path = write("exp.yaml", "train:\n  lr: 0.01\n");
+  const std::string path = write_file("exp.yaml", "train:\n  lr: 0.01\n");
   EXPECT_TRUE(starts_with(load_error(path, {"train.lr=-1"}), "train.lr: expected a positive learning rate"))
       << load_error(path, {"train.lr=-1"});
   EXPECT_EQ(load_error(path, {"train.lr"}), "--set train.lr: expected key.path=value");
@@ -115,22 +89,25 @@ TEST_F(ExperimentTest, OverridesAreCheckedLikeTheFile) {
 }
 
 TEST_F(ExperimentTest, FileErrorsNameTheFileOrKey) {
-  const std::string missing = (dir_ / "missing.yaml").string();
+  const std::string missing = path("missing.yaml");
   EXPECT_EQ(load_error(missing), missing + ": config file not found");
 
-  const std::string syntax = write("syntax.yaml", "train: {lr: 0.1\n");
+  const std::string syntax = write_file("syntax.yaml", "train: {lr: 0.1\n");
   EXPECT_TRUE(starts_with(load_error(syntax), syntax + ":")) << load_error(syntax);
 
-  EXPECT_TRUE(starts_with(load_error(write("typo.yaml", "train:\n  lrr: 1\n")), "train.lrr: unknown config key"));
-  EXPECT_TRUE(starts_with(load_error(write("top.yaml", "trian: {}\n")), "trian: unknown config key"));
-  EXPECT_EQ(load_error(write("type.yaml", "eval:\n  seq_len: [5]\n")), "eval.seq_len: expected an integer, found a list");
-  EXPECT_EQ(load_error(write("section.yaml", "data: files\n")), "data: expected a mapping of keys, found 'files'");
-  EXPECT_TRUE(starts_with(load_error(write("enum.yaml", "train:\n  loss: foo\n")), "train.loss: expected single or seqmatch"));
-  EXPECT_TRUE(starts_with(load_error(write("range.yaml", "data:\n  synthetic:\n    dim: 0\n")), "data.synthetic.dim: expected"));
+  EXPECT_TRUE(starts_with(load_error(write_file("typo.yaml", "train:\n  lrr: 1\n")), "train.lrr: unknown config key"));
+  EXPECT_TRUE(starts_with(load_error(write_file("top.yaml", "trian: {}\n")), "trian: unknown config key"));
+  EXPECT_EQ(load_error(write_file("type.yaml", "eval:\n  seq_len: [5]\n")),
+            "eval.seq_len: expected an integer, found a list");
+  EXPECT_EQ(load_error(write_file("section.yaml", "data: files\n")), "data: expected a mapping of keys, found 'files'");
+  EXPECT_TRUE(starts_with(load_error(write_file("enum.yaml", "train:\n  loss: foo\n")),
+                          "train.loss: expected single or seqmatch"));
+  EXPECT_TRUE(starts_with(load_error(write_file("range.yaml", "data:\n  synthetic:\n    dim: 0\n")),
+                          "data.synthetic.dim: expected"));
 }
 
 TEST_F(ExperimentTest, NonScalarKeyIsAUserErrorNamingTheFile) {
-  const std::string path = write("key.yaml", "? [a, b]\n: 1\n");
+  const std::string path = write_file("key.yaml", "? [a, b]\n: 1\n");
   const std::string message = load_error(path);
   EXPECT_FALSE(message.empty());
   EXPECT_NE(message.find(path), std::string::npos) << message;
@@ -145,7 +122,7 @@ TEST_F(ExperimentTest, ResolvedDefaultsReloadToTheSameText) {
                           "recall_at:", "radii:"}) {
     EXPECT_NE(text.find(key), std::string::npos) << key << " missing from\n" << text;
   }
-  const ExperimentOptions back = load_experiment(write("resolved.yaml", text), {});
+  const ExperimentOptions back = load_experiment(write_file("resolved.yaml", text), {});
   EXPECT_EQ(resolved_config_yaml(back), text);
 }
 
@@ -173,7 +150,7 @@ TEST_F(ExperimentTest, ResolvedNonDefaultsReloadToTheSameValues) {
   o.check();
 
   const std::string text = resolved_config_yaml(o);
-  const ExperimentOptions back = load_experiment(write("resolved.yaml", text), {});
+  const ExperimentOptions back = load_experiment(write_file("resolved.yaml", text), {});
   EXPECT_EQ(back.name, o.name);
   EXPECT_EQ(back.seed, 0);
   EXPECT_EQ(back.threads, 2);
@@ -199,9 +176,9 @@ TEST_F(ExperimentTest, ResolvedNonDefaultsReloadToTheSameValues) {
 }
 
 TEST_F(ExperimentTest, ResolvedConfigWithOverridesReloadsWithoutThem) {
-  const std::string path = write("exp.yaml", "train:\n  epochs: 3\n");
+  const std::string path = write_file("exp.yaml", "train:\n  epochs: 3\n");
   const ExperimentOptions o = load_experiment(path, {"train.epochs=8", "eval.seq_len=2"});
-  const ExperimentOptions back = load_experiment(write("resolved.yaml", resolved_config_yaml(o)), {});
+  const ExperimentOptions back = load_experiment(write_file("resolved.yaml", resolved_config_yaml(o)), {});
   EXPECT_EQ(back.train.epochs, 8);
   EXPECT_EQ(back.eval.seq_len, 2);
 }
@@ -212,12 +189,7 @@ TEST_F(ExperimentTest, ResolvedConfigWithOverridesReloadsWithoutThem) {
 std::string check_error(const std::function<void(ExperimentOptions&)>& change) {
   ExperimentOptions o;
   change(o);
-  try {
-    o.check();
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
+  return test::user_error_message([&] { o.check(); });
 }
 
 TEST(ExperimentCheckTest, DefaultsAreValid) { EXPECT_EQ(check_error([](ExperimentOptions&) {}), ""); }

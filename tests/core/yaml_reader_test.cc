@@ -4,22 +4,20 @@
 #include "seqmatchnet/config/yaml_reader.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
 
 #include "seqmatchnet/common/error.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace yaml_reader_test {
-
-namespace fs = std::filesystem;
 
 struct DeepOptions {
   int64_t level = 1;
@@ -76,21 +74,16 @@ TestOptions read_text(const std::string& yaml) {
 
 // The message of the UserError that reading `yaml` throws ("" if none is thrown).
 std::string read_error(const std::string& yaml) {
-  try {
-    read_text(yaml);
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
+  return test::user_error_message([&] { read_text(yaml); });
+}
+
+// Each {yaml, message}: reading the yaml throws exactly that message.
+void expect_read_errors(std::initializer_list<std::pair<std::string, std::string>> cases) {
+  for (const auto& [yaml, message] : cases) EXPECT_EQ(read_error(yaml), message) << yaml;
 }
 
 std::string override_error(YAML::Node& root, const std::string& assignment) {
-  try {
-    apply_override(root, assignment);
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
+  return test::user_error_message([&] { apply_override(root, assignment); });
 }
 
 void expect_defaults_except_number(const TestOptions& o) {
@@ -201,53 +194,65 @@ TEST(YamlReaderTest, UnknownKeyAfterValidOnesIsStillRejected) {
 
 TEST(YamlReaderTest, DuplicateKeyIsAnError) {
   // yaml-cpp would silently use the first of the two.
-  EXPECT_EQ(read_error("number: 1\nflag: true\nnumber: 2\n"), "number: given twice, expected each key once");
-  EXPECT_EQ(read_error("inner:\n  count: 1\n  count: 2\n"), "inner.count: given twice, expected each key once");
-  EXPECT_EQ(read_error("inner: {count: 1}\ninner: {ratio: 2}\n"), "inner: given twice, expected each key once");
+  expect_read_errors({
+      {"number: 1\nflag: true\nnumber: 2\n", "number: given twice, expected each key once"},
+      {"inner:\n  count: 1\n  count: 2\n", "inner.count: given twice, expected each key once"},
+      {"inner: {count: 1}\ninner: {ratio: 2}\n", "inner: given twice, expected each key once"},
+  });
 }
 
 TEST(YamlReaderTest, WrongTypeForBool) {
-  EXPECT_EQ(read_error("flag: maybe"), "flag: expected true or false, found 'maybe'");
-  EXPECT_EQ(read_error("flag: 1"), "flag: expected true or false, found '1'");
-  EXPECT_EQ(read_error("flag: [true]"), "flag: expected true or false, found a list");
+  expect_read_errors({
+      {"flag: maybe", "flag: expected true or false, found 'maybe'"},
+      {"flag: 1", "flag: expected true or false, found '1'"},
+      {"flag: [true]", "flag: expected true or false, found a list"},
+  });
 }
 
 TEST(YamlReaderTest, WrongTypeForInteger) {
-  EXPECT_EQ(read_error("number: abc"), "number: expected an integer, found 'abc'");
-  EXPECT_EQ(read_error("number: 1.5"), "number: expected an integer, found '1.5'");
-  EXPECT_EQ(read_error("number: 12abc"), "number: expected an integer, found '12abc'");
-  EXPECT_EQ(read_error("number: 99999999999999999999"), "number: expected an integer, found '99999999999999999999'");
-  EXPECT_EQ(read_error("number: [1]"), "number: expected an integer, found a list");
-  EXPECT_EQ(read_error("number: {a: 1}"), "number: expected an integer, found a mapping");
-  EXPECT_EQ(read_error("number: ~"), "number: expected an integer, found null");
-  EXPECT_EQ(read_error("inner: {count: x}"), "inner.count: expected an integer, found 'x'");
+  expect_read_errors({
+      {"number: abc", "number: expected an integer, found 'abc'"},
+      {"number: 1.5", "number: expected an integer, found '1.5'"},
+      {"number: 12abc", "number: expected an integer, found '12abc'"},
+      {"number: 99999999999999999999", "number: expected an integer, found '99999999999999999999'"},
+      {"number: [1]", "number: expected an integer, found a list"},
+      {"number: {a: 1}", "number: expected an integer, found a mapping"},
+      {"number: ~", "number: expected an integer, found null"},
+      {"inner: {count: x}", "inner.count: expected an integer, found 'x'"},
+  });
 }
 
 TEST(YamlReaderTest, WrongTypeForDouble) {
-  EXPECT_EQ(read_error("value: abc"), "value: expected a number, found 'abc'");
-  EXPECT_EQ(read_error("value: nan"), "value: expected a number, found 'nan'");
-  EXPECT_EQ(read_error("value: .inf"), "value: expected a number, found '.inf'");
-  EXPECT_EQ(read_error("value: 1e999"), "value: expected a number, found '1e999'");
-  EXPECT_EQ(read_error("value: [0.5]"), "value: expected a number, found a list");
-  EXPECT_EQ(read_error("inner: {ratio: fast}"), "inner.ratio: expected a number, found 'fast'");
+  expect_read_errors({
+      {"value: abc", "value: expected a number, found 'abc'"},
+      {"value: nan", "value: expected a number, found 'nan'"},
+      {"value: .inf", "value: expected a number, found '.inf'"},
+      {"value: 1e999", "value: expected a number, found '1e999'"},
+      {"value: [0.5]", "value: expected a number, found a list"},
+      {"inner: {ratio: fast}", "inner.ratio: expected a number, found 'fast'"},
+  });
 }
 
 TEST(YamlReaderTest, WrongTypeForStringAndSection) {
-  EXPECT_EQ(read_error("text: [a, b]"), "text: expected a string, found a list");
-  EXPECT_EQ(read_error("text: {a: b}"), "text: expected a string, found a mapping");
-  EXPECT_EQ(read_error("inner: 5"), "inner: expected a mapping of keys, found '5'");
-  EXPECT_EQ(read_error("inner: [1, 2]"), "inner: expected a mapping of keys, found a list");
-  EXPECT_EQ(read_error("inner: {deep: 3}"), "inner.deep: expected a mapping of keys, found '3'");
+  expect_read_errors({
+      {"text: [a, b]", "text: expected a string, found a list"},
+      {"text: {a: b}", "text: expected a string, found a mapping"},
+      {"inner: 5", "inner: expected a mapping of keys, found '5'"},
+      {"inner: [1, 2]", "inner: expected a mapping of keys, found a list"},
+      {"inner: {deep: 3}", "inner.deep: expected a mapping of keys, found '3'"},
+  });
 }
 
 TEST(YamlReaderTest, WrongTypeForLists) {
-  EXPECT_EQ(read_error("ints: 5"), "ints: expected a list of integers, found '5'");
-  EXPECT_EQ(read_error("ints: [1, x, 3]"), "ints[1]: expected an integer, found 'x'");
-  EXPECT_EQ(read_error("ints: [1, 2.5]"), "ints[1]: expected an integer, found '2.5'");
-  EXPECT_EQ(read_error("reals: {a: 1}"), "reals: expected a list of numbers, found a mapping");
-  EXPECT_EQ(read_error("reals: [0.5, nope]"), "reals[1]: expected a number, found 'nope'");
-  EXPECT_EQ(read_error("words: hello"), "words: expected a list of strings, found 'hello'");
-  EXPECT_EQ(read_error("words: [a, [b]]"), "words[1]: expected a string, found a list");
+  expect_read_errors({
+      {"ints: 5", "ints: expected a list of integers, found '5'"},
+      {"ints: [1, x, 3]", "ints[1]: expected an integer, found 'x'"},
+      {"ints: [1, 2.5]", "ints[1]: expected an integer, found '2.5'"},
+      {"reals: {a: 1}", "reals: expected a list of numbers, found a mapping"},
+      {"reals: [0.5, nope]", "reals[1]: expected a number, found 'nope'"},
+      {"words: hello", "words: expected a list of strings, found 'hello'"},
+      {"words: [a, [b]]", "words[1]: expected a string, found a list"},
+  });
 }
 
 TEST(YamlReaderTest, NullGivesEmptyStringAndEmptyLists) {
@@ -462,38 +467,16 @@ TEST(YamlWriterTest, RoundTripOfStringsThatLookLikeOtherTypes) {
 
 // ---- Files -------------------------------------------------------------------------------
 
-class LoadYamlFileTest : public ::testing::Test {
+class LoadYamlFileTest : public test::TempFolderTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("seqmatchnet_yaml_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+  LoadYamlFileTest() : TempFolderTest("seqmatchnet_yaml_") {}
+  static std::string load_error(const std::string& path) {
+    return test::user_error_message([&] { load_yaml_file(path); });
   }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string write(const std::string& name, const std::string& text) const {
-    const std::string p = (dir_ / name).string();
-    std::ofstream(p) << text;
-    return p;
-  }
-  std::string load_error(const std::string& path) const {
-    try {
-      load_yaml_file(path);
-    } catch (const UserError& e) {
-      return e.what();
-    }
-    return "";
-  }
-
-  fs::path dir_;
 };
 
 TEST_F(LoadYamlFileTest, ReadsAMapping) {
-  const YAML::Node node = load_yaml_file(write("ok.yaml", "number: 5\ninner: {count: 2}\n"));
+  const YAML::Node node = load_yaml_file(write_file("ok.yaml", "number: 5\ninner: {count: 2}\n"));
   TestOptions o;
   YamlReader::read(node, "", o);
   EXPECT_EQ(o.number, 5);
@@ -501,20 +484,20 @@ TEST_F(LoadYamlFileTest, ReadsAMapping) {
 }
 
 TEST_F(LoadYamlFileTest, EmptyFileIsAnEmptyMapping) {
-  const YAML::Node node = load_yaml_file(write("empty.yaml", ""));
+  const YAML::Node node = load_yaml_file(write_file("empty.yaml", ""));
   EXPECT_TRUE(node.IsMap());
   EXPECT_EQ(node.size(), 0u);
-  const YAML::Node comments = load_yaml_file(write("comments.yaml", "# nothing here\n"));
+  const YAML::Node comments = load_yaml_file(write_file("comments.yaml", "# nothing here\n"));
   EXPECT_TRUE(comments.IsMap());
 }
 
 TEST_F(LoadYamlFileTest, MissingFileNamesThePath) {
-  const std::string path = (dir_ / "absent.yaml").string();
-  EXPECT_EQ(load_error(path), path + ": config file not found");
+  const std::string absent = path("absent.yaml");
+  EXPECT_EQ(load_error(absent), absent + ": config file not found");
 }
 
 TEST_F(LoadYamlFileTest, SyntaxErrorNamesThePathAndLine) {
-  const std::string path = write("bad.yaml", "number: 1\ninner: [1, 2\n");
+  const std::string path = write_file("bad.yaml", "number: 1\ninner: [1, 2\n");
   const std::string message = load_error(path);
   EXPECT_EQ(message.rfind(path + ":", 0), 0u) << message;
   EXPECT_NE(message.find("invalid YAML"), std::string::npos) << message;
@@ -522,18 +505,18 @@ TEST_F(LoadYamlFileTest, SyntaxErrorNamesThePathAndLine) {
 }
 
 TEST_F(LoadYamlFileTest, TopLevelMustBeAMapping) {
-  const std::string list = write("list.yaml", "- a\n- b\n");
+  const std::string list = write_file("list.yaml", "- a\n- b\n");
   EXPECT_EQ(load_error(list), list + ": expected a YAML mapping at the top level");
-  const std::string scalar = write("scalar.yaml", "just text\n");
+  const std::string scalar = write_file("scalar.yaml", "just text\n");
   EXPECT_EQ(load_error(scalar), scalar + ": expected a YAML mapping at the top level");
 }
 
 TEST_F(LoadYamlFileTest, AFolderIsNotAConfigFile) {
   // An ifstream opens a folder without complaint and reads nothing: the config must not be
   // silently taken as empty (all defaults).
-  const std::string message = load_error(dir_.string());
+  const std::string message = load_error(dir().string());
   ASSERT_FALSE(message.empty()) << "a folder was accepted as an empty config";
-  EXPECT_EQ(message.rfind(dir_.string() + ":", 0), 0u) << message;
+  EXPECT_EQ(message.rfind(dir().string() + ":", 0), 0u) << message;
 }
 
 }  // namespace yaml_reader_test

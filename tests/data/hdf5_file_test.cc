@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
@@ -13,32 +12,22 @@
 #include <vector>
 
 #include "seqmatchnet/common/error.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace {
 
 namespace fs = std::filesystem;
+using test::contains;
+using test::error_of;
 
-class Hdf5FileTest : public ::testing::Test {
+class Hdf5FileTest : public test::TempFolderTest {
  protected:
+  Hdf5FileTest() : TempFolderTest("seqmatchnet_hdf5_") {}
   void SetUp() override {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("seqmatchnet_hdf5_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempFolderTest::SetUp();
   }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  size_t files_in_dir() const {
-    return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
-  }
-
-  fs::path dir_;
 };
 
 // Adds dataset `name` (intermediate groups created) of `file_type` to `file`, creating the file
@@ -67,24 +56,6 @@ void add_group(const std::string& file, const std::string& name) {
   ASSERT_GE(g, 0);
   H5Gclose(g);
   H5Fclose(f);
-}
-
-template <typename F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const UserError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
-    return message;
-  }
-  ADD_FAILURE() << "expected a UserError";
-  return "";
-}
-
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
 }
 
 TEST(Hdf5SpecTest, SplitsFileFromDataset) {
@@ -134,26 +105,26 @@ TEST_F(Hdf5FileTest, Float32RoundTripInNestedGroup) {
   EXPECT_EQ(files_in_dir(), 1u);
 }
 
+// write_hdf5 of `m` to `spec`, then `read` of `spec`, gives back `m`: its shape and exact values.
+template <typename T>
+void expect_round_trip(const Hdf5Spec& spec, const Matrix<T>& m, Matrix<T> (*read)(const Hdf5Spec&, int*)) {
+  write_hdf5(spec, m);
+  const Matrix<T> back = read(spec, nullptr);
+  EXPECT_EQ(back.rows, m.rows);
+  EXPECT_EQ(back.cols, m.cols);
+  EXPECT_EQ(back.values, m.values);
+}
+
 TEST_F(Hdf5FileTest, Float64RoundTrip) {
   Matrix<double> m(3, 2);
   m.values = {0.1, -1e300, 5e-324, 2.0, 3.0, 123456789.123456789};
-  const Hdf5Spec spec{path("d.hdf5"), "pos"};
-  write_hdf5(spec, m);
-  const Matrix<double> back = read_hdf5_float64(spec);
-  EXPECT_EQ(back.rows, 3);
-  EXPECT_EQ(back.cols, 2);
-  EXPECT_EQ(back.values, m.values);
+  expect_round_trip({path("d.hdf5"), "pos"}, m, read_hdf5_float64);
 }
 
 TEST_F(Hdf5FileTest, Int64RoundTrip) {
   Matrix<int64_t> m(2, 2);
   m.values = {0, 10, std::numeric_limits<int64_t>::min(), (int64_t{1} << 62) + 3};
-  const Hdf5Spec spec{path("b.h5"), "/bounds"};
-  write_hdf5(spec, m);
-  const Matrix<int64_t> back = read_hdf5_int64(spec);
-  EXPECT_EQ(back.rows, 2);
-  EXPECT_EQ(back.cols, 2);
-  EXPECT_EQ(back.values, m.values);
+  expect_round_trip({path("b.h5"), "/bounds"}, m, read_hdf5_int64);
 }
 
 TEST_F(Hdf5FileTest, EmptyDatasetNameWritesDataAndReadsTheOnlyDataset) {

@@ -2,12 +2,10 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <string>
@@ -16,35 +14,17 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/hdf5_file.h"
 #include "seqmatchnet/data/npy.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace {
 
-namespace fs = std::filesystem;
+using test::contains;
+using test::error_of;
 
-class MatrixIoTest : public ::testing::Test {
+class MatrixIoTest : public test::TempFolderTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("seqmatchnet_matrix_io_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  std::string text_file(const std::string& name, const std::string& text) const {
-    std::ofstream(path(name), std::ios::binary) << text;
-    return path(name);
-  }
-  size_t files_in_dir() const {
-    return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
-  }
-
-  fs::path dir_;
+  MatrixIoTest() : TempFolderTest("seqmatchnet_matrix_io_") {}
 };
 
 // A .npy file as numpy.save writes it (format 1.0).
@@ -71,24 +51,6 @@ Matrix<T> matrix(int64_t rows, int64_t cols, std::vector<T> values) {
   Matrix<T> m(rows, cols);
   m.values = std::move(values);
   return m;
-}
-
-template <typename F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const UserError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
-    return message;
-  }
-  ADD_FAILURE() << "expected a UserError";
-  return "";
-}
-
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
 }
 
 // ---- Descriptors ----------------------------------------------------------------------------
@@ -162,13 +124,13 @@ TEST_F(MatrixIoTest, EmptyDescriptorsAreRejected) {
 }
 
 TEST_F(MatrixIoTest, DescriptorsAreNotReadFromText) {
-  const std::string p = text_file("q.csv", "1,2\n3,4\n");
+  const std::string p = write_file("q.csv", "1,2\n3,4\n");
   const std::string message = error_of([&] { read_descriptor_matrix(p); });
   EXPECT_TRUE(contains(message, p + ": descriptors must be a .npy file or an HDF5 dataset"));
 }
 
 TEST_F(MatrixIoTest, UnknownExtensionListsTheAcceptedForms) {
-  const std::string p = text_file("q.mat", "x");
+  const std::string p = write_file("q.mat", "x");
   const std::string message = error_of([&] { read_descriptor_matrix(p); });
   EXPECT_TRUE(contains(message, p + ": unsupported file type"));
   EXPECT_TRUE(contains(message, ".npy"));
@@ -196,7 +158,7 @@ TEST_F(MatrixIoTest, PositionsFromEveryFormat) {
   const auto m = matrix<double>(2, 2, {500000.5, 4000000.25, 500001.5, 4000001.25});
   write_matrix(path("p.npy"), m);
   write_matrix(path("p.h5") + ":/utm", m);
-  const std::string csv = text_file("p.csv", "easting,northing\n500000.5,4000000.25\n500001.5,4000001.25\n");
+  const std::string csv = write_file("p.csv", "easting,northing\n500000.5,4000000.25\n500001.5,4000001.25\n");
   EXPECT_EQ(read_position_matrix(path("p.npy")).values, m.values);
   EXPECT_EQ(read_position_matrix(path("p.h5") + ":/utm").values, m.values);
   EXPECT_EQ(read_position_matrix(csv).values, m.values);
@@ -224,7 +186,7 @@ TEST_F(MatrixIoTest, NonFinitePositionRowIsNamed) {
 }
 
 TEST_F(MatrixIoTest, TextPositionErrorsNameTheLine) {
-  const std::string p = text_file("pos.csv", "1,2\n3,4\n5,6,7\n");
+  const std::string p = write_file("pos.csv", "1,2\n3,4\n5,6,7\n");
   EXPECT_TRUE(contains(error_of([&] { read_position_matrix(p); }), p + ":3: expected 2 numbers like line 1, found 3"));
 }
 
@@ -234,7 +196,7 @@ TEST_F(MatrixIoTest, SeqBoundsFromEveryFormat) {
   const auto m = matrix<int64_t>(3, 2, {0, 2, 0, 2, 2, 3});
   write_matrix(path("b.npy"), m);
   write_matrix(path("b.hdf5"), m);
-  const std::string txt = text_file("b.txt", "# start end\n0 2\n0 2\n2 3\n");
+  const std::string txt = write_file("b.txt", "# start end\n0 2\n0 2\n2 3\n");
   EXPECT_EQ(read_seq_bounds_matrix(path("b.npy")).values, m.values);
   EXPECT_EQ(read_seq_bounds_matrix(path("b.hdf5")).values, m.values);
   EXPECT_EQ(read_seq_bounds_matrix(txt).values, m.values);
@@ -264,7 +226,7 @@ TEST_F(MatrixIoTest, SeqBoundsMustHaveTwoColumns) {
 }
 
 TEST_F(MatrixIoTest, SeqBoundsMustBeIntegral) {
-  const std::string p = text_file("b.csv", "0,2\n2,3.5\n");
+  const std::string p = write_file("b.csv", "0,2\n2,3.5\n");
   EXPECT_TRUE(contains(error_of([&] { read_seq_bounds_matrix(p); }), p + ": element (1, 1) is 3.5, expected an integer"));
   write_matrix(path("b.npy"), matrix<double>(1, 2, {0.5, 2}));
   EXPECT_TRUE(contains(error_of([&] { read_seq_bounds_matrix(path("b.npy")); }),

@@ -1,7 +1,6 @@
 #include "seqmatchnet/data/npy.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
@@ -13,29 +12,19 @@
 #include <vector>
 
 #include "seqmatchnet/common/error.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace {
 
 namespace fs = std::filesystem;
+using test::contains;
+using test::error_of;
 
 // A fresh folder per test, removed afterwards.
-class NpyTest : public ::testing::Test {
+class NpyTest : public test::TempFolderTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("seqmatchnet_npy_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  fs::path dir_;
+  NpyTest() : TempFolderTest("seqmatchnet_npy_") {}
 };
 
 void write_bytes(const std::string& path, const std::string& bytes) {
@@ -72,25 +61,6 @@ std::string npy_bytes(const std::string& dict, const std::string& data, int majo
   const auto length = static_cast<uint32_t>(header.size());
   for (size_t i = 0; i < preamble - 8; ++i) out += static_cast<char>((length >> (8 * i)) & 0xff);
   return out + header + data;
-}
-
-// The UserError message `f` throws; a test failure if it throws nothing.
-template <typename F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const UserError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
-    return message;
-  }
-  ADD_FAILURE() << "expected a UserError";
-  return "";
-}
-
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
 }
 
 TEST_F(NpyTest, Float32RoundTripKeepsExactValuesAndAlignsData) {
@@ -150,7 +120,7 @@ TEST_F(NpyTest, OverwritesAnExistingFile) {
   const Matrix<double> back = read_npy_float64(path("a.npy"));
   EXPECT_EQ(back.rows, 2);
   EXPECT_EQ(back(1, 0), 2.0);
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+  EXPECT_EQ(files_in_dir(), 1u);
 }
 
 TEST_F(NpyTest, Float16IsWidenedExactly) {
@@ -384,7 +354,7 @@ TEST_F(NpyTest, WriteIntoMissingFolderLeavesNothingBehind) {
   EXPECT_TRUE(contains(message, "out.npy"));
   EXPECT_TRUE(contains(message, "does not exist"));
   EXPECT_FALSE(fs::exists(path("missing")));
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 0);
+  EXPECT_EQ(files_in_dir(), 0u);
 }
 
 }  // namespace

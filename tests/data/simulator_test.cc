@@ -12,6 +12,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -125,10 +126,16 @@ bool same_bytes(const Matrix<T>& a, const Matrix<T>& b) {
          std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(T)) == 0;
 }
 
+// The route of small_options(), and the route of the same options after `change`.
+std::pair<SimulatedRoute, SimulatedRoute> simulate_before_and_after(void (*change)(SimulatorOptions&)) {
+  SimulatorOptions o = small_options();
+  SimulatedRoute before = simulate_route(o);
+  change(o);
+  return {std::move(before), simulate_route(o)};
+}
+
 TEST(SimulatorTest, SameSeedGivesIdenticalBytes) {
-  const SimulatorOptions o = small_options();
-  const SimulatedRoute a = simulate_route(o);
-  const SimulatedRoute b = simulate_route(o);
+  const auto [a, b] = simulate_before_and_after([](SimulatorOptions&) {});
   EXPECT_TRUE(same_bytes(a.reference.descriptors, b.reference.descriptors));
   EXPECT_TRUE(same_bytes(a.reference.positions, b.reference.positions));
   EXPECT_TRUE(same_bytes(a.reference.seq_bounds, b.reference.seq_bounds));
@@ -138,20 +145,14 @@ TEST(SimulatorTest, SameSeedGivesIdenticalBytes) {
 }
 
 TEST(SimulatorTest, DifferentSeedGivesDifferentRoute) {
-  SimulatorOptions o = small_options();
-  const SimulatedRoute a = simulate_route(o);
-  o.seed = 2;
-  const SimulatedRoute b = simulate_route(o);
+  const auto [a, b] = simulate_before_and_after([](SimulatorOptions& o) { o.seed = 2; });
   EXPECT_FALSE(same_bytes(a.reference.descriptors, b.reference.descriptors));
   EXPECT_FALSE(same_bytes(a.reference.positions, b.reference.positions));
   EXPECT_FALSE(same_bytes(a.query.positions, b.query.positions));
 }
 
 TEST(SimulatorTest, ChangingOneKnobKeepsOtherRandomStreams) {
-  SimulatorOptions o = small_options();
-  const SimulatedRoute a = simulate_route(o);
-  o.corrupt_prob = 0.3;
-  const SimulatedRoute b = simulate_route(o);
+  const auto [a, b] = simulate_before_and_after([](SimulatorOptions& o) { o.corrupt_prob = 0.3; });
   EXPECT_TRUE(same_bytes(a.reference.positions, b.reference.positions));
   EXPECT_TRUE(same_bytes(a.query.positions, b.query.positions));
   EXPECT_FALSE(same_bytes(a.query.descriptors, b.query.descriptors));

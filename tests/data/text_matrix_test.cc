@@ -1,70 +1,33 @@
 #include "seqmatchnet/data/text_matrix.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include "seqmatchnet/common/error.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace {
 
-namespace fs = std::filesystem;
+using test::contains;
+using test::error_of;
 
-class TextMatrixTest : public ::testing::Test {
+class TextMatrixTest : public test::TempFolderTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("seqmatchnet_text_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  // Writes `text` to a file `name` in the test folder and returns its path.
-  std::string file(const std::string& name, const std::string& text) const {
-    const std::string p = (dir_ / name).string();
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
-
-  fs::path dir_;
+  TextMatrixTest() : TempFolderTest("seqmatchnet_text_") {}
 };
 
-template <typename F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const UserError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
-    return message;
-  }
-  ADD_FAILURE() << "expected a UserError";
-  return "";
-}
-
-::testing::AssertionResult contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
-
 TEST_F(TextMatrixTest, CommasSpacesCommentsAndBlankLines) {
-  const std::string p = file("pos.csv",
-                             "# easting, northing\n"
-                             "1.5,2\n"
-                             "\n"
-                             "  -3e2 \t 4.25  \n"
-                             "   # indented comment\n"
-                             "+5 , 6\r\n"
-                             "7,\t-0.125");  // no final newline
+  const std::string p = write_file("pos.csv",
+                                   "# easting, northing\n"
+                                   "1.5,2\n"
+                                   "\n"
+                                   "  -3e2 \t 4.25  \n"
+                                   "   # indented comment\n"
+                                   "+5 , 6\r\n"
+                                   "7,\t-0.125");  // no final newline
   const Matrix<double> m = read_text_matrix(p);
   EXPECT_EQ(m.rows, 4);
   EXPECT_EQ(m.cols, 2);
@@ -72,73 +35,73 @@ TEST_F(TextMatrixTest, CommasSpacesCommentsAndBlankLines) {
 }
 
 TEST_F(TextMatrixTest, SingleColumn) {
-  const Matrix<double> m = read_text_matrix(file("idx.txt", "0\n1\n2\n10\n"));
+  const Matrix<double> m = read_text_matrix(write_file("idx.txt", "0\n1\n2\n10\n"));
   EXPECT_EQ(m.rows, 4);
   EXPECT_EQ(m.cols, 1);
   EXPECT_EQ(m.values, (std::vector<double>{0, 1, 2, 10}));
 }
 
 TEST_F(TextMatrixTest, HeaderLineIsSkipped) {
-  const Matrix<double> m = read_text_matrix(file("pos.csv", "\xEF\xBB\xBFx,y,z\n1,2,3\n4,5,6\n"));
+  const Matrix<double> m = read_text_matrix(write_file("pos.csv", "\xEF\xBB\xBFx,y,z\n1,2,3\n4,5,6\n"));
   EXPECT_EQ(m.rows, 2);
   EXPECT_EQ(m.cols, 3);
   EXPECT_EQ(m.values, (std::vector<double>{1, 2, 3, 4, 5, 6}));
 }
 
 TEST_F(TextMatrixTest, RaggedRowNamesTheLine) {
-  const std::string p = file("pos.csv", "# comment\n1,2\n3,4\n\n5,6\n7,8\n9,10,11\n");
+  const std::string p = write_file("pos.csv", "# comment\n1,2\n3,4\n\n5,6\n7,8\n9,10,11\n");
   const std::string message = error_of([&] { read_text_matrix(p); });
   EXPECT_TRUE(contains(message, "pos.csv:7: expected 2 numbers like line 2, found 3"));
 }
 
 TEST_F(TextMatrixTest, RaggedRowAfterHeaderCountsFromTheFirstDataLine) {
-  const std::string p = file("b.txt", "start end\n0 5\n5\n");
+  const std::string p = write_file("b.txt", "start end\n0 5\n5\n");
   EXPECT_TRUE(contains(error_of([&] { read_text_matrix(p); }), "b.txt:3: expected 2 numbers like line 2, found 1"));
 }
 
 TEST_F(TextMatrixTest, NonNumericCellLaterIsAnError) {
-  const std::string p = file("pos.csv", "x,y\n1,2\n3,abc\n");
+  const std::string p = write_file("pos.csv", "x,y\n1,2\n3,abc\n");
   EXPECT_TRUE(contains(error_of([&] { read_text_matrix(p); }), "pos.csv:3: 'abc' is not a number (column 2)"));
 }
 
 TEST_F(TextMatrixTest, SecondHeaderIsAnError) {
-  const std::string p = file("pos.csv", "x,y\neasting,northing\n1,2\n");
+  const std::string p = write_file("pos.csv", "x,y\neasting,northing\n1,2\n");
   EXPECT_TRUE(contains(error_of([&] { read_text_matrix(p); }), "pos.csv:2: 'easting' is not a number (column 1)"));
 }
 
 TEST_F(TextMatrixTest, NanAndInfNameTheLine) {
-  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(file("n.csv", "1,2\nnan,3\n")); }),
+  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(write_file("n.csv", "1,2\nnan,3\n")); }),
                        "n.csv:2: 'nan' in column 1, expected a finite number"));
-  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(file("i.csv", "1 2\n3 4\n5 -inf\n")); }),
+  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(write_file("i.csv", "1 2\n3 4\n5 -inf\n")); }),
                        "i.csv:3: '-inf' in column 2, expected a finite number"));
-  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(file("o.csv", "1 1e999\n")); }),
+  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(write_file("o.csv", "1 1e999\n")); }),
                        "o.csv:1: '1e999' in column 2, expected a finite number"));
 }
 
 TEST_F(TextMatrixTest, EmptyCellIsAnError) {
-  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(file("e.csv", "1,2,3\n4,,6\n")); }),
+  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(write_file("e.csv", "1,2,3\n4,,6\n")); }),
                        "e.csv:2: empty cell (column 2)"));
-  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(file("t.csv", "1,2,3\n4,5,\n")); }),
+  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(write_file("t.csv", "1,2,3\n4,5,\n")); }),
                        "t.csv:2: empty cell (column 3)"));
 }
 
 TEST_F(TextMatrixTest, MissingFile) {
-  const std::string p = (dir_ / "nope.csv").string();
+  const std::string p = path("nope.csv");
   EXPECT_TRUE(contains(error_of([&] { read_text_matrix(p); }), "nope.csv: file not found"));
 }
 
 TEST_F(TextMatrixTest, NoNumbers) {
-  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(file("h.csv", "# only\nx,y\n\n")); }),
+  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(write_file("h.csv", "# only\nx,y\n\n")); }),
                        "h.csv: no numbers found"));
-  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(file("z.csv", "")); }), "z.csv: no numbers found"));
+  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(write_file("z.csv", "")); }), "z.csv: no numbers found"));
 }
 
 TEST_F(TextMatrixTest, NumbersAreReadWithoutLocale) {
-  const Matrix<double> m = read_text_matrix(file("p.txt", "0.1 1E3 -2.5e-3 .5\n"));
+  const Matrix<double> m = read_text_matrix(write_file("p.txt", "0.1 1E3 -2.5e-3 .5\n"));
   EXPECT_EQ(m.values, (std::vector<double>{0.1, 1000, -0.0025, 0.5}));
-  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(file("c.txt", "1 2\n1 2,5.5.5\n")); }),
+  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(write_file("c.txt", "1 2\n1 2,5.5.5\n")); }),
                        "c.txt:2: '5.5.5' is not a number (column 3)"));
-  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(file("s.txt", "1\n+-2\n")); }),
+  EXPECT_TRUE(contains(error_of([&] { read_text_matrix(write_file("s.txt", "1\n+-2\n")); }),
                        "s.txt:2: '+-2' is not a number (column 1)"));
 }
 

@@ -117,7 +117,9 @@ TEST(Mining, CacheRoundTrip) {
   ASSERT_FALSE(miner.negative_cache().empty());
   restored.import_cache(miner.export_cache());
   for (const auto& [q, negatives] : miner.negative_cache()) {
-    if (!negatives.empty()) EXPECT_EQ(restored.negative_cache().at(q), negatives);
+    if (!negatives.empty()) {
+      EXPECT_EQ(restored.negative_cache().at(q), negatives);
+    }
   }
   EXPECT_TRUE(torch::equal(restored.export_cache(), miner.export_cache()));
 }

@@ -1,0 +1,45 @@
+// seqmatchnet bench [--n-ref N] [--n-query M] [--dim D] [--seq-len L] [--top-k K] ...
+
+#include <iostream>
+
+#include "apps/commands.h"
+#include "seqmatchnet/bench/benchmarks.h"
+#include "seqmatchnet/config/experiment.h"
+
+namespace seqmatchnet::cli {
+
+namespace {
+
+struct BenchArgs {
+  BenchOptions options;
+  std::string device = "cpu";
+  int64_t threads = 0;
+};
+
+int run_bench(const BenchArgs& a) {
+  const torch::Device device = resolve_device(a.device);
+  configure_threads(a.threads);
+  std::cout << run_benchmarks(a.options, device).format() << std::flush;
+  return 0;
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& root, Action* selected) {
+  auto a = std::make_shared<BenchArgs>();
+  CLI::App* cmd = root.add_subcommand("bench", "Time distance matrices, aggregation, retrieval, mining and training");
+  BenchOptions& o = a->options;
+  cmd->add_option("--n-ref", o.n_ref, "Reference frames")->capture_default_str();
+  cmd->add_option("--n-query", o.n_query, "Query frames")->capture_default_str();
+  cmd->add_option("--dim", o.dim, "Descriptor dimension D")->capture_default_str();
+  cmd->add_option("--seq-len", o.seq_len, "Sequence length L")->capture_default_str();
+  cmd->add_option("--top-k", o.top_k, "K of top-K retrieval")->capture_default_str();
+  cmd->add_option("--epoch-frames", o.epoch_frames, "Frames per traversal of the timed epoch (0 = skip)")
+      ->capture_default_str();
+  cmd->add_option("--repeats", o.repeats, "Timed runs per step (best reported)")->capture_default_str();
+  cmd->add_option("--device", a->device, "cpu or cuda")->capture_default_str();
+  cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->capture_default_str();
+  cmd->callback([a, selected] { *selected = [a] { return run_bench(*a); }; });
+}
+
+}  // namespace seqmatchnet::cli

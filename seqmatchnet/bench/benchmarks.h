@@ -1,0 +1,51 @@
+#pragma once
+// `seqmatchnet bench`: times the hot paths against what the machine allows.
+//
+// Each row gives the wall time (best of `repeats`), the achieved rate (GFLOP/s for matrix work,
+// GB/s for memory-bound work) and the floor it is measured against: the flops at the machine's
+// measured matrix-product rate, or the bytes read and written at its measured copy bandwidth.
+
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "seqmatchnet/config/fields.h"
+
+namespace seqmatchnet {
+
+struct BenchOptions {
+  int64_t n_ref = 3000;         // reference frames
+  int64_t n_query = 3000;       // query frames
+  int64_t dim = 4096;           // descriptor dimension D
+  int64_t seq_len = 5;          // L
+  int64_t top_k = 10;           // K of the retrieval row
+  int64_t epoch_frames = 3000;  // frames per traversal of the simulated route of the epoch row (0 = skip)
+  int64_t repeats = 3;          // timed runs per row (the best is reported)
+
+  void check(const std::string& prefix) const;
+};
+
+struct BenchRow {
+  std::string name;
+  double seconds = 0;       // best of the repeats
+  double rate = 0;          // achieved GFLOP/s or GB/s (0 when not meaningful)
+  std::string rate_unit;    // "GFLOP/s", "GB/s" or ""
+  double floor_seconds = 0; // what the machine allows (0 when no floor applies)
+  std::string note;
+};
+
+struct BenchReport {
+  double matmul_gflops = 0;    // measured float32 matrix-product rate (4096^3 or smaller)
+  double copy_gbytes = 0;      // measured memory bandwidth (read + write of a large tensor)
+  int threads = 0;
+  std::string device;
+  std::vector<BenchRow> rows;
+  double peak_rss_mib = 0;     // the process's peak resident memory after all rows
+
+  std::string format() const;
+};
+
+BenchReport run_benchmarks(const BenchOptions& options, const torch::Device& device);
+
+}  // namespace seqmatchnet

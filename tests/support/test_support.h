@@ -1,0 +1,94 @@
+#pragma once
+// What several test files share: a fresh folder per test, and checks on UserError messages.
+// Header-only and without LibTorch, so that both test executables can use it.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <system_error>
+#include <utility>
+
+#include "seqmatchnet/common/error.h"
+
+namespace seqmatchnet {
+namespace test {
+
+// A base fixture that gives each test a fresh, empty folder
+// <::testing::TempDir()>/<prefix><test name>_<process id>, removed again after the test. The
+// process id keeps it unique when tests run in parallel (ctest runs one process per test).
+// A fixture that overrides SetUp or TearDown calls these ones.
+class TempFolderTest : public ::testing::Test {
+ protected:
+  explicit TempFolderTest(std::string prefix) : prefix_(std::move(prefix)) {}
+
+  void SetUp() override {
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::path(::testing::TempDir()) /
+           (prefix_ + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+
+  // The test's folder.
+  const std::filesystem::path& dir() const { return dir_; }
+  // The path of `name` in the test's folder.
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  // Writes `text` to the file `name` in the test's folder and returns its path.
+  std::string write_file(const std::string& name, const std::string& text) const {
+    const std::string p = path(name);
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+  // How many entries the test's folder holds (top level only).
+  size_t files_in_dir() const {
+    return static_cast<size_t>(
+        std::distance(std::filesystem::directory_iterator(dir_), std::filesystem::directory_iterator()));
+  }
+
+ private:
+  std::string prefix_;
+  std::filesystem::path dir_;
+};
+
+// The message of the UserError that `f` throws; "" when it throws none.
+template <typename F>
+std::string user_error_message(F f) {
+  try {
+    f();
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The UserError message `f` throws, checked to be one line; a test failure if it throws nothing.
+template <typename F>
+std::string error_of(F f) {
+  try {
+    f();
+  } catch (const UserError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.find('\n'), std::string::npos) << "message is not one line: " << message;
+    return message;
+  }
+  ADD_FAILURE() << "expected a UserError";
+  return "";
+}
+
+// Whether `text` contains `part`, quoting both when it does not.
+inline ::testing::AssertionResult contains(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
+}
+
+}  // namespace test
+}  // namespace seqmatchnet
