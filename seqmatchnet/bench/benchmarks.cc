@@ -114,14 +114,18 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
   add("single-frame distance matrix", best_seconds(o.repeats, device, [&] { frames = frame_distance_matrix(ref, qry); }),
       product_flops, "GFLOP/s", product_flops / flop_rate, fmt::format("[{}, {}] x D={}", o.n_ref, o.n_query, o.dim));
   torch::Tensor aggregated;
-  add("sequence aggregation (Eq. 4 conv2d + borders)",
-      best_seconds(o.repeats, device,
-                   [&] {
-                     aggregated = conv2d_identity_aggregate(frames, o.seq_len)
-                                      .index_select(0, ref_starts.to(device))
-                                      .index_select(1, qry_starts.to(device));
-                   }),
-      2 * matrix_bytes, "GB/s", 2 * matrix_bytes / byte_rate, fmt::format("L={}", o.seq_len));
+  for (const auto& [label, aggregation] : {std::pair{"conv2d", Aggregation::kConv2d},
+                                           std::pair{"shifted diagonal sum", Aggregation::kShiftedDiagonal}}) {
+    add(fmt::format("sequence aggregation, {} + borders", label),
+        best_seconds(o.repeats, device,
+                     [&, aggregation = aggregation] {
+                       const torch::Tensor valid = aggregation == Aggregation::kConv2d
+                                                       ? conv2d_identity_aggregate(frames, o.seq_len)
+                                                       : shifted_diagonal_aggregate(frames, o.seq_len);
+                       aggregated = valid.index_select(0, ref_starts.to(device)).index_select(1, qry_starts.to(device));
+                     }),
+        2 * matrix_bytes, "GB/s", 2 * matrix_bytes / byte_rate, fmt::format("L={}", o.seq_len));
+  }
   torch::Tensor sequences;
   add("sequence distance matrix (total)",
       best_seconds(o.repeats, device,
@@ -207,12 +211,12 @@ std::string BenchReport::format() const {
   std::ostringstream s;
   s << fmt::format("device {}, {} threads: matrix product {:.1f} GFLOP/s, copy {:.1f} GB/s, peak RSS {:.0f} MiB\n",
                    device, threads, matmul_gflops, copy_gbytes, peak_rss_mib);
-  s << fmt::format("{:<46} {:>10} {:>16} {:>10} {:>8}  {}\n", "step", "seconds", "rate", "floor s", "x floor", "");
+  s << fmt::format("{:<52} {:>10} {:>16} {:>10} {:>8}  {}\n", "step", "seconds", "rate", "floor s", "x floor", "");
   for (const BenchRow& r : rows) {
     const std::string rate = r.rate > 0 ? fmt::format("{:.1f} {}", r.rate, r.rate_unit) : "";
     const std::string floor = r.floor_seconds > 0 ? fmt::format("{:.4f}", r.floor_seconds) : "";
     const std::string ratio = r.floor_seconds > 0 ? fmt::format("{:.2f}", r.seconds / r.floor_seconds) : "";
-    s << fmt::format("{:<46} {:>10.4f} {:>16} {:>10} {:>8}  {}\n", r.name, r.seconds, rate, floor, ratio, r.note);
+    s << fmt::format("{:<52} {:>10.4f} {:>16} {:>10} {:>8}  {}\n", r.name, r.seconds, rate, floor, ratio, r.note);
   }
   return s.str();
 }

@@ -22,6 +22,13 @@ torch::Tensor conv2d_identity_aggregate(const torch::Tensor& frame_distances, in
   return torch::conv2d(frame_distances.unsqueeze(0).unsqueeze(0), kernel).squeeze(0).squeeze(0);
 }
 
+torch::Tensor shifted_diagonal_aggregate(const torch::Tensor& frame_distances, int64_t seq_len) {
+  const int64_t n = frame_distances.size(0) - seq_len + 1, m = frame_distances.size(1) - seq_len + 1;
+  torch::Tensor out = frame_distances.slice(0, 0, n).slice(1, 0, m).clone();
+  for (int64_t t = 1; t < seq_len; ++t) out.add_(frame_distances.slice(0, t, t + n).slice(1, t, t + m));
+  return out.div_(static_cast<double>(seq_len));
+}
+
 namespace {
 
 // Replaces -1 starts by 0 so they can be used as indices; returns the mask of valid ones.
@@ -52,7 +59,9 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
     const int64_t f0 = cols.min().item<int64_t>();
     const int64_t f1 = std::min(m, cols.max().item<int64_t>() + seq_len);
     const torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1));
-    const torch::Tensor valid = conv2d_identity_aggregate(frames, seq_len);  // [N-L+1, F-L+1]
+    const torch::Tensor valid = options.aggregation == Aggregation::kConv2d
+                                    ? conv2d_identity_aggregate(frames, seq_len)
+                                    : shifted_diagonal_aggregate(frames, seq_len);  // [N-L+1, F-L+1]
     const torch::Tensor rows = valid.index_select(0, ref_starts.clamp_max(n - seq_len));
     out.slice(1, j0, j1).copy_(rows.index_select(1, (cols - f0).clamp_max(f1 - f0 - seq_len).to(device)));
   }

@@ -18,7 +18,18 @@ torch::Tensor centre_frame_distance(const torch::Tensor& a, const torch::Tensor&
 // kernel I_L / L. Requires N, M >= L.
 torch::Tensor conv2d_identity_aggregate(const torch::Tensor& frame_distances, int64_t seq_len);
 
+// The same numbers as conv2d_identity_aggregate by L shifted slice additions (one pass over
+// memory per t) instead of a convolution: the "shifted diagonal sum".
+torch::Tensor shifted_diagonal_aggregate(const torch::Tensor& frame_distances, int64_t seq_len);
+
+enum class Aggregation {
+  kShiftedDiagonal,  // default: measured far faster on the CPU (see `seqmatchnet bench`)
+  kConv2d,           // the paper's formulation, torch::conv2d with I_L / L
+};
+
 struct SequenceMatrixOptions {
+  Aggregation aggregation = Aggregation::kShiftedDiagonal;
+
   // Largest single-frame block kept in memory at once, in elements (N_ref x block columns);
   // bounds memory for long routes. 2^26 floats = 256 MiB.
   int64_t max_block_elements = int64_t{1} << 26;
@@ -30,7 +41,7 @@ struct SequenceMatrixOptions {
 // Returns [N, M] float: out[i, j] = 1/L sum_t ||r_{s_i+t} - q_{s_j+t}||, i.e. Eq. 4 with the
 // release's border behaviour (rows/columns near a bound take the nearest window that fits);
 // +inf where either frame has no window. Computed in blocks of query columns (one batched
-// product and one conv2d per block), so memory beyond the output stays bounded.
+// product and one aggregation per block), so memory beyond the output stays bounded.
 torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
                                        const torch::Tensor& reference_starts, const torch::Tensor& query_starts,
                                        int64_t seq_len, const SequenceMatrixOptions& options = {});

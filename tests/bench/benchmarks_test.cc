@@ -25,7 +25,7 @@ TEST(Bench, RunsEveryStepOnSmallSizes) {
     EXPECT_GT(r.seconds, 0) << r.name;
     EXPECT_TRUE(std::isfinite(r.seconds)) << r.name;
   }
-  ASSERT_EQ(names.size(), 7u);
+  ASSERT_EQ(names.size(), 8u);
   EXPECT_EQ(names.front(), "single-frame distance matrix");
   EXPECT_EQ(names.back(), "one training epoch (simulated route)");
   const std::string text = report.format();

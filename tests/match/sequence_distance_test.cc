@@ -48,9 +48,13 @@ TEST_P(SequenceMatrixTest, Eq4ConvEqualsEq3AndNaiveLoopIncludingBorders) {
   const torch::Tensor r = random_unit_rows(n, d, 1), q = random_unit_rows(m, d, 2);
   SequenceMatrixOptions small_blocks;
   small_blocks.max_block_elements = n * 7;  // force several column blocks
+  small_blocks.aggregation = Aggregation::kConv2d;
   const torch::Tensor eq4 = sequence_distance_matrix(r, q, window_starts(one_sequence(n), L),
                                                      window_starts(one_sequence(m), L), L, small_blocks);
   ASSERT_EQ(eq4.sizes(), (torch::IntArrayRef{n, m}));
+  small_blocks.aggregation = Aggregation::kShiftedDiagonal;
+  const torch::Tensor diagonal = sequence_distance_matrix(r, q, window_starts(one_sequence(n), L),
+                                                          window_starts(one_sequence(m), L), L, small_blocks);
   for (int64_t i = 0; i < n; ++i) {
     for (int64_t j = 0; j < m; ++j) {
       const int64_t si = naive_start(i, 0, n, L), sj = naive_start(j, 0, m, L);
@@ -58,6 +62,7 @@ TEST_P(SequenceMatrixTest, Eq4ConvEqualsEq3AndNaiveLoopIncludingBorders) {
       const torch::Tensor a = r.slice(0, si, si + L), b = q.slice(0, sj, sj + L);
       const double eq3 = sequence_distance(a, b).item<double>();
       EXPECT_NEAR(eq4[i][j].item<double>(), naive, 1e-5) << "i=" << i << " j=" << j;
+      EXPECT_NEAR(diagonal[i][j].item<double>(), naive, 1e-5) << "i=" << i << " j=" << j;
       EXPECT_NEAR(eq3, naive, 1e-5) << "i=" << i << " j=" << j;
     }
   }
@@ -71,6 +76,7 @@ TEST(SequenceMatrix, ConvAggregateIsMeanOfDiagonals) {
   ASSERT_EQ(v.sizes(), (torch::IntArrayRef{3, 4}));
   // out[a, b] = (D[a,b] + D[a+1,b+1] + D[a+2,b+2]) / 3 = D[a,b] + 7 on this matrix.
   EXPECT_TRUE(torch::allclose(v, dist.slice(0, 0, 3).slice(1, 0, 4) + 7.0));
+  EXPECT_TRUE(torch::allclose(shifted_diagonal_aggregate(dist, 3), v));
 }
 
 TEST(SequenceMatrix, BoundsKeepWindowsInsideTheirSequenceAndShortSequencesGetInfinity) {
