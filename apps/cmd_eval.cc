@@ -32,10 +32,7 @@ int run_eval(const EvalArgs& args) {
     model->eval();
   }
   const Dataset data = load_dataset(o.data);
-  if (model && model->in_dim() != data.reference.dim()) {
-    throw UserError(args.checkpoint + ": checkpoint is for " + std::to_string(model->in_dim()) +
-                    "-D descriptors, the data are " + std::to_string(data.reference.dim()) + "-D");
-  }
+  if (model) require_input_dim(args.checkpoint, model->in_dim(), "the data", data.reference.dim());
   const SplitData split = *select_split(data, o.data, args.split, /*whole_if_unset=*/true, o.eval.seq_len);
   open_run_folder(setup, args.out, "eval-" + args.split);
   const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device);

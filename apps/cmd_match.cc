@@ -54,10 +54,7 @@ int run_match(const MatchArgs& a) {
   torch::Tensor ref, qry;
   if (!a.model.empty()) {
     const TorchScriptTransform model(a.model);
-    if (model.in_dim() != reference.dim()) {
-      throw UserError(a.model + ": model is for " + std::to_string(model.in_dim()) + "-D descriptors, " + a.reference +
-                      " is " + std::to_string(reference.dim()) + "-D");
-    }
+    require_input_dim(a.model, model.in_dim(), a.reference, reference.dim());
     seq_len = model.seq_len();
     ref = model.embed(reference.descriptors).to(device);
     qry = model.embed(query.descriptors).to(device);
@@ -67,10 +64,7 @@ int run_match(const MatchArgs& a) {
       LoadedCheckpoint loaded = load_checkpoint(a.checkpoint);
       model = loaded.model;
       seq_len = loaded.state.seq_len;
-      if (model->in_dim() != reference.dim()) {
-        throw UserError(a.checkpoint + ": checkpoint is for " + std::to_string(model->in_dim()) + "-D descriptors, " +
-                        a.reference + " is " + std::to_string(reference.dim()) + "-D");
-      }
+      require_input_dim(a.checkpoint, model->in_dim(), a.reference, reference.dim());
       model->to(device);
       model->eval();
     }

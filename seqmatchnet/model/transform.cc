@@ -1,5 +1,7 @@
 #include "seqmatchnet/model/transform.h"
 
+#include "seqmatchnet/common/error.h"
+
 namespace seqmatchnet {
 
 void TransformOptions::check(const std::string& prefix) const {
@@ -24,6 +26,13 @@ SeqMatchTransform make_transform(const TransformOptions& options, int64_t in_dim
   SeqMatchTransform model(in_dim, options.out_dim > 0 ? options.out_dim : in_dim);
   if (options.init == "identity") model->reset_to_identity();
   return model;
+}
+
+void require_input_dim(const std::string& model_file, int64_t model_dim, const std::string& data_name, int64_t data_dim) {
+  if (model_dim != data_dim) {
+    throw UserError(model_file + ": model is for " + std::to_string(model_dim) + "-D descriptors, " + data_name + " is " +
+                    std::to_string(data_dim) + "-D");
+  }
 }
 
 torch::Tensor l2_normalise(const torch::Tensor& x) {

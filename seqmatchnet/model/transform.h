@@ -47,6 +47,10 @@ TORCH_MODULE(SeqMatchTransform);
 // Builds the transform for descriptors of dimension `in_dim`, initialised as `options.init` says.
 SeqMatchTransform make_transform(const TransformOptions& options, int64_t in_dim);
 
+// Throws UserError("<model_file>: model is for <model_dim>-D descriptors, <data_name> is <data_dim>-D")
+// unless the dimensions agree: a transform only applies to descriptors of the kind it was trained on.
+void require_input_dim(const std::string& model_file, int64_t model_dim, const std::string& data_name, int64_t data_dim);
+
 // L2-normalises rows of x [..., D] (the raw-descriptor baseline uses this without a transform).
 torch::Tensor l2_normalise(const torch::Tensor& x);
 

@@ -143,10 +143,7 @@ TrainReport train_model(const TrainerInputs& in) {
     LoadedCheckpoint loaded = load_checkpoint(last_path);
     model = loaded.model;
     state = loaded.state;
-    if (state.in_dim != train_split.reference.dim()) {
-      throw UserError(last_path + ": checkpoint is for " + std::to_string(state.in_dim) + "-D descriptors, data are " +
-                      std::to_string(train_split.reference.dim()) + "-D");
-    }
+    require_input_dim(last_path, state.in_dim, "the data", train_split.reference.dim());
     restore_rng(rng, state.rng_state);
     report.history = nlohmann::json::parse(state.history_json);
     spdlog::info("resuming {} after epoch {}", in.run_dir, state.epoch);

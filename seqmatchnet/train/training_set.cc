@@ -16,12 +16,6 @@ torch::Tensor fitting_starts(const Traversal& t, int64_t seq_len) {
 
 }  // namespace
 
-bool TrainingSet::is_potential_negative(int64_t q, int64_t r) const {
-  const auto qp = query->positions[q];
-  const auto rp = reference->positions[r];
-  return (qp - rp).norm().item<double>() > negative_radius;
-}
-
 TrainingSet make_training_set(const Traversal& reference, const Traversal& query, int64_t seq_len,
                               double positive_radius, double negative_radius) {
   TrainingSet set;

@@ -21,10 +21,6 @@ struct TrainingSet {
   std::vector<std::vector<int64_t>> positives;  // per entry of `queries`: reference frames within the
                                                 // positive radius whose window fits
   std::vector<int64_t> candidate_references;    // reference frames whose window fits
-
-  // True when reference frame r is a potential negative of query frame q (farther than the
-  // negative radius).
-  bool is_potential_negative(int64_t q, int64_t r) const;
 };
 
 // Builds the set: drops query frames whose centred window crosses a bound and those without a
