@@ -8,11 +8,13 @@
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
+#include "seqmatchnet/common/allocator.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/run_folder.h"
 
 int main(int argc, char** argv) {
   using namespace seqmatchnet;
+  keep_freed_memory_for_reuse();
   CLI::App app{"seqmatchnet: sequence-matching-aware descriptor transforms for visual place recognition "
                "(SeqMatchNet, Garg et al., CoRL 2021)"};
   app.require_subcommand(1);

@@ -9,6 +9,7 @@
 #include <limits>
 #include <numeric>
 #include <random>
+#include <set>
 #include <sstream>
 #include <unistd.h>
 
@@ -162,9 +163,18 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
     if (triplets.size() >= static_cast<size_t>(t.batch_size)) {
       const std::vector<Triplet> batch(triplets.begin(), triplets.begin() + t.batch_size);
       torch::optim::SGD sgd(model->parameters(), torch::optim::SGDOptions(t.lr).momentum(t.momentum));
-      int64_t frames_in_batch = 0;
-      for (const Triplet& b : batch) frames_in_batch += (2 + static_cast<int64_t>(b.negatives.size())) * o.seq_len;
-      const double step_flops = 3.0 * 2.0 * frames_in_batch * o.dim * o.dim;  // forward + two backward products
+      // Frames actually transformed: the distinct frames of the batch's windows (they overlap).
+      std::set<int64_t> query_frames, reference_frames;
+      for (const Triplet& b : batch) {
+        for (int64_t t = 0; t < o.seq_len; ++t) {
+          query_frames.insert(b.query - o.seq_len / 2 + t);
+          reference_frames.insert(b.positive - o.seq_len / 2 + t);
+          for (int64_t n : b.negatives) reference_frames.insert(n - o.seq_len / 2 + t);
+        }
+      }
+      const auto frames_in_batch = static_cast<int64_t>(query_frames.size() + reference_frames.size());
+      // Forward and the weight gradient; the inputs are data, so no input gradient is computed.
+      const double step_flops = 2.0 * 2.0 * frames_in_batch * o.dim * o.dim;
       add("one training step",
           best_seconds(o.repeats, device,
                        [&] {
@@ -174,7 +184,7 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
                          sgd.step();
                        }),
           step_flops, "GFLOP/s", step_flops / flop_rate,
-          fmt::format("{} queries, <= {} window frames", t.batch_size, frames_in_batch));
+          fmt::format("{} queries, {} distinct frames", t.batch_size, frames_in_batch));
     }
   }
 
