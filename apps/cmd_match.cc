@@ -46,10 +46,7 @@ int run_match(const MatchArgs& a) {
   configure_threads(a.threads);
   const Traversal reference = load_traversal_files("reference", {a.reference, "", a.reference_bounds});
   const Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
-  if (reference.dim() != query.dim()) {
-    throw UserError(a.query + ": descriptors are " + std::to_string(query.dim()) + "-D, expected " +
-                    std::to_string(reference.dim()) + "-D like " + a.reference);
-  }
+  require_same_dim(reference, query, a.reference, a.query);
   int64_t seq_len = 5;
   torch::Tensor ref, qry;
   if (!a.model.empty()) {
@@ -72,19 +69,8 @@ int run_match(const MatchArgs& a) {
     qry = embed_frames(model, query.descriptors, device);
   }
   if (a.seq_len > 0) seq_len = a.seq_len;
-  for (const Traversal* t : {&reference, &query}) {
-    const std::string& file = t == &reference ? a.reference : a.query;
-    if (t->size() < seq_len) {
-      throw UserError(file + ": " + std::to_string(t->size()) + " frames, fewer than the sequence length " +
-                      std::to_string(seq_len));
-    }
-    if (!(window_starts(t->seq_bounds, seq_len) >= 0).any().item<bool>()) {
-      const std::string& bounds = t == &reference ? a.reference_bounds : a.query_bounds;
-      const int64_t longest = (t->seq_bounds.select(1, 1) - t->seq_bounds.select(1, 0)).max().item<int64_t>();
-      throw UserError(bounds + ": the longest sequence of " + file + " has " + std::to_string(longest) +
-                      " frames, fewer than the sequence length " + std::to_string(seq_len));
-    }
-  }
+  require_windows(reference, seq_len, a.reference, a.reference_bounds);
+  require_windows(query, seq_len, a.query, a.query_bounds);
   spdlog::info("matching {} query against {} reference frames, L = {}", query.size(), reference.size(), seq_len);
   const torch::Tensor distances = sequence_distance_matrix(ref, qry, window_starts(reference.seq_bounds, seq_len),
                                                            window_starts(query.seq_bounds, seq_len), seq_len);

@@ -66,7 +66,7 @@ Traversal random_traversal(int64_t n, int64_t d) {
   t.name = "bench";
   t.descriptors = torch::randn({n, d});
   t.positions = torch::arange(n, torch::kFloat64).view({n, 1});
-  t.seq_bounds = torch::tensor({int64_t{0}, n}).repeat({n, 1});
+  t.seq_bounds = single_sequence_bounds(n);
   return t;
 }
 
@@ -108,8 +108,8 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
   };
 
   const torch::Tensor ref = unit_rows(o.n_ref, o.dim, device), qry = unit_rows(o.n_query, o.dim, device);
-  const auto one = [](int64_t n) { return torch::tensor({int64_t{0}, n}).repeat({n, 1}); };
-  const torch::Tensor ref_starts = window_starts(one(o.n_ref), o.seq_len), qry_starts = window_starts(one(o.n_query), o.seq_len);
+  const torch::Tensor ref_starts = window_starts(single_sequence_bounds(o.n_ref), o.seq_len);
+  const torch::Tensor qry_starts = window_starts(single_sequence_bounds(o.n_query), o.seq_len);
 
   torch::Tensor frames;
   add("single-frame distance matrix", best_seconds(o.repeats, device, [&] { frames = frame_distance_matrix(ref, qry); }),

@@ -48,6 +48,28 @@ void DataOptions::check(const std::string& prefix) const {
               std::to_string(radius.train_negative));
 }
 
+void require_same_dim(const Traversal& reference, const Traversal& query, const std::string& reference_file,
+                      const std::string& query_file) {
+  if (reference.dim() != query.dim()) {
+    throw UserError(query_file + ": descriptors are " + std::to_string(query.dim()) + "-D, expected " +
+                    std::to_string(reference.dim()) + "-D like " + reference_file);
+  }
+}
+
+void require_windows(const Traversal& t, int64_t seq_len, const std::string& what, const std::string& bounds) {
+  if (t.size() < seq_len) {
+    throw UserError(what + ": " + std::to_string(t.size()) + " frames, fewer than the sequence length " +
+                    std::to_string(seq_len));
+  }
+  // Enough frames in all, but maybe in sequences too short for one window: then every sequence
+  // distance would be infinite and Recall@N meaningless.
+  if (t.size() > 0 && seq_len > 0 && !(window_starts(t.seq_bounds, seq_len) >= 0).any().item<bool>()) {
+    const int64_t longest = (t.seq_bounds.select(1, 1) - t.seq_bounds.select(1, 0)).max().item<int64_t>();
+    throw UserError(bounds + ": the longest sequence of " + what + " has " + std::to_string(longest) +
+                    " frames, fewer than the sequence length " + std::to_string(seq_len));
+  }
+}
+
 Traversal load_traversal_files(const std::string& name, const TraversalFilesOptions& files) {
   DescriptorStats stats;
   const Matrix<float> descriptors = read_descriptor_matrix(files.descriptors, &stats);
@@ -85,10 +107,7 @@ Dataset load_dataset(const DataOptions& options) {
   } else {
     data.reference = load_traversal_files("reference", options.reference);
     data.query = load_traversal_files("query", options.query);
-    if (data.reference.dim() != data.query.dim()) {
-      throw UserError(options.query.descriptors + ": descriptors are " + std::to_string(data.query.dim()) +
-                      "-D, expected " + std::to_string(data.reference.dim()) + "-D like " + options.reference.descriptors);
-    }
+    require_same_dim(data.reference, data.query, options.reference.descriptors, options.query.descriptors);
     if (data.reference.positions.size(1) != data.query.positions.size(1)) {
       throw UserError(options.query.positions + ": positions have " + std::to_string(data.query.positions.size(1)) +
                       " columns, expected " + std::to_string(data.reference.positions.size(1)) + " like " +
@@ -110,18 +129,8 @@ Traversal select_range(const Traversal& t, const std::vector<int64_t>& range, co
     throw UserError(key + ": [" + std::to_string(begin) + ", " + std::to_string(end) + ") is outside the " + t.name +
                     " traversal (" + std::to_string(t.size()) + " frames)");
   }
-  if (end - begin < min_frames) {
-    throw UserError((range.empty() ? whole : key) + ": " + std::to_string(end - begin) +
-                    " frames, fewer than the sequence length " + std::to_string(min_frames));
-  }
   Traversal out = range.empty() ? t : t.slice(begin, end);
-  // Enough frames in all, but maybe in sequences too short for one window: then every sequence
-  // distance would be infinite and Recall@N meaningless.
-  if (out.size() > 0 && min_frames > 0 && !(window_starts(out.seq_bounds, min_frames) >= 0).any().item<bool>()) {
-    const int64_t longest = (out.seq_bounds.select(1, 1) - out.seq_bounds.select(1, 0)).max().item<int64_t>();
-    throw UserError(bounds + ": the longest sequence of " + (range.empty() ? whole : key) + " has " +
-                    std::to_string(longest) + " frames, fewer than the sequence length " + std::to_string(min_frames));
-  }
+  require_windows(out, min_frames, range.empty() ? whole : key, bounds);
   return out;
 }
 

@@ -97,6 +97,17 @@ struct Dataset {
 // all-zero descriptor rows.
 Dataset load_dataset(const DataOptions& options);
 
+// Throws UserError("<query_file>: descriptors are <d>-D, expected <D>-D like <reference_file>") unless
+// both traversals have the same descriptor dimension.
+void require_same_dim(const Traversal& reference, const Traversal& query, const std::string& reference_file,
+                      const std::string& query_file);
+
+// Throws UserError unless at least one window of `seq_len` frames fits in `t`: "<what>: N frames,
+// fewer than ..." when the traversal is too short, "<bounds>: the longest sequence of <what> has
+// ..." when only its sequences are. `what` names the traversal (split key or file), `bounds`
+// where its sequences come from.
+void require_windows(const Traversal& t, int64_t seq_len, const std::string& what, const std::string& bounds);
+
 // Loads one traversal from files (the `match` command uses this without a config).
 Traversal load_traversal_files(const std::string& name, const TraversalFilesOptions& files);
 

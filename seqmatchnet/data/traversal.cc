@@ -1,6 +1,7 @@
 #include "seqmatchnet/data/traversal.h"
 
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/windows.h"
 
 namespace seqmatchnet {
 
@@ -41,7 +42,7 @@ Traversal make_traversal(const std::string& name, const Matrix<float>& descripto
   t.descriptors = tensor_from(descriptors, torch::kFloat32);
   t.positions = tensor_from(positions, torch::kFloat64);
   if (seq_bounds.empty()) {
-    t.seq_bounds = torch::tensor({int64_t{0}, descriptors.rows}, torch::kInt64).repeat({descriptors.rows, 1});
+    t.seq_bounds = single_sequence_bounds(descriptors.rows);
     return t;
   }
   if (seq_bounds.rows != descriptors.rows || seq_bounds.cols != 2) {

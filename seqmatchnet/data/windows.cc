@@ -2,6 +2,10 @@
 
 namespace seqmatchnet {
 
+torch::Tensor single_sequence_bounds(int64_t n) {
+  return torch::tensor({int64_t{0}, n}, torch::kInt64).repeat({n, 1});
+}
+
 torch::Tensor window_starts(const torch::Tensor& seq_bounds, int64_t seq_len) {
   const int64_t n = seq_bounds.size(0);
   const torch::Tensor frame = torch::arange(n, torch::kInt64);

@@ -9,6 +9,9 @@
 
 namespace seqmatchnet {
 
+// [N, 2] int64 bounds of a traversal that is one continuous sequence: [0, N) for every frame.
+torch::Tensor single_sequence_bounds(int64_t n);
+
 // seq_bounds: [N, 2] int64 [start, end) per frame. Returns [N] int64 window starts
 // s_i = clamp(i - L/2, start_i, end_i - L), or -1 for frames whose sequence is shorter than L
 // (no window of length L fits there).

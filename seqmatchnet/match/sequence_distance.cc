@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/frame_distance.h"
 
 namespace seqmatchnet {
@@ -78,8 +79,7 @@ torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const to
   const auto device = reference.device();
   torch::Tensor ref_starts;
   const torch::Tensor ref_valid = valid_and_clamped(reference_starts.to(device), &ref_starts);
-  const torch::Tensor q_frames = (query_starts_subset.unsqueeze(1) +
-                                  torch::arange(seq_len, query_starts_subset.options()).unsqueeze(0)).to(device);
+  const torch::Tensor q_frames = window_frames(query_starts_subset, seq_len).to(device);
   const auto [distinct, position] = at::_unique(q_frames.flatten(), /*sorted=*/true, /*return_inverse=*/true);
   const torch::Tensor frames = frame_distance_matrix(reference, query.index_select(0, distinct));  // [N, U]
   const torch::Tensor where = position.view_as(q_frames);                                       // [K, L]

@@ -78,12 +78,8 @@ TorchScriptTransform::~TorchScriptTransform() = default;
 TorchScriptTransform::TorchScriptTransform(TorchScriptTransform&&) noexcept = default;
 
 torch::Tensor TorchScriptTransform::embed(const torch::Tensor& descriptors) const {
-  const torch::NoGradGuard no_grad;
-  std::vector<torch::Tensor> parts;
-  for (int64_t i = 0; i < descriptors.size(0); i += 8192) {
-    parts.push_back(impl_->module.forward({descriptors.slice(0, i, i + 8192)}).toTensor());
-  }
-  return torch::cat(parts, 0);
+  return map_row_chunks(descriptors, 8192,
+                        [&](const torch::Tensor& rows) { return impl_->module.forward({rows}).toTensor(); });
 }
 
 torch::Tensor TorchScriptTransform::match(const torch::Tensor& reference, const torch::Tensor& query) const {

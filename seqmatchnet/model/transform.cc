@@ -40,15 +40,20 @@ torch::Tensor l2_normalise(const torch::Tensor& x) {
   return torch::nn::functional::normalize(x, torch::nn::functional::NormalizeFuncOptions().p(2).dim(-1).eps(1e-12));
 }
 
-torch::Tensor embed_frames(SeqMatchTransform model, const torch::Tensor& descriptors, const torch::Device& device,
-                           int64_t chunk) {
+torch::Tensor map_row_chunks(const torch::Tensor& x, int64_t chunk,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& transform) {
   const torch::NoGradGuard no_grad;
   std::vector<torch::Tensor> parts;
-  for (int64_t i = 0; i < descriptors.size(0); i += chunk) {
-    const torch::Tensor x = descriptors.slice(0, i, i + chunk).to(device);
-    parts.push_back(model ? model->forward(x) : l2_normalise(x));
-  }
+  for (int64_t i = 0; i < x.size(0); i += chunk) parts.push_back(transform(x.slice(0, i, i + chunk)));
   return torch::cat(parts, 0);
+}
+
+torch::Tensor embed_frames(SeqMatchTransform model, const torch::Tensor& descriptors, const torch::Device& device,
+                           int64_t chunk) {
+  return map_row_chunks(descriptors, chunk, [&](const torch::Tensor& rows) {
+    const torch::Tensor x = rows.to(device);
+    return model ? model->forward(x) : l2_normalise(x);
+  });
 }
 
 }  // namespace seqmatchnet

@@ -1,6 +1,7 @@
 #pragma once
 // The learnt transform of paper Eq. 1: X' = W X + B, then L2 normalisation.
 
+#include <functional>
 #include <string>
 
 #include <torch/torch.h>
@@ -53,6 +54,11 @@ void require_input_dim(const std::string& model_file, int64_t model_dim, const s
 
 // L2-normalises rows of x [..., D] (the raw-descriptor baseline uses this without a transform).
 torch::Tensor l2_normalise(const torch::Tensor& x);
+
+// Applies `transform` to rows of x [N, D] in chunks of `chunk` rows, without gradients, and
+// concatenates the results: bounds the memory of intermediate activations for long traversals.
+torch::Tensor map_row_chunks(const torch::Tensor& x, int64_t chunk,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& transform);
 
 // Applies `model` (or only L2 normalisation when it is empty) to descriptors [N, D] in chunks,
 // without gradients, on the model's device. Returns [N, out_dim].
