@@ -17,6 +17,11 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)  # faiss's exported target names OpenMP::OpenMP_CXX
+find_package(faiss REQUIRED)   # shortlist mode (libfaiss-dev)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)           # the authors' .db struct files
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)     # figures
 
 add_compile_options(-Wall -Wextra)
 

@@ -7,6 +7,9 @@ packages=(
   libtorch-dev libopenblas0          # LibTorch 1.13 (CPU); OpenBLAS: the reference BLAS is ~50x slower
   libeigen3-dev libhdf5-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev
+  libmatio-dev                       # the authors' .db struct files (MATLAB 5 MAT-files)
+  libplplot-dev plplot-driver-cairo  # figures (PNG and SVG through the cairo driver)
+  libfaiss-dev                       # shortlist mode: top-K candidates from single-frame descriptors
   python3-torch python3-numpy        # only for the test that loads an export with torch.jit.load
 )
 

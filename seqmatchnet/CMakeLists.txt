@@ -8,7 +8,9 @@ file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/data/hdf5_file.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/text_matrix.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/matrix_io.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator*.cc)
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/release/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cc)
 file(GLOB_RECURSE SEQMATCHNET_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 set(SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_ALL_SOURCES})
 list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES})
@@ -16,10 +18,11 @@ list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES})
 add_library(seqmatchnet_core STATIC ${SEQMATCHNET_CORE_SOURCES})
 target_include_directories(seqmatchnet_core PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(seqmatchnet_core
-  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads ${HDF5_C_LIBRARIES})
+  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads ${HDF5_C_LIBRARIES}
+         PkgConfig::MATIO PkgConfig::PLPLOT)
 
 add_library(seqmatchnet_lib STATIC ${SEQMATCHNET_TORCH_SOURCES})
-target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES})
+target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss)
 # <torch/torch.h> costs ~20 s per translation unit on 2 cores even from a precompiled header
 # (the header image is ~570 MB): parse it once, and compile the tensor code as a few unity
 # batches so the image is loaded a few times rather than once per file.

@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Tests of the code without LibTorch (file formats, simulator, YAML): quick to build.
-file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/data/*_test.cc)
+file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/data/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/plot/*_test.cc)
 add_executable(seqmatchnet_core_tests ${CORE_TEST_SOURCES})
 target_link_libraries(seqmatchnet_core_tests PRIVATE seqmatchnet_core GTest::gtest GTest::gtest_main)
 gtest_discover_tests(seqmatchnet_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
