@@ -36,6 +36,8 @@ void add_bench_command(CLI::App& root, Action* selected) {
   cmd->add_option("--top-k", o.top_k, "K of top-K retrieval")->capture_default_str();
   cmd->add_option("--epoch-frames", o.epoch_frames, "Frames per traversal of the timed epoch (0 = skip)")
       ->capture_default_str();
+  cmd->add_option("--online-map", o.online_map_frames, "Map frames of the online-localisation rows (0 = skip)")
+      ->capture_default_str();
   cmd->add_option("--repeats", o.repeats, "Timed runs per step (best reported)")->capture_default_str();
   cmd->add_option("--device", a->device, "cpu or cuda")->capture_default_str();
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->capture_default_str();

@@ -10,6 +10,7 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <cstdlib>
 #include <sstream>
 #include <unistd.h>
 
@@ -18,7 +19,9 @@
 
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/windows.h"
+#include "seqmatchnet/bench/tensor_memory.h"
 #include "seqmatchnet/match/frame_distance.h"
+#include "seqmatchnet/match/online_localizer.h"
 #include "seqmatchnet/match/retrieval.h"
 #include "seqmatchnet/match/sequence_distance.h"
 #include "seqmatchnet/model/transform.h"
@@ -35,6 +38,7 @@ void BenchOptions::check(const std::string& p) const {
   require(top_k >= 1, p, "top-k", "K >= 1");
   require(epoch_frames == 0 || epoch_frames >= 100, p, "epoch-frames", "0 (skip) or >= 100 frames");
   require(repeats >= 1, p, "repeats", "at least one repeat");
+  require(online_map_frames == 0 || online_map_frames >= seq_len, p, "online-map", "0 (skip) or >= seq-len frames");
 }
 
 namespace {
@@ -107,6 +111,7 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
     spdlog::info("bench: {} {:.4f} s", name, seconds);
   };
 
+  track_tensor_memory();
   const torch::Tensor ref = unit_rows(o.n_ref, o.dim, device), qry = unit_rows(o.n_query, o.dim, device);
   const torch::Tensor ref_starts = window_starts(single_sequence_bounds(o.n_ref), o.seq_len);
   const torch::Tensor qry_starts = window_starts(single_sequence_bounds(o.n_query), o.seq_len);
@@ -128,10 +133,17 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
         2 * matrix_bytes, "GB/s", 2 * matrix_bytes / byte_rate, fmt::format("L={}", o.seq_len));
   }
   torch::Tensor sequences;
-  add("sequence distance matrix (total)",
-      best_seconds(o.repeats, device,
-                   [&] { sequences = sequence_distance_matrix(ref, qry, ref_starts, qry_starts, o.seq_len); }),
-      product_flops, "GFLOP/s", product_flops / flop_rate, "product + aggregation, blocked");
+  const size_t bytes_before = tensor_bytes_now();
+  reset_tensor_peak();
+  const double sequence_seconds = best_seconds(o.repeats, device, [&] {
+    sequences = torch::Tensor();  // so that a repeat does not hold the previous result
+    sequences = sequence_distance_matrix(ref, qry, ref_starts, qry_starts, o.seq_len);
+  });
+  const double peak_over_output = device.is_cpu() ? static_cast<double>(tensor_bytes_peak() - bytes_before) / matrix_bytes : 0;
+  add("sequence distance matrix (total)", sequence_seconds, product_flops, "GFLOP/s", product_flops / flop_rate,
+      device.is_cpu() ? fmt::format("product + aggregation, blocked; peak tensor memory {:.2f}x the output", peak_over_output)
+                      : "product + aggregation, blocked");
+  report.sequence_peak_over_output = peak_over_output;
   frames = torch::Tensor();
   aggregated = torch::Tensor();
   add("top-K retrieval", best_seconds(o.repeats, device, [&] { retrieve_top_k(sequences, o.top_k); }), matrix_bytes,
@@ -213,14 +225,39 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
     add("one training epoch (simulated route)", s, 0, "", 0,
         fmt::format("{} frames per traversal, D={}, release defaults", o.epoch_frames, o.dim));
   }
+  // Online localisation (the paper's test-time mode): one new query frame through the model and
+  // matched against the map, measured against one matrix-vector product over the map.
+  if (o.online_map_frames > 0) {
+    const int64_t n = o.online_map_frames;
+    const torch::Tensor map = unit_rows(n, o.dim, device);
+    const double map_bytes = 4.0 * n * o.dim;
+    const torch::Tensor frame = unit_rows(1, o.dim, device)[0];
+    torch::Tensor dots;
+    const int64_t repeats = std::max<int64_t>(o.repeats, 5);
+    const double matvec = best_seconds(repeats, device, [&] { dots = torch::mv(map, frame); });
+    add("matrix-vector product over the map", matvec, map_bytes, "GB/s", map_bytes / byte_rate,
+        fmt::format("[{}, {}]", n, o.dim));
+    OnlineLocalizer localizer(map, single_sequence_bounds(n), o.seq_len);
+    SeqMatchTransform model = make_transform(TransformOptions{}, o.dim);
+    model->to(device);
+    const torch::Tensor raw = torch::randn({1, o.dim}, torch::TensorOptions().device(device));
+    for (int64_t i = 0; i < o.seq_len; ++i) localizer.localize(frame, 1);  // a full window from here on
+    add("online localisation of one query frame", best_seconds(repeats, device, [&] {
+          localizer.localize(model->forward(raw)[0], 1);
+        }),
+        map_bytes, "GB/s", matvec,
+        fmt::format("map of {} frames, L={}, transform + match; floor: the matrix-vector product", n, o.seq_len));
+  }
   report.peak_rss_mib = peak_rss_mib();
   return report;
 }
 
 std::string BenchReport::format() const {
   std::ostringstream s;
-  s << fmt::format("device {}, {} threads: matrix product {:.1f} GFLOP/s, copy {:.1f} GB/s, peak RSS {:.0f} MiB\n",
-                   device, threads, matmul_gflops, copy_gbytes, peak_rss_mib);
+  const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
+  s << fmt::format("device {}, {} threads (OMP_WAIT_POLICY={}): matrix product {:.1f} GFLOP/s, copy {:.1f} GB/s, "
+                   "peak RSS {:.0f} MiB\n",
+                   device, threads, wait_policy ? wait_policy : "unset", matmul_gflops, copy_gbytes, peak_rss_mib);
   s << fmt::format("{:<52} {:>10} {:>16} {:>10} {:>8}  {}\n", "step", "seconds", "rate", "floor s", "x floor", "");
   for (const BenchRow& r : rows) {
     const std::string rate = r.rate > 0 ? fmt::format("{:.1f} {}", r.rate, r.rate_unit) : "";

@@ -22,6 +22,7 @@ struct BenchOptions {
   int64_t top_k = 10;           // K of the retrieval row
   int64_t epoch_frames = 3000;  // frames per traversal of the simulated route of the epoch row (0 = skip)
   int64_t repeats = 3;          // timed runs per row (the best is reported)
+  int64_t online_map_frames = 100000;  // map size of the online-localisation rows (0 = skip)
 
   void check(const std::string& prefix) const;
 };
@@ -42,6 +43,9 @@ struct BenchReport {
   std::string device;
   std::vector<BenchRow> rows;
   double peak_rss_mib = 0;     // the process's peak resident memory after all rows
+  // Peak CPU tensor memory of the sequence-distance-matrix row beyond its inputs, in units of
+  // its output matrix (0 on other devices); bench/tensor_memory.h says what is counted.
+  double sequence_peak_over_output = 0;
 
   std::string format() const;
 };

@@ -51,7 +51,11 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
   const torch::Tensor ref_valid = valid_and_clamped(reference_starts.to(device), &ref_starts);
   const torch::Tensor q_valid = valid_and_clamped(query_starts.to(torch::kCPU), &q_starts);
   torch::Tensor out = torch::empty({n, m}, reference.options());
-  const int64_t block = std::max<int64_t>(1, options.max_block_elements / std::max<int64_t>(n, 1) - seq_len + 1);
+  // Columns per block: within max_block_elements, and at most an eighth of the output (but not
+  // below 256 columns, where the products would get inefficient), so that the two block-sized
+  // temporaries below add at most a quarter of the output's memory.
+  const int64_t by_budget = options.max_block_elements / std::max<int64_t>(n, 1) - seq_len + 1;
+  const int64_t block = std::max<int64_t>(1, std::min(by_budget, std::max<int64_t>(256, (m + 7) / 8)));
   for (int64_t j0 = 0; j0 < m; j0 += block) {
     const int64_t j1 = std::min(m, j0 + block);
     // Query frames the windows of columns [j0, j1) touch: starts are monotone within a sequence
@@ -59,12 +63,16 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
     const auto cols = q_starts.slice(0, j0, j1);
     const int64_t f0 = cols.min().item<int64_t>();
     const int64_t f1 = std::min(m, cols.max().item<int64_t>() + seq_len);
-    const torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1));
-    const torch::Tensor valid = options.aggregation == Aggregation::kConv2d
-                                    ? conv2d_identity_aggregate(frames, seq_len)
-                                    : shifted_diagonal_aggregate(frames, seq_len);  // [N-L+1, F-L+1]
-    const torch::Tensor rows = valid.index_select(0, ref_starts.clamp_max(n - seq_len));
-    out.slice(1, j0, j1).copy_(rows.index_select(1, (cols - f0).clamp_max(f1 - f0 - seq_len).to(device)));
+    // At most two block-sized temporaries live at once (frames and their aggregate, then the
+    // aggregate and its gathered windows), so memory stays near the output's own size.
+    const torch::Tensor valid = [&] {
+      const torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1));
+      return options.aggregation == Aggregation::kConv2d ? conv2d_identity_aggregate(frames, seq_len)
+                                                         : shifted_diagonal_aggregate(frames, seq_len);
+    }();  // [N-L+1, F-L+1]
+    const torch::Tensor row_index = ref_starts.clamp_max(n - seq_len).unsqueeze(1);
+    const torch::Tensor col_index = (cols - f0).clamp_max(f1 - f0 - seq_len).to(device).unsqueeze(0);
+    out.slice(1, j0, j1).copy_(valid.index({row_index, col_index}));
   }
   const float inf = std::numeric_limits<float>::infinity();
   out.masked_fill_(~ref_valid.unsqueeze(1), inf);

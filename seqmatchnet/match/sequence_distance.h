@@ -31,8 +31,9 @@ struct SequenceMatrixOptions {
   Aggregation aggregation = Aggregation::kShiftedDiagonal;
 
   // Largest single-frame block kept in memory at once, in elements (N_ref x block columns);
-  // bounds memory for long routes. 2^26 floats = 256 MiB.
-  int64_t max_block_elements = int64_t{1} << 26;
+  // bounds memory for long routes. 2^24 floats = 64 MiB: the block and its few temporaries stay
+  // well under half of a 15000 x 15000 output (900 MB), at no measurable cost in speed.
+  int64_t max_block_elements = int64_t{1} << 24;
 };
 
 // The sequence distance matrix between every reference window and every query window.

@@ -16,6 +16,7 @@ TEST(Bench, RunsEveryStepOnSmallSizes) {
   o.dim = 32;
   o.epoch_frames = 200;
   o.repeats = 1;
+  o.online_map_frames = 500;
   const BenchReport report = run_benchmarks(o, torch::kCPU);
   EXPECT_GT(report.matmul_gflops, 0);
   EXPECT_GT(report.copy_gbytes, 0);
@@ -25,9 +26,11 @@ TEST(Bench, RunsEveryStepOnSmallSizes) {
     EXPECT_GT(r.seconds, 0) << r.name;
     EXPECT_TRUE(std::isfinite(r.seconds)) << r.name;
   }
-  ASSERT_EQ(names.size(), 8u);
+  ASSERT_EQ(names.size(), 10u);
   EXPECT_EQ(names.front(), "single-frame distance matrix");
-  EXPECT_EQ(names.back(), "one training epoch (simulated route)");
+  EXPECT_EQ(names[7], "one training epoch (simulated route)");
+  EXPECT_EQ(names.back(), "online localisation of one query frame");
+  EXPECT_GE(report.sequence_peak_over_output, 1.0);  // at least its output (tests/match checks the bound)
   const std::string text = report.format();
   EXPECT_NE(text.find("GFLOP/s"), std::string::npos);
   EXPECT_NE(text.find("x floor"), std::string::npos);

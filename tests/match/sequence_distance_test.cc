@@ -6,6 +6,7 @@
 
 #include <limits>
 
+#include "seqmatchnet/bench/tensor_memory.h"
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/frame_distance.h"
 #include "seqmatchnet/match/sequence_distance.h"
@@ -115,6 +116,31 @@ TEST(SequenceMatrix, ColumnSubsetEqualsFullMatrixColumns) {
   const torch::Tensor cols = torch::tensor(std::vector<int64_t>{29, 0, 13, 14, 13, 7});
   const torch::Tensor subset = sequence_distance_columns(r, q, rs, qs.index_select(0, cols), L);
   EXPECT_TRUE(torch::allclose(subset, full.index_select(1, cols), 1e-5, 1e-6));
+}
+
+// Issue 4's memory target: the blocked computation holds its output plus one block of columns
+// and the block's temporaries, far from a second N x M matrix.
+TEST(SequenceMatrix, PeakTensorMemoryStaysWithinOneAndAHalfOutputs) {
+  track_tensor_memory();
+  const int64_t n = 2000, m = 1500, L = 5;
+  const torch::Tensor r = random_unit_rows(n, 16, 11), q = random_unit_rows(m, 16, 12);
+  const torch::Tensor rs = window_starts(single_sequence_bounds(n), L), qs = window_starts(single_sequence_bounds(m), L);
+  SequenceMatrixOptions o;
+  o.max_block_elements = n * 100;  // 15 blocks, as a 15000 x 15000 matrix has ~14 at the default
+  const size_t before = tensor_bytes_now();
+  reset_tensor_peak();
+  const torch::Tensor out = sequence_distance_matrix(r, q, rs, qs, L, o);
+  const double output_bytes = 4.0 * n * m;
+  const double ratio = static_cast<double>(tensor_bytes_peak() - before) / output_bytes;
+  EXPECT_GE(ratio, 1.0);
+  EXPECT_LE(ratio, 1.5);
+  // The default options keep the bound too, with the same numbers.
+  const torch::Tensor held = out.clone();
+  const size_t before_default = tensor_bytes_now();
+  reset_tensor_peak();
+  const torch::Tensor by_default = sequence_distance_matrix(r, q, rs, qs, L);
+  EXPECT_LE(static_cast<double>(tensor_bytes_peak() - before_default) / output_bytes, 1.5);
+  EXPECT_TRUE(torch::allclose(held, by_default, 1e-6, 1e-6));
 }
 
 TEST(FrameDistance, IdenticalAndZeroRowsGiveNoNaN) {

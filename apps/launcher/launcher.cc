@@ -1,0 +1,36 @@
+// The `seqmatchnet` command: sets the OpenMP wait policy, then runs the program proper
+// (seqmatchnet-engine, next to this file).
+//
+// Why a separate process image: libgomp reads OMP_WAIT_POLICY once, when it is loaded, and it
+// is loaded with LibTorch, before main() of any program linked with it. Under the default
+// policy, idle OpenMP threads spin after every parallel region and take the two cores from
+// OpenBLAS's own threads during the matrix products that follow; perf showed ~56% of cycles in
+// that spin-wait during training, and PASSIVE cut a Nordland-64x32 epoch from 10.5 s to 7.1 s.
+// This launcher links nothing heavy, so it costs about a millisecond. A policy the user has set
+// is left as it is.
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+int main(int /*argc*/, char** argv) {
+  setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+  char self[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
+  std::string engine = "seqmatchnet-engine";
+  if (n > 0) {
+    self[n] = '\0';
+    std::string dir(self);
+    dir.resize(dir.rfind('/') + 1);
+    engine = dir + engine;
+  }
+  execv(engine.c_str(), argv);
+  std::fprintf(stderr, "seqmatchnet: error: %s: cannot run it (%s); build it with scripts/build.sh\n", engine.c_str(),
+               std::strerror(errno));
+  return 2;
+}
