@@ -21,7 +21,7 @@ find_package(OpenMP REQUIRED)  # faiss's exported target names OpenMP::OpenMP_CX
 find_package(faiss REQUIRED)   # shortlist mode (libfaiss-dev)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)           # the authors' .db struct files
-pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)     # figures
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++ plplot)  # figures (plsabort is C only)
 
 add_compile_options(-Wall -Wextra)
 
