@@ -58,7 +58,12 @@ SimulatedTraversal simulate_traversal(const sim::Route& route, const std::vector
   const Eigen::MatrixXd latents = sim::latent_frames(arc_length, place, condition, o, noise_rng, corruption_rng);
   SimulatedTraversal t;
   t.descriptors = sim::render_descriptors(latents, embedding, kSensorNoiseShare * o.noise, noise_rng);
-  t.positions = sim::frame_positions(route, arc_length, lateral);
+  if (o.positions == "frames") {
+    t.positions = Matrix<double>(static_cast<int64_t>(arc_length.size()), 1);
+    for (size_t k = 0; k < arc_length.size(); ++k) t.positions(static_cast<int64_t>(k), 0) = arc_length[k] / o.frame_spacing;
+  } else {
+    t.positions = sim::frame_positions(route, arc_length, lateral);
+  }
   t.seq_bounds = sim::split_sequences(static_cast<int64_t>(arc_length.size()), o.num_sequences);
   return t;
 }
@@ -93,6 +98,8 @@ void SimulatorOptions::check(const std::string& prefix) const {
   require_number(gain_jitter, 0.0, 2.0, false, p, "gain_jitter");
   require_number(noise, 0.0, 100.0, false, p, "noise");
   require_number(corrupt_prob, 0.0, 1.0, false, p, "corrupt_prob");
+  if (positions != "metres" && positions != "frames")
+    throw UserError(config_key(p, "positions") + ": expected metres or frames, got '" + positions + "'");
   // At least 20 reference frames per sequence leaves room for windows in the (possibly
   // shorter, by up to half) query's sequences too.
   const int64_t max_sequences = reference_frames / 20;
@@ -117,14 +124,15 @@ SimulatedRoute simulate_route(const SimulatorOptions& options) {
   sim::Rng alias_rng = sim::make_stream(o.seed, Stream::kAliasing);
   const sim::PlaceModel place(o, latent, place_rng, alias_rng);
 
-  sim::Rng basis_rng = sim::make_stream(o.seed, Stream::kConditionBasis);
+  const int64_t world_seed = o.world_seed != 0 ? o.world_seed : o.seed;
+  sim::Rng basis_rng = sim::make_stream(world_seed, Stream::kConditionBasis);
   const Eigen::MatrixXd condition_basis = sim::random_orthonormal(latent, o.condition_rank, basis_rng);
   sim::Rng reference_condition_rng = sim::make_stream(o.seed, Stream::kReferenceCondition);
   sim::Rng query_condition_rng = sim::make_stream(o.seed, Stream::kQueryCondition);
   const sim::ConditionModel reference_condition(condition_basis, o, reference_condition_rng);
   const sim::ConditionModel query_condition(condition_basis, o, query_condition_rng);
 
-  sim::Rng embedding_rng = sim::make_stream(o.seed, Stream::kEmbedding);
+  sim::Rng embedding_rng = sim::make_stream(world_seed, Stream::kEmbedding);
   const Eigen::MatrixXd embedding = sim::random_orthonormal(o.dim, latent, embedding_rng);
   sim::Rng distortion_rng = sim::make_stream(o.seed, Stream::kQueryDistortion);
   const Eigen::MatrixXd query_embedding = sim::distorted_embedding(embedding, o, distortion_rng);

@@ -70,6 +70,11 @@ struct SimulatorOptions {
   double noise = 0.8;               // relative norm of per-frame noise
   double corrupt_prob = 0.05;       // chance that a frame is mostly replaced by a random vector
   int64_t num_sequences = 1;        // split each traversal into this many disjoint sequences
+  // Seeds the descriptor space (the embedding of the latent space and the condition subspace);
+  // 0 = `seed`. Routes ("cities") simulated with one world_seed and different seeds share what
+  // a camera and NetVLAD share across cities, so a transform learnt on one applies to another.
+  int64_t world_seed = 0;
+  std::string positions = "metres";  // metres: 2-D UTM-like; frames: 1-D distance along the route in frame spacings (Nordland-like)
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -94,6 +99,8 @@ struct SimulatorOptions {
     v("noise", noise);
     v("corrupt_prob", corrupt_prob);
     v("num_sequences", num_sequences);
+    v("world_seed", world_seed);
+    v("positions", positions);
   }
 
   // Throws UserError("<prefix>.<key>: expected ..., got ...") for the first out-of-range value.
@@ -105,7 +112,7 @@ struct SimulatorOptions {
 
 struct SimulatedTraversal {
   Matrix<float> descriptors;   // [N, D] float32, every row L2-normalised
-  Matrix<double> positions;    // [N, 2] metres (easting, northing)
+  Matrix<double> positions;    // [N, 2] metres (easting, northing), or [N, 1] frames along the route
   Matrix<int64_t> seq_bounds;  // [N, 2] [start, end) of the sequence holding each frame
 };
 

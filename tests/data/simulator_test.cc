@@ -400,7 +400,47 @@ struct KeyCollector {
   std::vector<std::string> keys;
   void operator()(const char* key, int64_t&) { keys.emplace_back(key); }
   void operator()(const char* key, double&) { keys.emplace_back(key); }
+  void operator()(const char* key, std::string&) { keys.emplace_back(key); }
 };
+
+// Cities of one world share the descriptor space: the same world_seed gives the same embedding,
+// so descriptors of two routes are comparable; positions can be 1-D frames along the route.
+TEST(SimulatorTest, WorldSeedSharesTheDescriptorSpaceAndFramesGiveOneDPositions) {
+  SimulatorOptions a;
+  a.reference_frames = 200;
+  a.dim = 64;
+  a.latent_dim = 8;
+  a.noise = 0;
+  a.corrupt_prob = 0;
+  a.world_seed = 77;
+  SimulatorOptions b = a;
+  b.seed = 2;
+  SimulatorOptions c = b;
+  c.world_seed = 78;
+  // Share of b's (or c's) energy inside the top latent_dim principal directions of a's frames.
+  const auto shared_energy = [](const Matrix<float>& basis, const Matrix<float>& x) {
+    Eigen::MatrixXd B(basis.rows, basis.cols), X(x.rows, x.cols);
+    for (int64_t i = 0; i < basis.rows; ++i)
+      for (int64_t j = 0; j < basis.cols; ++j) B(i, j) = basis(i, j);
+    for (int64_t i = 0; i < x.rows; ++i)
+      for (int64_t j = 0; j < x.cols; ++j) X(i, j) = x(i, j);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(B, Eigen::ComputeThinV);
+    const Eigen::MatrixXd top = svd.matrixV().leftCols(8);
+    return (X * top).squaredNorm() / X.squaredNorm();
+  };
+  const SimulatedRoute ra = simulate_route(a), rb = simulate_route(b), rc = simulate_route(c);
+  const double same_world = shared_energy(ra.reference.descriptors, rb.reference.descriptors);
+  const double other_world = shared_energy(ra.reference.descriptors, rc.reference.descriptors);
+  EXPECT_GT(same_world, 0.6);
+  EXPECT_LT(other_world, 0.5 * same_world);
+
+  a.positions = "frames";
+  const SimulatedRoute frames = simulate_route(a);
+  ASSERT_EQ(frames.reference.positions.cols, 1);
+  EXPECT_DOUBLE_EQ(frames.reference.positions(10, 0), 10.0);
+  a.positions = "feet";
+  EXPECT_THROW(simulate_route(a), UserError);
+}
 
 TEST(SimulatorTest, VisitFieldsListsEveryKeyOnce) {
   SimulatorOptions o;
@@ -410,7 +450,7 @@ TEST(SimulatorTest, VisitFieldsListsEveryKeyOnce) {
   EXPECT_EQ(unique.size(), c.keys.size());
   for (const char* key : {"seed", "reference_frames", "dim", "frame_spacing", "speed_jitter", "query_offset",
                           "appearance_length", "aliasing", "condition_rank", "condition_strength", "distortion",
-                          "gain_jitter", "noise", "corrupt_prob", "num_sequences"}) {
+                          "gain_jitter", "noise", "corrupt_prob", "num_sequences", "world_seed", "positions"}) {
     EXPECT_EQ(unique.count(key), 1u) << key;
   }
 }
