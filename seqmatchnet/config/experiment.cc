@@ -17,17 +17,31 @@ void ExperimentOptions::check() const {
   eval.check("eval");
 }
 
-ExperimentOptions load_experiment(const std::string& path, const std::vector<std::string>& overrides) {
-  YAML::Node root = load_yaml_file(path);
-  for (const auto& assignment : overrides) apply_override(root, assignment);
+namespace {
+
+ExperimentOptions read_experiment(const YAML::Node& root, const std::string& what) {
   ExperimentOptions options;
   try {
     YamlReader::read(root, "", options);
   } catch (const YAML::Exception& e) {
-    throw UserError(path + ": " + e.msg);
+    throw UserError(what + ": " + e.msg);
   }
   options.check();
   return options;
+}
+
+}  // namespace
+
+ExperimentOptions load_experiment(const std::string& path, const std::vector<std::string>& overrides) {
+  YAML::Node root = load_yaml_file(path);
+  for (const auto& assignment : overrides) apply_override(root, assignment);
+  return read_experiment(root, path);
+}
+
+ExperimentOptions experiment_from_assignments(const std::vector<std::string>& assignments, const std::string& what) {
+  YAML::Node root(YAML::NodeType::Map);
+  for (const auto& assignment : assignments) apply_override(root, assignment);
+  return read_experiment(root, what);
 }
 
 std::string resolved_config_yaml(const ExperimentOptions& options) {

@@ -42,6 +42,10 @@ struct ExperimentOptions {
 // options. UserError naming the file or key on any problem.
 ExperimentOptions load_experiment(const std::string& path, const std::vector<std::string>& overrides);
 
+// Builds the options from "key.path=value" assignments applied in order to an empty config
+// (suites compose cells this way). `what` names the source in messages.
+ExperimentOptions experiment_from_assignments(const std::vector<std::string>& assignments, const std::string& what);
+
 // The fully resolved config (defaults included) as YAML text, for the run folder's config.yaml.
 std::string resolved_config_yaml(const ExperimentOptions& options);
 

@@ -626,5 +626,22 @@ TEST_F(CliBadInputTest, ValidSyntheticConfigRuns) {
   EXPECT_EQ(r.output.find("seqmatchnet: error"), std::string::npos) << r.output;
 }
 
+// ---- reproduce -------------------------------------------------------------------------------
+
+TEST_F(CliBadInputTest, ReproduceMissingSuiteAndUnknownSuiteKey) {
+  expect_user_error(run("reproduce '" + path("nope.yaml") + "' --out '" + path("r") + "'"), {"nope.yaml"});
+  write_file("suite.yaml", "title: t\ndatasets: {a: {stand_ins: [x]}}\ncolumns: [{name: A, test: a}]\n"
+                           "rows: [{name: r}]\ncolums: []\n");
+  expect_user_error(run("reproduce '" + path("suite.yaml") + "' --out '" + path("r") + "'"), {"suite.yaml", "colums", "unknown key"});
+  EXPECT_FALSE(fs::exists(path("r")));
+}
+
+TEST_F(CliBadInputTest, ReproduceWithAMissingStandIn) {
+  write_file("suite.yaml", "title: t\ndatasets: {a: {stand_ins: [gone]}}\ncolumns: [{name: A, test: a}]\n"
+                           "rows: [{name: r, train: none}]\n");
+  expect_user_error(run("reproduce '" + path("suite.yaml") + "' --synthetic --out '" + path("r") + "'"),
+                    {"stand-ins/gone.yaml", "not found"});
+}
+
 }  // namespace cli_bad_input_test
 }  // namespace seqmatchnet

@@ -1,0 +1,177 @@
+// Suites: parsing and its errors, a tiny suite end to end on stand-ins (table, CSV, figures),
+// resuming a finished batch, cells whose data is unavailable, and the suites shipped in
+// configs/paper/ all parse.
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "seqmatchnet/reproduce/runner.h"
+#include "seqmatchnet/reproduce/suite.h"
+#include "seqmatchnet/reproduce/table.h"
+#include "tests/support/test_support.h"
+
+namespace seqmatchnet {
+namespace {
+
+namespace fs = std::filesystem;
+using test::contains;
+using test::error_of;
+
+class Reproduce : public test::TempFolderTest {
+ protected:
+  Reproduce() : TempFolderTest("reproduce_") {}
+
+  // A stand-in small enough to train in a second: 600 frames, D = 32.
+  void write_stand_in(const std::string& name, int seed) {
+    fs::create_directories(dir() / "stand-ins");
+    write_file("stand-ins/" + name + ".yaml", R"(description: "tiny simulated )" + name + R"("
+experiment:
+  data:
+    source: synthetic
+    synthetic: {seed: )" + std::to_string(seed) + R"(, world_seed: 5, reference_frames: 600, dim: 32}
+    splits:
+      train: {reference: [0, 400], query: [0, 400]}
+      test:  {reference: [400, 600], query: [400, 590]}
+    radius: {eval: 4, train_positive: 4, train_negative: 20}
+  train: {epochs: 1, optimizer: adam, lr: 0.0005, weight_decay: 0.0}
+)");
+  }
+
+  std::string write_suite() {
+    write_stand_in("a-sim", 1);
+    write_stand_in("b-sim", 2);
+    return write_file("tiny.yaml", R"(title: "Tiny table"
+base: {eval: {seq_len: 5}}
+datasets:
+  a: {label: A, release: nordland-sw, stand_ins: [a-sim]}
+  b: {label: B, stand_ins: [b-sim]}
+columns:
+  - {name: A, test: a}
+  - {name: B, test: b}
+rows:
+  - name: Raw
+    train: none
+    published: {A: 0.50/0.60/0.70}
+  - name: Trained on the other
+    train_for: {a: b, b: a}
+    published: {A: 0.70/0.80/0.90, B: 0.10/0.20/0.30}
+not_implemented:
+  - {name: SeqNet, reason: outside this tool}
+)");
+  }
+};
+
+TEST(Suite, PublishedValuesAndAssignments) {
+  const auto p = parse_published("0.76/0.89/0.97");
+  ASSERT_TRUE(p);
+  EXPECT_DOUBLE_EQ((*p)[0], 0.76);
+  EXPECT_DOUBLE_EQ((*p)[2], 0.97);
+  EXPECT_FALSE(parse_published("0.76/0.89"));
+  EXPECT_FALSE(parse_published("0.76/0.89/0.97/1"));
+  EXPECT_FALSE(parse_published("0.76/x/0.97"));
+  EXPECT_FALSE(parse_published("1.5/0.2/0.3"));
+  const std::vector<std::string> a = flatten_assignments(YAML::Load("{train: {epochs: 2, loss: single}, eval: {recall_at: [1, 5]}}"));
+  EXPECT_EQ(a, (std::vector<std::string>{"train.epochs=2", "train.loss=single", "eval.recall_at=[1, 5]"}));
+  EXPECT_EQ(slug("Single / SeqMatch"), "single-seqmatch");
+  EXPECT_EQ(slug("Oxford L=10"), "oxford-l-10");
+}
+
+TEST_F(Reproduce, BadSuitesNameTheKey) {
+  const std::string base = "title: t\ndatasets: {a: {stand_ins: [x]}}\ncolumns: [{name: A, test: a}]\n";
+  EXPECT_TRUE(contains(error_of([&] { load_suite(write_file("s1.yaml", base + "rows: [{name: r, trian: none}]\n")); }),
+                       "rows[0].trian: unknown key"));
+  EXPECT_TRUE(contains(error_of([&] { load_suite(write_file("s2.yaml", base + "rows: [{name: r, train: c}]\n")); }),
+                       "'c' is not one of the suite's datasets"));
+  EXPECT_TRUE(contains(
+      error_of([&] { load_suite(write_file("s3.yaml", base + "rows: [{name: r, published: {A: 0.1/0.2}}]\n")); }),
+      "published.A: expected Recall@1/@5/@20"));
+  EXPECT_TRUE(contains(
+      error_of([&] { load_suite(write_file("s4.yaml", base + "rows: [{name: r, published: {Z: 0.1/0.2/0.3}}]\n")); }),
+      "published.Z: not a column name"));
+  EXPECT_TRUE(contains(error_of([&] { load_suite(path("missing.yaml")); }), "missing.yaml"));
+}
+
+TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
+  torch::set_num_threads(2);
+  const Suite suite = load_suite(write_suite());
+  ReproduceOptions o;
+  o.synthetic = true;
+  o.out = path("out");
+  const ReproduceReport first = run_suite(suite, o);
+  ASSERT_EQ(first.cells.size(), 4u);
+  EXPECT_EQ(first.cells_run, 4);
+  for (const CellResult& c : first.cells) {
+    EXPECT_TRUE(c.done) << c.row << " / " << c.column << ": " << c.reason;
+    EXPECT_EQ(c.recall.size(), 100u);
+    EXPECT_TRUE(c.stand_in);
+  }
+  // Training on the other city: one run per training dataset, shared by nothing else here.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir() / "out" / "train"), fs::directory_iterator()), 2);
+  EXPECT_TRUE(first.cells[2].train_data.find("tiny simulated b-sim") != std::string::npos);  // trained on b, tested on a
+  // The trained transform beats the raw descriptors on the simulated route.
+  EXPECT_GT(first.cells[2].at(1), first.cells[0].at(1));
+
+  write_suite_outputs(suite, first, true, o.out);
+  std::ifstream md(dir() / "out" / "table.md");
+  const std::string table((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(contains(table, "simulated stand-in, not the paper's data"));
+  EXPECT_TRUE(contains(table, "| Raw (simulated stand-in) |"));
+  EXPECT_TRUE(contains(table, "paper 0.50/0.60/0.70"));
+  EXPECT_TRUE(contains(table, fmt::format("ours {:.2f}/{:.2f}/{:.2f}", first.cells[0].at(1), first.cells[0].at(5),
+                                          first.cells[0].at(20))));
+  EXPECT_TRUE(contains(table, "SeqNet: outside this tool"));
+  std::ifstream csv(dir() / "out" / "table.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 5);  // header + 4 cells
+  EXPECT_TRUE(fs::exists(dir() / "out" / "figures" / "recall_at_n_a.png"));
+  EXPECT_TRUE(fs::exists(dir() / "out" / "figures" / "recall_at_n_b.png"));
+
+  // A second run finds every cell done and computes nothing, with the same numbers.
+  const ReproduceReport second = run_suite(suite, o);
+  EXPECT_EQ(second.cells_run, 0);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(second.cells[i].recall, first.cells[i].recall);
+  // A lost cell file (interrupted before its evaluation) is recomputed alone, training reused.
+  fs::remove(dir() / "out" / "cells" / "trained-on-the-other__b.json");
+  const ReproduceReport third = run_suite(suite, o);
+  EXPECT_EQ(third.cells_run, 1);
+  EXPECT_EQ(third.cells[3].train_seconds, 0);
+  EXPECT_EQ(third.cells[3].recall, first.cells[3].recall);
+}
+
+TEST_F(Reproduce, WithoutSyntheticUnreleasedDataIsSkippedWithTheReason) {
+  const Suite suite = load_suite(write_suite());
+  ReproduceOptions o;
+  o.out = path("out");
+  const DatasetSource b = resolve_dataset_source(suite, "b", o);
+  EXPECT_FALSE(b.available);
+  EXPECT_TRUE(contains(b.reason, "B is not in the authors' data release"));
+  const DatasetSource a = resolve_dataset_source(suite, "a", o);
+  EXPECT_TRUE(a.available);
+  EXPECT_EQ(a.description, "authors' release: nordland-sw");
+  EXPECT_FALSE(a.stand_in);
+}
+
+TEST(Suite, ShippedSuitesParseAndTheirStandInsExist) {
+  for (const char* name : {"table1", "table2", "table3", "table4"}) {
+    const std::string file = std::string(SEQMATCHNET_SOURCE_DIR) + "/configs/paper/" + name + ".yaml";
+    const Suite suite = load_suite(file);
+    EXPECT_FALSE(suite.rows.empty()) << name;
+    for (const auto& [key, d] : suite.datasets) {
+      ReproduceOptions o;
+      o.synthetic = true;
+      // Resolving reads each stand-in file; the simulated ones are always available.
+      EXPECT_NO_THROW(resolve_dataset_source(suite, key, o)) << name << " " << key;
+      EXPECT_TRUE(fs::exists(fs::path(file).parent_path() / "stand-ins" / (d.stand_ins.back() + ".yaml"))) << key;
+    }
+    for (const SuiteRow& row : suite.rows) EXPECT_FALSE(row.published.empty()) << name << ": " << row.name;
+  }
+}
+
+}  // namespace
+}  // namespace seqmatchnet
