@@ -1,6 +1,8 @@
 // seqmatchnet match --reference R --query Q [--checkpoint FILE | --model FILE.pt] [--seq-len L]
 //                   [--top-k K] --out FILE
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <optional>
 
@@ -12,6 +14,7 @@
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/matrix_io.h"
 #include "seqmatchnet/data/windows.h"
+#include "seqmatchnet/match/online_localizer.h"
 #include "seqmatchnet/match/retrieval.h"
 #include "seqmatchnet/match/sequence_distance.h"
 #include "seqmatchnet/model/export.h"
@@ -26,6 +29,7 @@ struct MatchArgs {
   std::string checkpoint, model;
   int64_t seq_len = 0;
   int64_t top_k = 0;
+  bool online = false;
   std::string out;
   std::string device = "cpu";
   int64_t threads = 0;
@@ -38,6 +42,34 @@ std::string distances_path(const std::string& out) {
   const std::filesystem::path p(file);
   const std::string renamed = (p.parent_path() / (p.stem().string() + "_distances" + p.extension().string())).string();
   return colon == std::string::npos ? renamed : renamed + out.substr(colon);
+}
+
+// --online: the paper's test-time mode. Query frames are matched one at a time as they would
+// arrive on the robot, each with the trailing window of the frames before it (a query sequence
+// bound starts a new window); writes the K best reference frames per query frame.
+void match_online(const torch::Tensor& ref, const Traversal& reference, const torch::Tensor& qry,
+                  const Traversal& query, int64_t seq_len, int64_t k, const std::string& out) {
+  OnlineLocalizer localizer(ref, reference.seq_bounds, seq_len);
+  const int64_t m = qry.size(0), kk = std::min(k, ref.size(0));
+  torch::Tensor indices = torch::empty({m, kk}, torch::kLong), distances = torch::empty({m, kk});
+  std::vector<double> latency_ms;
+  const auto query_bounds = query.seq_bounds.accessor<int64_t, 2>();
+  for (int64_t j = 0; j < m; ++j) {
+    if (j > 0 && query_bounds[j][0] == j) localizer.reset();
+    const auto start = std::chrono::steady_clock::now();
+    const OnlineMatch match = localizer.localize(qry[j], kk);
+    indices[j].copy_(match.indices);
+    distances[j].copy_(match.distances);
+    latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(latency_ms.begin(), latency_ms.end());
+  spdlog::info("online: {} query frames against {} reference frames, L = {}: latency median {:.2f} ms, 95th percentile "
+               "{:.2f} ms per frame",
+               m, ref.size(0), seq_len, latency_ms[latency_ms.size() / 2], latency_ms[latency_ms.size() * 95 / 100]);
+  write_matrix(out, to_int64_matrix(indices));
+  write_matrix(distances_path(out), to_float_matrix(distances));
+  spdlog::info("wrote the {} best reference frames per query frame to {} and their distances to {}", kk, out,
+               distances_path(out));
 }
 
 int run_match(const MatchArgs& a) {
@@ -71,6 +103,10 @@ int run_match(const MatchArgs& a) {
   if (a.seq_len > 0) seq_len = a.seq_len;
   require_windows(reference, seq_len, a.reference, a.reference_bounds);
   require_windows(query, seq_len, a.query, a.query_bounds);
+  if (a.online) {
+    match_online(ref, reference, qry, query, seq_len, a.top_k > 0 ? a.top_k : 1, a.out);
+    return 0;
+  }
   spdlog::info("matching {} query against {} reference frames, L = {}", query.size(), reference.size(), seq_len);
   const torch::Tensor distances = sequence_distance_matrix(ref, qry, window_starts(reference.seq_bounds, seq_len),
                                                            window_starts(query.seq_bounds, seq_len), seq_len);
@@ -103,6 +139,9 @@ void add_match_command(CLI::App& root, Action* selected) {
                   "Write the K nearest reference indices [N_query, K] to --out and their distances to "
                   "<out>_distances instead of the full matrix")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--online", a->online,
+                "Match query frames one at a time with trailing windows (the robot's mode); writes the --top-k "
+                "(default 1) best reference frames per query frame");
   cmd->add_option("--out", a->out, "Output: [N_ref, N_query] float32 .npy or file.h5:/dataset")->required();
   cmd->add_option("--device", a->device, "cpu or cuda");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);
