@@ -6,6 +6,8 @@ file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*
      ${CMAKE_CURRENT_SOURCE_DIR}/plot/*_test.cc)
 add_executable(seqmatchnet_core_tests ${CORE_TEST_SOURCES})
 target_link_libraries(seqmatchnet_core_tests PRIVATE seqmatchnet_core GTest::gtest GTest::gtest_main)
+# Tests of the authors' data release read ../shared beside the checkout (and skip without it).
+target_compile_definitions(seqmatchnet_core_tests PRIVATE SEQMATCHNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(seqmatchnet_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Everything on tensors, and the command line end to end.

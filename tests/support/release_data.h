@@ -1,0 +1,26 @@
+#pragma once
+// Where the tests find the authors' released struct files (../shared beside the checkout), and
+// how they skip when a fresh clone has none. Needs SEQMATCHNET_SOURCE_DIR (both test binaries
+// define it).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace seqmatchnet {
+namespace test {
+
+// The release root: holds structFiles/ (descData/ is not shipped with the shared data).
+inline std::string release_root() { return std::string(SEQMATCHNET_SOURCE_DIR) + "/../shared/data/seqnet-release"; }
+inline std::string release_struct(const std::string& name) { return release_root() + "/structFiles/" + name; }
+inline bool have_release() { return std::filesystem::is_directory(release_root() + "/structFiles"); }
+
+}  // namespace test
+}  // namespace seqmatchnet
+
+// Skips the current test when the struct files are absent.
+#define SKIP_WITHOUT_RELEASE()                                                                           \
+  if (!::seqmatchnet::test::have_release())                                                              \
+  GTEST_SKIP() << "the authors' release struct files are not beside the checkout ("                      \
+               << ::seqmatchnet::test::release_root() << "/structFiles)"
