@@ -10,12 +10,18 @@ namespace seqmatchnet {
 
 namespace {
 
+// A split key holds [begin, end) pairs, increasing and disjoint.
 void check_range(const std::vector<int64_t>& range, const std::string& key) {
   if (range.empty()) return;
-  if (range.size() != 2 || range[0] < 0 || range[1] <= range[0]) {
+  bool ok = range.size() % 2 == 0;
+  for (size_t i = 0; ok && i < range.size(); i += 2) {
+    ok = range[i] >= 0 && range[i + 1] > range[i] && (i == 0 || range[i] >= range[i - 1]);
+  }
+  if (!ok) {
     std::string got = "[";
     for (size_t i = 0; i < range.size(); ++i) got += (i ? ", " : "") + std::to_string(range[i]);
-    throw UserError(key + ": expected [begin, end) with 0 <= begin < end, got " + got + "]");
+    throw UserError(key + ": expected [begin, end) with 0 <= begin < end, or several such pairs [b0, e0, b1, e1, ...] " +
+                    "in increasing order without overlap, got " + got + "]");
   }
 }
 
@@ -123,14 +129,21 @@ namespace {
 // `bounds` where the traversal's sequences come from.
 Traversal select_range(const Traversal& t, const std::vector<int64_t>& range, const std::string& key,
                        const std::string& whole, const std::string& bounds, int64_t min_frames) {
-  const int64_t begin = range.empty() ? 0 : range[0];
-  const int64_t end = range.empty() ? t.size() : range[1];
-  if (end > t.size()) {
-    throw UserError(key + ": [" + std::to_string(begin) + ", " + std::to_string(end) + ") is outside the " + t.name +
-                    " traversal (" + std::to_string(t.size()) + " frames)");
+  if (range.empty()) {
+    require_windows(t, min_frames, whole, bounds);
+    return t;
   }
-  Traversal out = range.empty() ? t : t.slice(begin, end);
-  require_windows(out, min_frames, range.empty() ? whole : key, bounds);
+  std::vector<std::pair<int64_t, int64_t>> ranges;
+  for (size_t i = 0; i + 1 < range.size(); i += 2) {
+    const int64_t begin = range[i], end = range[i + 1];
+    if (end > t.size()) {
+      throw UserError(key + ": [" + std::to_string(begin) + ", " + std::to_string(end) + ") is outside the " + t.name +
+                      " traversal (" + std::to_string(t.size()) + " frames)");
+    }
+    ranges.emplace_back(begin, end);
+  }
+  Traversal out = t.slice(ranges);
+  require_windows(out, min_frames, key, bounds);
   return out;
 }
 

@@ -26,7 +26,9 @@ struct TraversalFilesOptions {
   }
 };
 
-// Frame ranges [begin, end) of one split; an empty list means "not set".
+// Frame ranges of one split as [begin, end) pairs: [b, e] is one range, [b0, e0, b1, e1, ...]
+// several, increasing and disjoint. A split of several ranges is their frames in order, with a
+// sequence bound between ranges so that no window spans a gap. An empty list means "not set".
 struct SplitOptions {
   std::vector<int64_t> reference;
   std::vector<int64_t> query;
@@ -120,7 +122,7 @@ struct SplitData {
 
 // The split `name` (train | val | test). Unset splits give the whole traversals when
 // `whole_if_unset`, nullopt otherwise. Throws UserError when a range is outside its traversal or
-// has fewer than `min_frames` frames (a sequence of that length must fit).
+// the split has no window of `min_frames` frames (a sequence of that length must fit).
 std::optional<SplitData> select_split(const Dataset& data, const DataOptions& options, const std::string& name,
                                       bool whole_if_unset, int64_t min_frames);
 

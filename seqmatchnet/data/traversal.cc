@@ -14,6 +14,27 @@ Traversal Traversal::slice(int64_t begin, int64_t end) const {
   return out;
 }
 
+Traversal Traversal::slice(const std::vector<std::pair<int64_t, int64_t>>& ranges) const {
+  if (ranges.size() <= 1) return ranges.empty() ? slice(0, 0) : slice(ranges[0].first, ranges[0].second);
+  std::vector<torch::Tensor> descriptor_parts, position_parts, bound_parts;
+  std::string ranges_text;
+  int64_t offset = 0;
+  for (const auto& [begin, end] : ranges) {
+    const Traversal part = slice(begin, end);
+    descriptor_parts.push_back(part.descriptors);
+    position_parts.push_back(part.positions);
+    bound_parts.push_back(part.seq_bounds + offset);
+    offset += end - begin;
+    ranges_text += (ranges_text.empty() ? "" : ",") + std::to_string(begin) + ":" + std::to_string(end);
+  }
+  Traversal out;
+  out.name = name + "[" + ranges_text + "]";
+  out.descriptors = torch::cat(descriptor_parts);
+  out.positions = torch::cat(position_parts);
+  out.seq_bounds = torch::cat(bound_parts).contiguous();
+  return out;
+}
+
 namespace {
 
 template <typename T>

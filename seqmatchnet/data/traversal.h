@@ -1,7 +1,10 @@
 #pragma once
 // One traversal of a route: per-frame descriptors, positions and sequence bounds.
 
+#include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <torch/torch.h>
 
@@ -21,6 +24,12 @@ struct Traversal {
   // Frames [begin, end) as a traversal of their own: bounds are clipped to the range and made
   // relative to `begin`, so that no window of the slice reaches outside it.
   Traversal slice(int64_t begin, int64_t end) const;
+
+  // The frames of several [begin, end) ranges, in the order given, as one traversal: each range
+  // is sliced as above and its bounds shifted to where it lands, so a sequence bound separates
+  // consecutive ranges (a window never spans the gap between them) and the traversal's own
+  // bounds still hold inside each range. One range is the same as slice(begin, end).
+  Traversal slice(const std::vector<std::pair<int64_t, int64_t>>& ranges) const;
 };
 
 // Builds a traversal from plain matrices. `seq_bounds` may be empty (one continuous sequence).
