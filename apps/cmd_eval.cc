@@ -24,7 +24,7 @@ struct EvalArgs {
 
 int run_eval(const EvalArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
-  const ExperimentOptions& o = setup.options;
+  ExperimentOptions& o = setup.options;  // load_dataset may resolve o.data's splits and radii
   SeqMatchTransform model{nullptr};
   if (!args.checkpoint.empty()) {
     model = load_checkpoint(args.checkpoint).model;

@@ -4,6 +4,8 @@
 
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/release/release_presets.h"
+#include "seqmatchnet/data/release_dataset.h"
 #include "seqmatchnet/data/windows.h"
 
 namespace seqmatchnet {
@@ -32,13 +34,23 @@ void check_files(const TraversalFilesOptions& files, const std::string& prefix) 
 
 }  // namespace
 
+void ReleaseOptions::check(const std::string& prefix) const {
+  require(!root.empty(), prefix, "root", "the folder of the authors' release (holding descData/ and structFiles/)");
+  find_release_preset(dataset, config_key(prefix, "dataset"));
+  require(!descriptors.empty(), prefix, "descriptors", "a subfolder of ROOT/descData/ (the release's is netvlad-pytorch)");
+  require(eval_radius >= 0, prefix, "eval_radius",
+          "a radius >= 0 (0 = the paper's for the dataset), got " + std::to_string(eval_radius));
+}
+
 void DataOptions::check(const std::string& prefix) const {
-  require(source == "synthetic" || source == "files", prefix, "source", "synthetic or files, got '" + source + "'");
+  require(source == "synthetic" || source == "files" || source == "seqnet-release", prefix, "source",
+          "synthetic, files or seqnet-release, got '" + source + "'");
   if (source == "synthetic") synthetic.check(config_key(prefix, "synthetic"));
   if (source == "files") {
     check_files(reference, config_key(prefix, "reference"));
     check_files(query, config_key(prefix, "query"));
   }
+  if (source == "seqnet-release") seqnet_release.check(config_key(prefix, "seqnet_release"));
   for (const auto& [name, split] : {std::pair{"train", &splits.train}, {"val", &splits.val}, {"test", &splits.test}}) {
     const std::string key = config_key(prefix, std::string("splits.") + name);
     check_range(split->reference, key + ".reference");
@@ -102,10 +114,12 @@ Traversal load_traversal_files(const std::string& name, const TraversalFilesOpti
   return make_traversal(name, descriptors, positions, bounds);
 }
 
-Dataset load_dataset(const DataOptions& options) {
+Dataset load_dataset(DataOptions& options) {
   options.check("data");
   Dataset data;
-  if (options.source == "synthetic") {
+  if (options.source == "seqnet-release") {
+    data = load_release_dataset(options);
+  } else if (options.source == "synthetic") {
     const SimulatedRoute route = simulate_route(options.synthetic);
     data.reference = make_traversal("reference", route.reference.descriptors, route.reference.positions,
                                     route.reference.seq_bounds);
@@ -157,14 +171,23 @@ std::optional<SplitData> select_split(const Dataset& data, const DataOptions& op
   SplitData out;
   out.name = name;
   // Without a range the whole traversal is used: name its file (or the simulated route).
-  const bool files = options.source == "files";
-  const std::string whole_reference = files ? options.reference.descriptors : "data.synthetic (reference traversal)";
-  const std::string whole_query = files ? options.query.descriptors : "data.synthetic (query traversal)";
+  TraversalFilesOptions reference_files = options.reference, query_files = options.query;
+  if (options.source == "seqnet-release") {
+    const ReleaseOptions& r = options.seqnet_release;
+    const ReleasePreset& preset = find_release_preset(r.dataset);
+    for (auto [files, query] : {std::pair{&reference_files, false}, {&query_files, true}}) {
+      const ReleaseTraversalPaths p = release_traversal_paths(r.root, preset, r.descriptors, query);
+      *files = {p.descriptors, "", p.seq_bounds};
+    }
+  }
+  const bool files = options.source != "synthetic";
+  const std::string whole_reference = files ? reference_files.descriptors : "data.synthetic (reference traversal)";
+  const std::string whole_query = files ? query_files.descriptors : "data.synthetic (query traversal)";
   const auto bounds_of = [&](const TraversalFilesOptions& f) {
     return !files ? std::string("data.synthetic.num_sequences") : f.seq_bounds.empty() ? f.descriptors : f.seq_bounds;
   };
-  const std::string reference_bounds = bounds_of(options.reference);
-  const std::string query_bounds = bounds_of(options.query);
+  const std::string reference_bounds = bounds_of(reference_files);
+  const std::string query_bounds = bounds_of(query_files);
   out.reference = select_range(data.reference, split.reference, key + ".reference", whole_reference, reference_bounds,
                                min_frames);
   out.query = select_range(data.query, split.query, key + ".query", whole_query, query_bounds, min_frames);

@@ -1,6 +1,6 @@
 #pragma once
 // The data of an experiment: a reference and a query traversal, their splits and radii, from
-// the embedded route simulator or from the user's files.
+// the embedded route simulator, from the user's files, or from the authors' data release.
 
 #include <optional>
 #include <string>
@@ -68,13 +68,34 @@ struct RadiusOptions {
   }
 };
 
+// The authors' data release (data.source: seqnet-release): ROOT/descData/<descriptors>/*.npy
+// next to ROOT/structFiles/ (see data/release/release_layout.h). The release defines the
+// splits and radii; loading fills data.splits and data.radius from it.
+struct ReleaseOptions {
+  std::string root;                           // the release folder (holds descData/ and structFiles/)
+  std::string dataset = "nordland-sw";        // nordland-sw | nordland-sf | oxford-v1.0 | oxford-pnv |
+                                              // msls-amman | msls-austin | msls-melbourne
+  std::string descriptors = "netvlad-pytorch";  // the subfolder of ROOT/descData/ to read
+  double eval_radius = 0;  // localisation radius; 0 = the paper's (10 frames Nordland, 10 m Oxford, 20 m MSLS)
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("root", root);
+    v("dataset", dataset);
+    v("descriptors", descriptors);
+    v("eval_radius", eval_radius);
+  }
+  void check(const std::string& prefix) const;
+};
+
 struct DataOptions {
-  std::string source = "synthetic";  // synthetic (embedded route simulator) | files
+  std::string source = "synthetic";  // synthetic (embedded route simulator) | files | seqnet-release
   SimulatorOptions synthetic;        // used when source == synthetic
   TraversalFilesOptions reference;   // used when source == files
   TraversalFilesOptions query;
-  SplitsOptions splits;
-  RadiusOptions radius;
+  ReleaseOptions seqnet_release;     // used when source == seqnet-release
+  SplitsOptions splits;              // seqnet-release: filled from the release when loading
+  RadiusOptions radius;              // seqnet-release: filled from the release when loading
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -82,6 +103,7 @@ struct DataOptions {
     v.section("synthetic", synthetic);
     v.section("reference", reference);
     v.section("query", query);
+    v.section("seqnet_release", seqnet_release);
     v.section("splits", splits);
     v.section("radius", radius);
   }
@@ -97,7 +119,10 @@ struct Dataset {
 // Loads (or simulates) the traversals. Throws UserError on any bad file, on descriptors whose
 // dimension differs between traversals, and on splits outside the traversals. Warns about
 // all-zero descriptor rows.
-Dataset load_dataset(const DataOptions& options);
+// For source seqnet-release it also resolves `options.splits` and `options.radius` from the
+// release (see release_dataset.h), so that everything downstream, the run folder's config.yaml
+// included, sees the release's splits and radii.
+Dataset load_dataset(DataOptions& options);
 
 // Throws UserError("<query_file>: descriptors are <d>-D, expected <D>-D like <reference_file>") unless
 // both traversals have the same descriptor dimension.

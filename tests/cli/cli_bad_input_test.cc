@@ -270,7 +270,7 @@ TEST_F(CliBadInputTest, UnknownEnumValue) {
 
 TEST_F(CliBadInputTest, UnknownDataSource) {
   const RunResult r = eval_failing(synthetic_config(), "--set data.source=file");
-  expect_user_error(r, {"data.source", "synthetic or files", "file"});
+  expect_user_error(r, {"data.source", "synthetic, files or seqnet-release", "file"});
 }
 
 TEST_F(CliBadInputTest, SetWithoutEquals) {
