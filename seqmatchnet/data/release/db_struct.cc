@@ -2,6 +2,7 @@
 
 #include <matio.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <mutex>
@@ -25,6 +26,12 @@ struct MatCloser {
 struct VarFreer {
   void operator()(matvar_t* v) const { Mat_VarFree(v); }
 };
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 std::string dims_text(const matvar_t* v) {
   std::string s = "[";
@@ -81,7 +88,7 @@ class FieldReader {
   int64_t count(const char* name) const {
     const double v = scalar(name);
     if (!(v >= 0 && v == static_cast<double>(static_cast<int64_t>(v)))) {
-      fail(field(name) + " is " + std::to_string(v) + ", expected a count (an integer >= 0)");
+      fail(field(name) + " is " + number_text(v) + ", expected a count (an integer >= 0)");
     }
     return static_cast<int64_t>(v);
   }
