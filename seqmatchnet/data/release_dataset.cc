@@ -14,15 +14,19 @@ namespace seqmatchnet {
 
 namespace {
 
-Traversal load_release_traversal(const std::string& name, const ResolvedReleaseTraversal& t, const ReleaseOptions& options,
-                                 const ReleasePreset& preset) {
-  const std::string& file = t.files.descriptors;
+void require_descriptor_file(const std::string& file, const ReleaseOptions& options, const ReleasePreset& preset) {
   if (!std::filesystem::exists(file)) {
     // The descriptors are the one part of the release not shipped with the struct files.
     throw UserError(file + ": file not found (the authors publish the NetVLAD descriptors at " + preset.descriptor_url +
                     "; put them under " + (std::filesystem::path(options.root) / "descData" / options.descriptors).string() +
                     "/)");
   }
+}
+
+Traversal load_release_traversal(const std::string& name, const ResolvedReleaseTraversal& t, const ReleaseOptions& options,
+                                 const ReleasePreset& preset) {
+  const std::string& file = t.files.descriptors;
+  require_descriptor_file(file, options, preset);
   DescriptorStats stats;
   const Matrix<float> descriptors = read_descriptor_matrix(file, &stats);
   if (descriptors.rows != t.rows) {
@@ -87,6 +91,14 @@ Dataset load_release_dataset(DataOptions& options) {
                o.dataset, data.reference.size(), data.query.size(), data.reference.dim(), release.preset.units,
                options.radius.eval, options.radius.train_positive, options.radius.train_negative);
   return data;
+}
+
+void require_release_descriptor_files(const ReleaseOptions& options) {
+  const ReleasePreset& preset = find_release_preset(options.dataset);
+  for (const bool query : {false, true}) {
+    require_descriptor_file(release_traversal_paths(options.root, preset, options.descriptors, query).descriptors,
+                            options, preset);
+  }
 }
 
 }  // namespace seqmatchnet

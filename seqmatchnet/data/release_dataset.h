@@ -18,4 +18,8 @@ namespace seqmatchnet {
 // descriptor file whose row count differs from its names file.
 Dataset load_release_dataset(DataOptions& options);
 
+// Throws the missing-descriptor-file error above unless both descriptor files of
+// `options` exist (a quick check before long batches; reads nothing).
+void require_release_descriptor_files(const ReleaseOptions& options);
+
 }  // namespace seqmatchnet

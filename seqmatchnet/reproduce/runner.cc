@@ -15,6 +15,7 @@
 #include "seqmatchnet/common/run_folder.h"
 #include "seqmatchnet/config/experiment.h"
 #include "seqmatchnet/config/yaml_reader.h"
+#include "seqmatchnet/data/release_dataset.h"
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "seqmatchnet/train/trainer.h"
@@ -187,6 +188,10 @@ DatasetSource resolve_dataset_source(const Suite& suite, const std::string& key,
     return src;
   }
   const std::string root = options.release_root.empty() ? suite.release_root : options.release_root;
+  ReleaseOptions release;
+  release.root = root;
+  release.dataset = d.release;
+  require_release_descriptor_files(release);  // fail before hours of other cells, not in the middle
   src.available = true;
   src.description = "authors' release: " + d.release;
   src.assignments = {"data.source=seqnet-release", "data.seqnet_release.root=" + root,

@@ -151,6 +151,15 @@ TEST_F(Reproduce, WithoutSyntheticUnreleasedDataIsSkippedWithTheReason) {
   const DatasetSource b = resolve_dataset_source(suite, "b", o);
   EXPECT_FALSE(b.available);
   EXPECT_TRUE(contains(b.reason, "B is not in the authors' data release"));
+  // The release's struct files are there, its descriptors are not: say where to get them.
+  o.release_root = path("release");
+  fs::create_directories(dir() / "release" / "descData" / "netvlad-pytorch");
+  const std::string message = error_of([&] { resolve_dataset_source(suite, "a", o); });
+  EXPECT_TRUE(contains(message, "nordland-clean-summer.npy: file not found"));
+  EXPECT_TRUE(contains(message, "github.com/oravus"));
+  // With both descriptor files present, the release is the source.
+  for (const char* season : {"summer", "winter"})
+    write_file(std::string("release/descData/netvlad-pytorch/nordland-clean-") + season + ".npy", "");
   const DatasetSource a = resolve_dataset_source(suite, "a", o);
   EXPECT_TRUE(a.available);
   EXPECT_EQ(a.description, "authors' release: nordland-sw");
