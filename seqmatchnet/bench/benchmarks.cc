@@ -165,13 +165,9 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
     std::vector<Triplet> triplets;
     add("mining, one cache refresh",
         best_seconds(o.repeats, device,
-                     [&] {
-                       const torch::Tensor re = embed_frames(model, r.descriptors, device);
-                       const torch::Tensor qe = embed_frames(model, q.descriptors, device);
-                       triplets = miner.mine(chunk, miner.mining_distances(chunk, re, qe), rng, nullptr);
-                     }),
-        0, "", 2.0 * (o.n_ref + o.n_query) * o.dim * o.dim / flop_rate,
-        fmt::format("{} queries; floor: transforming all frames", chunk.size()));
+                     [&] { triplets = miner.mine(chunk, miner.refresh(model, chunk, device), rng, nullptr); }),
+        0, "", 2.0 * (o.n_ref + std::min<double>(o.n_query, chunk.size() * o.seq_len)) * o.dim * o.dim / flop_rate,
+        fmt::format("{} queries; floor: transforming the reference frames and the chunk's query frames", chunk.size()));
     if (triplets.size() >= static_cast<size_t>(t.batch_size)) {
       const std::vector<Triplet> batch(triplets.begin(), triplets.begin() + t.batch_size);
       torch::optim::SGD sgd(model->parameters(), torch::optim::SGDOptions(t.lr).momentum(t.momentum));

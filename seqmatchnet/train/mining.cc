@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/frame_distance.h"
 #include "seqmatchnet/match/sequence_distance.h"
 
@@ -23,6 +24,20 @@ torch::Tensor NegativeMiner::mining_distances(const std::vector<int64_t>& chunk,
   const torch::NoGradGuard no_grad;
   torch::Tensor d = frame_distance_matrix(reference, query.index_select(0, centres.to(query.device())));
   return d.masked_fill_(~(set_.reference_starts >= 0).to(d.device()).unsqueeze(1), std::numeric_limits<float>::infinity());
+}
+
+torch::Tensor NegativeMiner::refresh(SeqMatchTransform model, const std::vector<int64_t>& chunk,
+                                     const torch::Device& device) const {
+  const torch::Tensor reference = embed_frames(model, set_.reference->descriptors, device);
+  std::vector<int64_t> centres;
+  centres.reserve(chunk.size());
+  for (int64_t k : chunk) centres.push_back(set_.queries[static_cast<size_t>(k)]);
+  const torch::Tensor starts = set_.query_starts.index_select(0, torch::tensor(centres, torch::kInt64));
+  const torch::Tensor used = std::get<0>(at::_unique(window_frames(starts, set_.seq_len).flatten(), /*sorted=*/true));
+  const torch::Tensor embedded = embed_frames(model, set_.query->descriptors.index_select(0, used), device);
+  torch::Tensor query = torch::zeros({set_.query->size(), embedded.size(1)}, embedded.options());
+  query.index_copy_(0, used.to(device), embedded);
+  return mining_distances(chunk, reference, query);
 }
 
 std::vector<Triplet> NegativeMiner::mine(const std::vector<int64_t>& chunk, const torch::Tensor& distances,

@@ -18,6 +18,7 @@
 
 #include <torch/torch.h>
 
+#include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/train_options.h"
 #include "seqmatchnet/train/training_set.h"
 
@@ -49,6 +50,12 @@ class NegativeMiner {
   // the chunk's columns; single-frame mining the centre frames only.
   torch::Tensor mining_distances(const std::vector<int64_t>& chunk, const torch::Tensor& reference,
                                  const torch::Tensor& query) const;
+
+  // One cache refresh: every reference frame through `model` (or only L2-normalised when it is
+  // empty), and of the query traversal only the frames the chunk's windows use, since mining
+  // reads no other (the release transforms every query frame at every refresh); then
+  // mining_distances. Same numbers as embedding everything.
+  torch::Tensor refresh(SeqMatchTransform model, const std::vector<int64_t>& chunk, const torch::Device& device) const;
 
   // Per query frame: its negatives of the previous round (for checkpoints and tests).
   const std::unordered_map<int64_t, std::vector<int64_t>>& negative_cache() const { return cache_; }

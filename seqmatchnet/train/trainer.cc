@@ -81,12 +81,10 @@ EpochResult run_epoch(SeqMatchTransform model, torch::optim::Optimizer& optimize
   for (size_t c0 = 0; c0 < order.size(); c0 += static_cast<size_t>(o.cache_refresh)) {
     const std::vector<int64_t> chunk(order.begin() + static_cast<std::ptrdiff_t>(c0),
                                      order.begin() + static_cast<std::ptrdiff_t>(std::min(order.size(), c0 + o.cache_refresh)));
-    // The cache: every training frame through the current model, mining distances of the chunk.
+    // The cache: the training frames through the current model, mining distances of the chunk.
     model->eval();
-    const torch::Tensor ref = embed_frames(model, set.reference->descriptors, device);
-    const torch::Tensor qry = embed_frames(model, set.query->descriptors, device);
     MiningStats stats;
-    const std::vector<Triplet> triplets = miner.mine(chunk, miner.mining_distances(chunk, ref, qry), rng, &stats);
+    const std::vector<Triplet> triplets = miner.mine(chunk, miner.refresh(model, chunk, device), rng, &stats);
     result.triplets += stats.mined;
     result.skipped += stats.skipped;
     model->train();

@@ -145,5 +145,26 @@ TEST(Mining, SequenceMetricMatchesEq3OnWindows) {
   }
 }
 
+// A refresh embeds only the query frames the chunk's windows use; the distances are those of
+// embedding every frame, for both metrics.
+TEST(Mining, RefreshEqualsEmbeddingEveryFrame) {
+  const Traversal ref = line(60, 6, 7), qry = line(60, 6, 8);
+  for (const char* metric : {"seqmatch", "single"}) {
+    TrainOptions o;
+    o.seq_len = 3;
+    o.mining = metric;
+    const TrainingSet set = make_training_set(ref, qry, 3, 1.0, 5.0);
+    NegativeMiner miner(set, o);
+    const std::vector<int64_t> chunk = {2, 11, 30};
+    torch::manual_seed(5);
+    TransformOptions random_init;
+    random_init.init = "random";
+    SeqMatchTransform model = make_transform(random_init, 6);
+    const torch::Tensor full = miner.mining_distances(chunk, embed_frames(model, ref.descriptors, torch::kCPU),
+                                                      embed_frames(model, qry.descriptors, torch::kCPU));
+    EXPECT_TRUE(torch::allclose(miner.refresh(model, chunk, torch::kCPU), full, 1e-5, 1e-6)) << metric;
+  }
+}
+
 }  // namespace
 }  // namespace seqmatchnet
