@@ -16,5 +16,6 @@ void add_match_command(CLI::App& root, Action* selected);
 void add_export_command(CLI::App& root, Action* selected);
 void add_synth_command(CLI::App& root, Action* selected);
 void add_bench_command(CLI::App& root, Action* selected);
+void add_figures_command(CLI::App& root, Action* selected);
 
 }  // namespace seqmatchnet::cli

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   cli::add_export_command(app, &selected);
   cli::add_synth_command(app, &selected);
   cli::add_bench_command(app, &selected);
+  cli::add_figures_command(app, &selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
       for (int i = 1; i < argc; ++i) {
         if (argv[i][0] == '-') continue;
         std::fprintf(stderr,
-                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, synth or bench; "
+                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, synth, bench or figures; "
                      "see seqmatchnet --help)\n",
                      argv[i]);
         return kUserErrorExitCode;

@@ -1,0 +1,131 @@
+// seqmatchnet figures CONFIG [--checkpoint FILE] [--split test] [--set ...] [--out DIR] [--start Q] [--frames N]
+//                            [--format png|svg]
+//
+// Writes the figures of a run into DIR: distance_profile (the paper's Figure 2), distance_matrix
+// (single-frame vs sequence distances over a stretch of the route) and recall_at_n (raw L = 1,
+// raw L = eval.seq_len, and the checkpoint at eval.seq_len), plus figures.json with their numbers.
+
+#include <iostream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
+
+#include "apps/commands.h"
+#include "apps/experiment_setup.h"
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/eval/evaluate.h"
+#include "seqmatchnet/figures/distance_profile.h"
+#include "seqmatchnet/figures/matrix_figure.h"
+#include "seqmatchnet/figures/recall_curves.h"
+#include "seqmatchnet/train/checkpoint.h"
+
+namespace seqmatchnet::cli {
+
+namespace {
+
+struct FiguresArgs {
+  std::string config;
+  std::string checkpoint;
+  std::string split = "test";
+  std::vector<std::string> overrides;
+  std::string out;
+  int64_t start = 0;
+  int64_t frames = 300;
+  std::string format = "png";
+};
+
+int run_figures(const FiguresArgs& args) {
+  ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
+  const ExperimentOptions& o = setup.options;
+  SeqMatchTransform model{nullptr};
+  if (!args.checkpoint.empty()) {
+    model = load_checkpoint(args.checkpoint).model;
+    model->to(setup.device);
+    model->eval();
+  }
+  const Dataset data = load_dataset(o.data);
+  if (model) require_input_dim(args.checkpoint, model->in_dim(), "the data", data.reference.dim());
+  const SplitData split = *select_split(data, o.data, args.split, /*whole_if_unset=*/true, o.eval.seq_len);
+  if (args.start < 0 || args.start >= split.query.size()) {
+    throw UserError(fmt::format("--start: query frame {} is outside the {} split's query frames 0..{}", args.start,
+                                args.split, split.query.size() - 1));
+  }
+  const int64_t L = o.eval.seq_len;
+  const std::string who = fmt::format("{} {}, {}", o.name, args.split, model ? "trained" : "raw descriptors");
+
+  // Everything is computed before the folder is opened: bad input leaves nothing behind.
+  DistanceProfileOptions profile_options;
+  profile_options.seq_len = L;
+  profile_options.negative_radius = o.data.radius.train_negative;
+  const DistanceProfile profile = distance_profile(model, split, profile_options, setup.device);
+
+  MatrixFigureOptions matrix_options;
+  matrix_options.seq_len = L;
+  matrix_options.start = args.start;
+  matrix_options.frames = args.frames;
+  matrix_options.eval_radius = o.data.radius.eval;
+  const MatrixFigure matrix = matrix_figure(model, split, matrix_options, setup.device);
+
+  EvalOptions eval = o.eval;
+  eval.recall_at = recall_n_values(100);
+  std::vector<RecallCurve> curves;
+  eval.seq_len = 1;
+  curves.push_back(recall_curve("raw descriptors, single frame (L = 1)",
+                                evaluate(SeqMatchTransform{nullptr}, split, eval, o.data.radius.eval, setup.device)));
+  eval.seq_len = L;
+  curves.push_back(recall_curve(fmt::format("raw descriptors, sequence matching (L = {})", L),
+                                evaluate(SeqMatchTransform{nullptr}, split, eval, o.data.radius.eval, setup.device)));
+  if (model) {
+    curves.push_back(recall_curve(fmt::format("trained, sequence matching (L = {})", L),
+                                  evaluate(model, split, eval, o.data.radius.eval, setup.device)));
+  }
+
+  open_run_folder(setup, args.out, "figures");
+  const auto file = [&](const std::string& name) { return setup.run->file(name + "." + args.format); };
+  write_distance_profile(file("distance_profile"), profile, who);
+  write_matrix_figure(file("distance_matrix"), matrix, who);
+  write_recall_curves(file("recall_at_n"), curves, fmt::format("{} {}: Recall@N", o.name, args.split));
+
+  nlohmann::json metrics;
+  metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
+  metrics["split"] = args.split;
+  metrics["seq_len"] = L;
+  metrics["distance_profile"] = {{"t", profile.offsets},
+                                 {"single_frame_mining", profile.single},
+                                 {"sequence_mining", profile.sequence},
+                                 {"num_queries", profile.num_queries},
+                                 {"num_pairs", profile.num_pairs}};
+  metrics["distance_matrix"] = {{"query", {matrix.query_begin, matrix.query_end}},
+                                {"reference", {matrix.reference_begin, matrix.reference_end}}};
+  for (const RecallCurve& c : curves) metrics["recall_at_n"][c.name] = c.recall;
+  setup.run->write_metrics(metrics);
+
+  std::cout << fmt::format("distance profile ({}, L={}, t = {}):\n  single-frame mining {:.3f}\n  sequence mining     {:.3f}\n",
+                           who, L, fmt::join(profile.offsets, " "), fmt::join(profile.single, " "),
+                           fmt::join(profile.sequence, " "));
+  std::cout << fmt::format("figures in {}: distance_profile.{}, distance_matrix.{}, recall_at_n.{}\n",
+                           setup.run->dir(), args.format, args.format, args.format);
+  return 0;
+}
+
+}  // namespace
+
+void add_figures_command(CLI::App& root, Action* selected) {
+  auto args = std::make_shared<FiguresArgs>();
+  CLI::App* cmd = root.add_subcommand("figures", "Figures of a run: distance profiles (paper Fig. 2), distance "
+                                                  "matrices, Recall@N curves");
+  cmd->add_option("config", args->config, "Experiment YAML file")->required();
+  cmd->add_option("--checkpoint", args->checkpoint, "Checkpoint (.pt from train); none = raw descriptors only");
+  cmd->add_option("--split", args->split, "Split to draw")->check(CLI::IsMember({"train", "val", "test"}));
+  cmd->add_option("--set", args->overrides, "Override a config key: --set eval.seq_len=10 (repeatable)")
+      ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows
+  cmd->add_option("--out", args->out, "Output folder (default runs/<name>/figures)");
+  cmd->add_option("--start", args->start, "First query frame of the distance-matrix stretch (default 0)");
+  cmd->add_option("--frames", args->frames, "Query frames in the distance-matrix stretch (default 300)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--format", args->format, "Image format (default png)")->check(CLI::IsMember({"png", "svg"}));
+  cmd->callback([args, selected] { *selected = [args] { return run_figures(*args); }; });
+}
+
+}  // namespace seqmatchnet::cli
