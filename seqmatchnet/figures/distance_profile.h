@@ -61,7 +61,8 @@ DistanceProfile distance_profile(SeqMatchTransform model, const SplitData& split
                                  const DistanceProfileOptions& options, const torch::Device& device);
 
 // Plots both profiles against t (sequence mining blue, single-frame mining orange, as in the
-// paper). `title` heads the figure; the counts go beneath it. Throws as plot::write_line_plot.
+// paper). `title` starts the figure title; the counts go in the t axis label. Throws as
+// plot::write_line_plot.
 void write_distance_profile(const std::string& path, const DistanceProfile& profile, const std::string& title,
                             plot::Size size = {});
 
