@@ -37,7 +37,7 @@ struct FiguresArgs {
 
 int run_figures(const FiguresArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
-  const ExperimentOptions& o = setup.options;
+  ExperimentOptions& o = setup.options;  // load_dataset resolves a release's splits and radii in it
   SeqMatchTransform model{nullptr};
   if (!args.checkpoint.empty()) {
     model = load_checkpoint(args.checkpoint).model;
