@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "seqmatchnet/common/atomic_file.h"
-#include "seqmatchnet/plot/line_plot.h"
+#include "seqmatchnet/figures/recall_curves.h"
 
 namespace seqmatchnet {
 
@@ -122,26 +122,15 @@ void write_suite_outputs(const Suite& suite, const ReproduceReport& report, bool
   write_text_file((std::filesystem::path(out) / "table.csv").string(), format_table_csv(suite, report));
   std::filesystem::create_directories(std::filesystem::path(out) / "figures");
   for (const auto& c : suite.columns) {
-    std::vector<plot::Series> series;
+    std::vector<RecallCurve> curves;
     for (const CellResult& cell : report.cells) {
       if (cell.column != c.name || !cell.done) continue;
-      plot::Series line;
-      line.name = cell.row;
-      for (size_t n = 1; n <= cell.recall.size(); ++n) {
-        line.x.push_back(static_cast<double>(n));
-        line.y.push_back(cell.recall[n - 1]);
-      }
-      series.push_back(line);
+      RecallCurve curve{cell.row, recall_n_values(static_cast<int64_t>(cell.recall.size())), cell.recall};
+      curves.push_back(curve);
     }
-    if (series.empty()) continue;
-    plot::LinePlotOptions o;
-    o.title = suite.name + ": Recall@N on " + c.name + (synthetic ? " (simulated stand-in)" : "");
-    o.x_label = "N (top-N retrieved reference frames)";
-    o.y_label = "Recall@N";
-    o.log_x = true;
-    o.y_range = std::make_pair(0.0, 1.0);
-    plot::write_line_plot((std::filesystem::path(out) / "figures" / ("recall_at_n_" + slug(c.name) + ".png")).string(),
-                          series, o);
+    if (curves.empty()) continue;
+    write_recall_curves((std::filesystem::path(out) / "figures" / ("recall_at_n_" + slug(c.name) + ".png")).string(),
+                        curves, suite.name + ": Recall@N on " + c.name + (synthetic ? " (simulated stand-in)" : ""));
   }
 }
 
