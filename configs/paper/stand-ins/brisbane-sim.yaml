@@ -6,7 +6,7 @@ experiment:
   data:
     source: synthetic
     synthetic: {seed: 12, world_seed: 1000, reference_frames: 3000, dim: 128, frame_spacing: 2.0,
-                condition_strength: 1.0, appearance_change: 0.8, noise: 1.0, aliasing: 0.35}
+                condition_strength: 1.2, appearance_change: 1.0, noise: 1.3, aliasing: 0.4}
     splits:
       train: {reference: [0, 2000], query: [0, 2000]}
       val:   {reference: [2000, 2400], query: [2000, 2400]}
