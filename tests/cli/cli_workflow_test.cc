@@ -120,6 +120,23 @@ TEST_F(CliWorkflow, SynthTrainEvalExportMatch) {
     EXPECT_NEAR(top_dist(j, 0), best, 1e-5);
     EXPECT_NEAR(a(static_cast<int64_t>(top_idx(j, 0)), j), best, 1e-5);
   }
+  // Online (one query frame at a time): the trailing window ending at query frame j is the
+  // centred window of frame j - 2 at L = 5, so its best score is that column's minimum, reached
+  // at the reference frame aligned with j (the centre + 2).
+  ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
+                "--checkpoint run/checkpoints/best.pt --online --top-k 2 --out online.npy", &log), 0) << log;
+  EXPECT_NE(log.find("latency median"), std::string::npos) << log;
+  const Matrix<double> online_idx = read_position_matrix((dir / "online.npy").string());
+  const Matrix<float> online_dist = read_descriptor_matrix((dir / "online_distances.npy").string());
+  ASSERT_EQ(online_idx.rows, n_query);
+  ASSERT_EQ(online_idx.cols, 2);
+  for (int64_t j = 4; j < n_query; j += 29) {
+    float best = a(0, j - 2);
+    for (int64_t i = 1; i < a.rows; ++i) best = std::min(best, a(i, j - 2));
+    EXPECT_NEAR(online_dist(j, 0), best, 1e-4) << "query " << j;
+    EXPECT_NEAR(a(static_cast<int64_t>(online_idx(j, 0)) - 2, j - 2), best, 1e-4) << "query " << j;
+    EXPECT_LE(online_dist(j, 0), online_dist(j, 1));
+  }
 }
 
 TEST_F(CliWorkflow, HelpOnEveryCommand) {
