@@ -1,6 +1,7 @@
 #include "seqmatchnet/eval/recall.h"
 
 #include <algorithm>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -83,8 +84,10 @@ RecallReport compute_recall(const torch::Tensor& predictions, const torch::Tenso
   const torch::Tensor q_pos = query_positions.to(torch::kCPU, torch::kFloat64);
   const torch::Tensor pred = predictions.to(torch::kCPU);
   const int64_t m = pred.size(0), k = pred.size(1);
-  const torch::Tensor predicted = ref_pos.index_select(0, pred.flatten()).view({m, k, -1});
-  const torch::Tensor predicted_distance = (predicted - q_pos.unsqueeze(1)).norm(2, -1);  // [M, K]
+  const torch::Tensor predicted = ref_pos.index_select(0, pred.clamp_min(0).flatten()).view({m, k, -1});
+  // Padding (-1: no candidate) is infinitely far, so it is never a true match.
+  const torch::Tensor predicted_distance =
+      (predicted - q_pos.unsqueeze(1)).norm(2, -1).masked_fill_(pred < 0, std::numeric_limits<double>::infinity());
   const torch::Tensor nearest = nearest_reference_distance(ref_pos, q_pos);
   const torch::Tensor has_window = query_has_window.to(torch::kCPU);
 

@@ -30,7 +30,8 @@ struct RecallReport {
 };
 
 // predictions: [M, K] int64 reference indices per query, nearest first (K >= max recall_at is
-// not required: N beyond K counts the K available). reference_positions: [N, P],
+// not required: N beyond K counts the K available; -1 pads a row with no prediction there, as
+// the shortlist does when it found fewer than K candidates). reference_positions: [N, P],
 // query_positions: [M, P] float64. query_has_window: [M] bool, queries without a window are
 // not evaluated. A true match is a reference frame within the radius (Euclidean over P); queries
 // with no true match anywhere leave the denominator, as in the release.
