@@ -10,6 +10,7 @@
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/eval/recall.h"
+#include "seqmatchnet/match/shortlist.h"
 #include "seqmatchnet/model/transform.h"
 
 namespace seqmatchnet {
@@ -18,12 +19,17 @@ struct EvalOptions {
   int64_t seq_len = 5;                                      // L at test time (1 = single-frame)
   std::vector<int64_t> recall_at = {1, 5, 10, 20, 100};     // N of Recall@N
   std::vector<double> radii = {1, 5, 10, 20, 40, 100, 200};  // extra localisation radii
+  // Section eval.shortlist: when enabled, Recall@N is read off the shortlist's re-ranked
+  // candidates instead of the full matrix (maps too large for N_ref x M_query). Its k must then
+  // be >= the largest recall_at: Recall@N beyond the list would silently count only k ranks.
+  ShortlistOptions shortlist;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
     v("seq_len", seq_len);
     v("recall_at", recall_at);
     v("radii", radii);
+    v.section("shortlist", shortlist);
   }
   void check(const std::string& prefix) const;
 };
@@ -34,7 +40,8 @@ torch::Tensor split_sequence_distances(SeqMatchTransform model, const Traversal&
                                        int64_t seq_len, const torch::Device& device);
 
 // Evaluates `model` (or the raw descriptors when empty) on `split` with localisation radius
-// `radius`.
+// `radius`: from the exhaustive sequence matrix, or from the shortlist when
+// options.shortlist.enabled.
 RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const EvalOptions& options, double radius,
                       const torch::Device& device);
 

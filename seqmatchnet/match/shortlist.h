@@ -1,0 +1,92 @@
+#pragma once
+// Shortlist mode: sequence matching for maps too large for an N_ref x M_query matrix.
+//
+// Exhaustive evaluation (sequence_distance.h) scores every reference window against every query
+// window. At a million reference frames that matrix no longer fits, so the shortlist scores only
+// a few candidates per query window:
+//
+//  1. A FAISS inner-product index over the single-frame reference descriptors (flat, IVF or
+//     HNSW) gives the k nearest reference frames of every query frame. On unit vectors the
+//     largest inner product is the smallest Euclidean distance sqrt(2 - 2 a.b).
+//  2. Query window j has frames s_j + l, l = 0..L-1. A hit r of frame s_j + l votes for the
+//     reference window that has r at the same offset l, i.e. starts at r - l: the window of
+//     reference frame r - l + L/2, clamped into r's sequence (so near a bound it is the nearest
+//     window that fits, as in sequence_distance_matrix). Votes are deduplicated: at most L * k
+//     candidate reference frames per query window.
+//  3. Each candidate is re-ranked by its exact sequence distance (L dot products), and the k
+//     nearest are kept, ties broken by the smaller reference index.
+//
+// Memory is the index (the reference descriptors, plus the graph for HNSW), one chunk of search
+// results and the [M, k] output: O(N D + M k), never an N x M matrix. With k >= N every reference
+// frame is a candidate and the result equals exhaustive top-k.
+
+#include <string>
+
+#include <torch/torch.h>
+
+#include "seqmatchnet/config/fields.h"
+#include "seqmatchnet/match/retrieval.h"
+
+namespace seqmatchnet {
+
+// YAML section eval.shortlist.
+struct ShortlistOptions {
+  bool enabled = false;        // off: evaluation uses the exhaustive matrix
+  std::string index = "flat";  // flat (exact) | ivf (inverted lists) | hnsw (graph)
+
+  // Nearest reference frames per query frame, and the length of each query's re-ranked list.
+  // 100 = the largest default Recall@N, so every default Recall@N is read off genuine ranks, and
+  // L * 100 candidate windows leave room for the true match when single frames alias (see
+  // tests/match/shortlist_test.cc: within 0.01 Recall@1 of exhaustive on the simulated route).
+  int64_t k = 100;
+
+  // ivf: number of inverted lists; 0 = 4 sqrt(N), at most N / 39 (FAISS wants >= 39 training
+  // points per list) and at least 1.
+  int64_t nlist = 0;
+  // ivf: lists searched per query frame. 32 lists of 4 sqrt(N) scan about 8 / sqrt(N) of the map
+  // (2% at N = 200 000), enough on the simulated route to lose < 0.01 Recall@1.
+  int64_t nprobe = 32;
+
+  // hnsw: graph links per node (FAISS's M); memory 2 * m * 4 bytes per frame on top of the
+  // descriptors.
+  int64_t m = 32;
+  // hnsw: breadth of the search (FAISS's efSearch); FAISS searches max(ef_search, k) wide.
+  int64_t ef_search = 128;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("enabled", enabled);
+    v("index", index);
+    v("k", k);
+    v("nlist", nlist);
+    v("nprobe", nprobe);
+    v("m", m);
+    v("ef_search", ef_search);
+  }
+  // Throws UserError("<prefix>.<key>: expected ...") for the first bad value.
+  void check(const std::string& prefix) const;
+};
+
+// What a shortlist run used, for logs and the benchmark.
+struct ShortlistStats {
+  int64_t index_bytes = 0;      // the FAISS index (vectors, lists or graph)
+  int64_t working_bytes = 0;    // largest chunk of search results and candidates held at once
+  int64_t output_bytes = 0;     // the [M, k] indices and distances
+  int64_t candidates = 0;       // distinct candidate windows re-ranked, summed over queries
+  double build_seconds = 0;     // index construction (training included)
+  double search_seconds = 0;    // FAISS search of all query frames
+  double rerank_seconds = 0;    // candidate generation and exact sequence distances
+};
+
+// reference: [N, D], query: [M, D] float32 on the CPU, L2-normalised rows (already transformed).
+// reference_bounds: [N, 2], query_bounds: [M, 2] int64 [start, end) per frame (data/windows.h).
+// Returns per query frame its window's k nearest reference frames by exact sequence distance,
+// shaped like retrieve_top_k: indices [M, k] int64 (nearest first), distances [M, k] float
+// (ascending). Rows with fewer than k candidates, and query frames without a window, are padded
+// with index -1 and distance +inf. Reference frames without a window are never returned.
+// Calls options.check("eval.shortlist") first; `stats`, when given, receives sizes and timings.
+Retrieval shortlist_retrieve(const torch::Tensor& reference, const torch::Tensor& query,
+                             const torch::Tensor& reference_bounds, const torch::Tensor& query_bounds,
+                             int64_t seq_len, const ShortlistOptions& options, ShortlistStats* stats = nullptr);
+
+}  // namespace seqmatchnet
