@@ -1,5 +1,5 @@
 // seqmatchnet match --reference R --query Q [--checkpoint FILE | --model FILE.pt] [--seq-len L]
-//                   [--top-k K] --out FILE
+//                   [--top-k K [--shortlist flat|ivf|hnsw]] --out FILE
 
 #include <filesystem>
 #include <optional>
@@ -14,6 +14,7 @@
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/retrieval.h"
 #include "seqmatchnet/match/sequence_distance.h"
+#include "seqmatchnet/match/shortlist.h"
 #include "seqmatchnet/model/export.h"
 #include "seqmatchnet/train/checkpoint.h"
 
@@ -26,6 +27,7 @@ struct MatchArgs {
   std::string checkpoint, model;
   int64_t seq_len = 0;
   int64_t top_k = 0;
+  std::string shortlist;  // "" = exhaustive matrix
   std::string out;
   std::string device = "cpu";
   int64_t threads = 0;
@@ -72,18 +74,34 @@ int run_match(const MatchArgs& a) {
   require_windows(reference, seq_len, a.reference, a.reference_bounds);
   require_windows(query, seq_len, a.query, a.query_bounds);
   spdlog::info("matching {} query against {} reference frames, L = {}", query.size(), reference.size(), seq_len);
-  const torch::Tensor distances = sequence_distance_matrix(ref, qry, window_starts(reference.seq_bounds, seq_len),
-                                                           window_starts(query.seq_bounds, seq_len), seq_len);
-  if (a.top_k > 0) {
-    const Retrieval top = retrieve_top_k(distances, a.top_k);
-    write_matrix(a.out, to_int64_matrix(top.indices));
-    write_matrix(distances_path(a.out), to_float_matrix(top.distances));
-    spdlog::info("wrote top-{} reference indices [{}, {}] to {} and their distances to {}", top.indices.size(1),
-                 top.indices.size(0), top.indices.size(1), a.out, distances_path(a.out));
-  } else {
+  if (!a.shortlist.empty() && a.top_k <= 0) {
+    throw UserError("--shortlist: expected --top-k K as well (the shortlist yields top-K lists, not a matrix)");
+  }
+  const auto exhaustive = [&] {
+    return sequence_distance_matrix(ref, qry, window_starts(reference.seq_bounds, seq_len),
+                                    window_starts(query.seq_bounds, seq_len), seq_len);
+  };
+  if (a.top_k <= 0) {
+    const torch::Tensor distances = exhaustive();
     write_matrix(a.out, to_float_matrix(distances));
     spdlog::info("wrote the [{}, {}] sequence distance matrix to {}", distances.size(0), distances.size(1), a.out);
+    return 0;
   }
+  Retrieval top;
+  if (a.shortlist.empty()) {
+    top = retrieve_top_k(exhaustive(), a.top_k);
+  } else {
+    ShortlistOptions options;
+    options.enabled = true;
+    options.index = a.shortlist;
+    options.k = a.top_k;
+    top = shortlist_retrieve(ref.to(torch::kCPU), qry.to(torch::kCPU), reference.seq_bounds, query.seq_bounds, seq_len,
+                             options);
+  }
+  write_matrix(a.out, to_int64_matrix(top.indices));
+  write_matrix(distances_path(a.out), to_float_matrix(top.distances));
+  spdlog::info("wrote top-{} reference indices [{}, {}] to {} and their distances to {}", top.indices.size(1),
+               top.indices.size(0), top.indices.size(1), a.out, distances_path(a.out));
   return 0;
 }
 
@@ -103,6 +121,10 @@ void add_match_command(CLI::App& root, Action* selected) {
                   "Write the K nearest reference indices [N_query, K] to --out and their distances to "
                   "<out>_distances instead of the full matrix")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--shortlist", a->shortlist,
+                  "With --top-k: FAISS top-K single-frame candidates re-ranked by sequence distance, no N x M matrix "
+                  "(rows with fewer than K candidates end in index -1, distance inf)")
+      ->check(CLI::IsMember({"flat", "ivf", "hnsw"}));
   cmd->add_option("--out", a->out, "Output: [N_ref, N_query] float32 .npy or file.h5:/dataset")->required();
   cmd->add_option("--device", a->device, "cpu or cuda");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);

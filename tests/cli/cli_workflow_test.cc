@@ -95,6 +95,13 @@ TEST_F(CliWorkflow, SynthTrainEvalExportMatch) {
   EXPECT_DOUBLE_EQ(json(dir / "raw/metrics.json")["recall"]["1"].get<double>(),
                    train_metrics["raw_baseline"]["sequence"]["recall"]["1"].get<double>());
 
+  // The shortlist through --set: k = 100 covers the 100 test reference frames, so it ranks them all
+  // (ties of frames sharing a window at a bound may order differently from the matrix's).
+  ASSERT_EQ(run("eval run/config.yaml --split test --set eval.shortlist.enabled=true --out raw_shortlist", &log), 0)
+      << log;
+  EXPECT_NEAR(json(dir / "raw_shortlist/metrics.json")["recall"]["1"].get<double>(),
+              json(dir / "raw/metrics.json")["recall"]["1"].get<double>(), 0.02);
+
   ASSERT_EQ(run("export --checkpoint run/checkpoints/best.pt --out model.pt", &log), 0) << log;
   ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
                 "--checkpoint run/checkpoints/best.pt --out m_ckpt.npy", &log), 0) << log;
@@ -102,6 +109,8 @@ TEST_F(CliWorkflow, SynthTrainEvalExportMatch) {
                 "--model model.pt --out m_model.h5:/distances", &log), 0) << log;
   ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
                 "--model model.pt --top-k 3 --out top.npy", &log), 0) << log;
+  ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
+                "--model model.pt --top-k 3 --shortlist hnsw --out short.npy", &log), 0) << log;
   const Matrix<float> a = read_descriptor_matrix((dir / "m_ckpt.npy").string());
   const Matrix<float> b = read_descriptor_matrix((dir / "m_model.h5:/distances").string());
   ASSERT_EQ(a.rows, 500);
@@ -119,6 +128,17 @@ TEST_F(CliWorkflow, SynthTrainEvalExportMatch) {
     for (int64_t i = 1; i < a.rows; ++i) best = std::min(best, a(i, j));
     EXPECT_NEAR(top_dist(j, 0), best, 1e-5);
     EXPECT_NEAR(a(static_cast<int64_t>(top_idx(j, 0)), j), best, 1e-5);
+  }
+  // The shortlist's lists hold exact sequence distances, ascending, never better than the best.
+  const Matrix<double> short_idx = read_position_matrix((dir / "short.npy").string());
+  const Matrix<float> short_dist = read_descriptor_matrix((dir / "short_distances.npy").string());
+  ASSERT_EQ(short_idx.rows, n_query);
+  ASSERT_EQ(short_idx.cols, 3);
+  for (int64_t j = 0; j < n_query; j += 37) {
+    for (int64_t c = 0; c < 3; ++c) {
+      EXPECT_NEAR(a(static_cast<int64_t>(short_idx(j, c)), j), short_dist(j, c), 1e-5) << j << "," << c;
+      EXPECT_GE(short_dist(j, c) + 1e-5, top_dist(j, c)) << j << "," << c;
+    }
   }
 }
 
