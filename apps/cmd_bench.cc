@@ -1,9 +1,11 @@
 // seqmatchnet bench [--n-ref N] [--n-query M] [--dim D] [--seq-len L] [--top-k K] ...
+// seqmatchnet bench --shortlist [--index flat|ivf|hnsw] [--k K] [--n-ref N] [--n-query M] ...
 
 #include <iostream>
 
 #include "apps/commands.h"
 #include "seqmatchnet/bench/benchmarks.h"
+#include "seqmatchnet/bench/shortlist_bench.h"
 #include "seqmatchnet/config/experiment.h"
 
 namespace seqmatchnet::cli {
@@ -19,7 +21,12 @@ struct BenchArgs {
 int run_bench(const BenchArgs& a) {
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
-  std::cout << run_benchmarks(a.options, device).format() << std::flush;
+  if (a.options.run_shortlist) {
+    if (!device.is_cpu()) throw UserError("--shortlist: expected --device cpu (the FAISS index runs on the CPU)");
+    std::cout << run_shortlist_benchmark(a.options).format() << std::flush;
+  } else {
+    std::cout << run_benchmarks(a.options, device).format() << std::flush;
+  }
   return 0;
 }
 
@@ -37,6 +44,19 @@ void add_bench_command(CLI::App& root, Action* selected) {
   cmd->add_option("--epoch-frames", o.epoch_frames, "Frames per traversal of the timed epoch (0 = skip)")
       ->capture_default_str();
   cmd->add_option("--repeats", o.repeats, "Timed runs per step (best reported)")->capture_default_str();
+  cmd->add_flag("--shortlist", o.run_shortlist,
+                "Instead: time the shortlist (FAISS top-K + sequence re-ranking) on a simulated route of --n-ref frames");
+  cmd->add_option("--index", o.shortlist.index, "--shortlist: FAISS index")
+      ->check(CLI::IsMember({"flat", "ivf", "hnsw"}))
+      ->capture_default_str();
+  cmd->add_option("--k", o.shortlist.k, "--shortlist: candidates per query frame and list length")->capture_default_str();
+  cmd->add_option("--nlist", o.shortlist.nlist, "--shortlist ivf: inverted lists (0 = 4 sqrt(N))")->capture_default_str();
+  cmd->add_option("--nprobe", o.shortlist.nprobe, "--shortlist ivf: lists searched")->capture_default_str();
+  cmd->add_option("--hnsw-m", o.shortlist.m, "--shortlist hnsw: links per node")->capture_default_str();
+  cmd->add_option("--ef-search", o.shortlist.ef_search, "--shortlist hnsw: search breadth")->capture_default_str();
+  cmd->add_option("--exhaustive-limit-mib", o.exhaustive_limit_mib,
+                  "--shortlist: also run the exhaustive matrix when it needs at most this many MiB")
+      ->capture_default_str();
   cmd->add_option("--device", a->device, "cpu or cuda")->capture_default_str();
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->capture_default_str();
   cmd->callback([a, selected] { *selected = [a] { return run_bench(*a); }; });

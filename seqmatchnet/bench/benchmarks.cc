@@ -35,6 +35,7 @@ void BenchOptions::check(const std::string& p) const {
   require(top_k >= 1, p, "top-k", "K >= 1");
   require(epoch_frames == 0 || epoch_frames >= 100, p, "epoch-frames", "0 (skip) or >= 100 frames");
   require(repeats >= 1, p, "repeats", "at least one repeat");
+  require(exhaustive_limit_mib >= 0, p, "exhaustive-limit-mib", "a size in MiB >= 0");
 }
 
 namespace {

@@ -11,6 +11,7 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/config/fields.h"
+#include "seqmatchnet/match/shortlist.h"
 
 namespace seqmatchnet {
 
@@ -22,6 +23,13 @@ struct BenchOptions {
   int64_t top_k = 10;           // K of the retrieval row
   int64_t epoch_frames = 3000;  // frames per traversal of the simulated route of the epoch row (0 = skip)
   int64_t repeats = 3;          // timed runs per row (the best is reported)
+
+  // --shortlist: time the shortlist at map scale instead (bench/shortlist_bench.h). Its index
+  // and k come from `shortlist` (enabled is ignored); the exhaustive path runs beside it only
+  // while its N x M matrix stays within exhaustive_limit_mib.
+  bool run_shortlist = false;
+  ShortlistOptions shortlist;
+  int64_t exhaustive_limit_mib = 4096;
 
   void check(const std::string& prefix) const;
 };

@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/bench/benchmarks.h"
+#include "seqmatchnet/bench/shortlist_bench.h"
 
 namespace seqmatchnet {
 namespace {
@@ -31,6 +32,29 @@ TEST(Bench, RunsEveryStepOnSmallSizes) {
   const std::string text = report.format();
   EXPECT_NE(text.find("GFLOP/s"), std::string::npos);
   EXPECT_NE(text.find("x floor"), std::string::npos);
+}
+
+TEST(Bench, ShortlistModeReportsTimesMemoryAndRecall) {
+  BenchOptions o;
+  o.n_ref = 800;
+  o.n_query = 300;
+  o.dim = 32;
+  o.shortlist.index = "ivf";
+  o.shortlist.k = 20;
+  const ShortlistBenchReport r = run_shortlist_benchmark(o);
+  EXPECT_EQ(r.n_query, 300);
+  EXPECT_GT(r.stats.build_seconds, 0);
+  EXPECT_GT(r.stats.search_seconds, 0);
+  EXPECT_GT(r.stats.index_bytes, 800 * 32 * 4);  // vectors, ids and centroids
+  EXPECT_EQ(r.stats.output_bytes, 300 * 20 * 12);
+  EXPECT_GT(r.peak_after_mib, 0);
+  EXPECT_GE(r.exhaustive_recall_at_1, 0);  // a 1 MB matrix: compared
+  EXPECT_GT(r.recall_at_1, 0);
+  const std::string text = r.format();
+  EXPECT_NE(text.find("(N+M)K x 12 B"), std::string::npos) << text;
+  EXPECT_NE(text.find("exhaustive"), std::string::npos) << text;
+  o.shortlist.k = 0;
+  EXPECT_THROW(run_shortlist_benchmark(o), UserError);
 }
 
 TEST(Bench, RejectsBadSizes) {
