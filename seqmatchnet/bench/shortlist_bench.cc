@@ -1,5 +1,7 @@
 #include "seqmatchnet/bench/shortlist_bench.h"
 
+#include <malloc.h>
+
 #include <chrono>
 #include <fstream>
 #include <sstream>
@@ -33,7 +35,10 @@ double proc_status_mib(const std::string& key) {
 }
 
 // Resets VmHWM to the current VmRSS (Linux >= 4.0), so the next reading is this step's peak.
+// The process keeps freed memory in its heap (common/allocator.h), which would let the shortlist
+// reuse what simulating the route freed without raising VmHWM: hand it back to the kernel first.
 bool reset_peak_memory() {
+  malloc_trim(0);
   std::ofstream clear("/proc/self/clear_refs");
   clear << "5";
   clear.close();

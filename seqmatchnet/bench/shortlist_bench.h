@@ -6,7 +6,7 @@
 // frames, timing index construction, FAISS search and sequence re-ranking, and reports memory
 // three ways: the bytes of the shortlist's own structures (index, largest search chunk, [M, K]
 // output), the process's peak resident memory before and after (VmHWM, reset first where the
-// kernel allows), and the reference lines (N + M) K * 12 bytes and N M * 4 bytes (the matrix the
+// kernel allows, after returning freed heap pages to the kernel), and the reference lines (N + M) K * 12 bytes and N M * 4 bytes (the matrix the
 // exhaustive path would hold). When that matrix is at most exhaustive_limit_mib, the exhaustive
 // path runs too (after the peak is read) and both Recall@1 values are shown.
 
