@@ -51,7 +51,7 @@ void add_bench_command(CLI::App& root, Action* selected) {
       ->capture_default_str();
   cmd->add_option("--k", o.shortlist.k, "--shortlist: candidates per query frame and list length")->capture_default_str();
   cmd->add_option("--nlist", o.shortlist.nlist, "--shortlist ivf: inverted lists (0 = 4 sqrt(N))")->capture_default_str();
-  cmd->add_option("--nprobe", o.shortlist.nprobe, "--shortlist ivf: lists searched")->capture_default_str();
+  cmd->add_option("--nprobe", o.shortlist.nprobe, "--shortlist ivf: lists searched (0 = max(32, nlist / 4))")->capture_default_str();
   cmd->add_option("--hnsw-m", o.shortlist.m, "--shortlist hnsw: links per node")->capture_default_str();
   cmd->add_option("--ef-search", o.shortlist.ef_search, "--shortlist hnsw: search breadth")->capture_default_str();
   cmd->add_option("--exhaustive-limit-mib", o.exhaustive_limit_mib,

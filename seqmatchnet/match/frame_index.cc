@@ -29,7 +29,9 @@ FrameIndex::FrameIndex(const torch::Tensor& reference, const ShortlistOptions& o
     // FAISS trains k-means on a fixed-seed sample of at most 256 points per list: deterministic.
     ivf->cp.seed = 1234;
     ivf->verbose = false;
-    ivf->nprobe = static_cast<size_t>(std::min<int64_t>(options.nprobe, static_cast<int64_t>(ivf->nlist)));
+    const auto lists = static_cast<int64_t>(ivf->nlist);
+    const int64_t probes = options.nprobe > 0 ? options.nprobe : std::max<int64_t>(32, lists / 4);
+    ivf->nprobe = static_cast<size_t>(std::min(probes, lists));
     ivf->train(n, x.data_ptr<float>());
     index_ = std::move(ivf);
   } else if (options.index == "hnsw") {

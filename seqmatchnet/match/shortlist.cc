@@ -20,7 +20,8 @@ void ShortlistOptions::check(const std::string& p) const {
   require(index == "flat" || index == "ivf" || index == "hnsw", p, "index", "flat, ivf or hnsw, got '" + index + "'");
   require(k >= 1, p, "k", "K >= 1 candidates per query, got " + std::to_string(k));
   require(nlist >= 0, p, "nlist", "0 (automatic) or a number of lists >= 1, got " + std::to_string(nlist));
-  require(nprobe >= 1, p, "nprobe", "a number of lists to search >= 1, got " + std::to_string(nprobe));
+  require(nprobe >= 0, p, "nprobe", "0 (automatic) or a number of lists >= 1, got " +
+                                        std::to_string(nprobe));
   require(m >= 2, p, "m", "at least 2 links per node, got " + std::to_string(m));
   require(ef_search >= 1, p, "ef_search", "a search breadth >= 1, got " + std::to_string(ef_search));
 }

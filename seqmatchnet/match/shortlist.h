@@ -43,9 +43,13 @@ struct ShortlistOptions {
   // ivf: number of inverted lists; 0 = 4 sqrt(N), at most N / 39 (FAISS wants >= 39 training
   // points per list) and at least 1.
   int64_t nlist = 0;
-  // ivf: lists searched per query frame. 32 lists of 4 sqrt(N) scan about 8 / sqrt(N) of the map
-  // (2% at N = 200 000), enough on the simulated route to lose < 0.01 Recall@1.
-  int64_t nprobe = 32;
+  // ivf: lists searched per query frame; 0 = max(32, nlist / 4), at most nlist. Queries taken
+  // under another condition than the map sit far from their places' cells, so few probes miss
+  // true matches: on the simulated route (raw descriptors) 19 of 76 lists lose 0.013 Recall@1 at
+  // N = 3000 and 32 lose 0.002; at N = 50 000, 64 of 894 lose 0.03 and 256 lose 0.001; at
+  // N = 200 000, 32 of 1789 lose 0.09. A quarter (never fewer than 32) keeps the loss near 0.002
+  // and still scans 4x less than flat; set it lower only after measuring on your data.
+  int64_t nprobe = 0;
 
   // hnsw: graph links per node (FAISS's M); memory 2 * m * 4 bytes per frame on top of the
   // descriptors.

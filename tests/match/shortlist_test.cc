@@ -154,7 +154,7 @@ TEST(ShortlistOptions, DefaultsAreValidAndBadValuesNameTheirKey) {
   rejected("index", [](ShortlistOptions& o) { o.index = "annoy"; });
   rejected("k", [](ShortlistOptions& o) { o.k = 0; });
   rejected("nlist", [](ShortlistOptions& o) { o.nlist = -1; });
-  rejected("nprobe", [](ShortlistOptions& o) { o.nprobe = 0; });
+  rejected("nprobe", [](ShortlistOptions& o) { o.nprobe = -1; });
   rejected("m", [](ShortlistOptions& o) { o.m = 1; });
   rejected("ef_search", [](ShortlistOptions& o) { o.ef_search = 0; });
   // The retrieval itself refuses bad options before building anything.
