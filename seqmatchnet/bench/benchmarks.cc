@@ -39,6 +39,7 @@ void BenchOptions::check(const std::string& p) const {
   require(epoch_frames == 0 || epoch_frames >= 100, p, "epoch-frames", "0 (skip) or >= 100 frames");
   require(repeats >= 1, p, "repeats", "at least one repeat");
   require(online_map_frames == 0 || online_map_frames >= seq_len, p, "online-map", "0 (skip) or >= seq-len frames");
+  require(exhaustive_limit_mib >= 0, p, "exhaustive-limit-mib", "a size in MiB >= 0");
 }
 
 namespace {
