@@ -25,15 +25,9 @@ struct EvalArgs {
 int run_eval(const EvalArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   ExperimentOptions& o = setup.options;  // load_dataset may resolve o.data's splits and radii
-  SeqMatchTransform model{nullptr};
-  if (!args.checkpoint.empty()) {
-    model = load_checkpoint(args.checkpoint).model;
-    model->to(setup.device);
-    model->eval();
-  }
-  const Dataset data = load_dataset(o.data);
-  if (model) require_input_dim(args.checkpoint, model->in_dim(), "the data", data.reference.dim());
-  const SplitData split = *select_split(data, o.data, args.split, /*whole_if_unset=*/true, o.eval.seq_len);
+  const EvalInputs in = load_eval_inputs(setup, args.checkpoint, args.split);
+  const SeqMatchTransform& model = in.model;
+  const SplitData& split = in.split;
   open_run_folder(setup, args.out, "eval-" + args.split);
   const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device);
   nlohmann::json metrics = report.to_json();

@@ -38,15 +38,9 @@ struct FiguresArgs {
 int run_figures(const FiguresArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   ExperimentOptions& o = setup.options;  // load_dataset resolves a release's splits and radii in it
-  SeqMatchTransform model{nullptr};
-  if (!args.checkpoint.empty()) {
-    model = load_checkpoint(args.checkpoint).model;
-    model->to(setup.device);
-    model->eval();
-  }
-  const Dataset data = load_dataset(o.data);
-  if (model) require_input_dim(args.checkpoint, model->in_dim(), "the data", data.reference.dim());
-  const SplitData split = *select_split(data, o.data, args.split, /*whole_if_unset=*/true, o.eval.seq_len);
+  const EvalInputs in = load_eval_inputs(setup, args.checkpoint, args.split);
+  const SeqMatchTransform& model = in.model;
+  const SplitData& split = in.split;
   if (args.start < 0 || args.start >= split.query.size()) {
     throw UserError(fmt::format("--start: query frame {} is outside the {} split's query frames 0..{}", args.start,
                                 args.split, split.query.size() - 1));

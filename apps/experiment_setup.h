@@ -9,6 +9,8 @@
 
 #include "seqmatchnet/common/run_folder.h"
 #include "seqmatchnet/config/experiment.h"
+#include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/model/transform.h"
 
 namespace seqmatchnet::cli {
 
@@ -20,6 +22,16 @@ struct ExperimentSetup {
 
 // Loads CONFIG with --set overrides, picks the device and sets the thread count.
 ExperimentSetup load_experiment_setup(const std::string& config, const std::vector<std::string>& overrides);
+
+// What eval-like commands work on: the model of --checkpoint (empty = raw descriptors, on the
+// setup's device, in eval mode), the dataset and one split of it, windows of eval.seq_len.
+// Loading the dataset may resolve setup.options.data (a release's splits and radii).
+struct EvalInputs {
+  SeqMatchTransform model{nullptr};
+  Dataset data;
+  SplitData split;
+};
+EvalInputs load_eval_inputs(ExperimentSetup& setup, const std::string& checkpoint, const std::string& split);
 
 // Creates the run folder (`out`, or runs/<name>/<default_leaf>) and writes its config.yaml. Called
 // once the inputs have been read, so that bad input leaves no run folder behind.

@@ -1,5 +1,7 @@
 #include "seqmatchnet/match/shortlist.h"
 
+#include "seqmatchnet/common/stopwatch.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -31,10 +33,6 @@ namespace {
 // Query windows handled per FAISS search call: bounds the search results held at once
 // (kQueryChunk * k labels and scores) while keeping FAISS's blocked products efficient.
 constexpr int64_t kQueryChunk = 4096;
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // Everything the re-ranking of one query window reads; raw pointers into contiguous tensors.
 struct RerankInputs {

@@ -11,6 +11,7 @@
 
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/common/progress.h"
 #include "seqmatchnet/common/run_folder.h"
 #include "seqmatchnet/config/experiment.h"
@@ -25,10 +26,6 @@ namespace seqmatchnet {
 namespace fs = std::filesystem;
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // FNV-1a: a stable short name for a training setup (std::hash may differ between builds).
 std::string stable_hash(const std::string& text) {

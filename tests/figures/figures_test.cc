@@ -34,25 +34,14 @@ using test::error_of;
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-uint32_t big_endian(const std::string& bytes, size_t at) {
-  uint32_t v = 0;
-  for (size_t i = 0; i < 4; ++i) v = v << 8 | static_cast<unsigned char>(bytes[at + i]);
-  return v;
-}
-
 // Whether `path` is a PNG of width x height pixels.
 ::testing::AssertionResult is_png(const std::string& path, uint32_t width, uint32_t height) {
-  const std::string png = slurp(path);
+  const std::string png = test::read_file(path);
   if (png.size() < 24 || png.substr(0, 8) != std::string("\x89PNG\r\n\x1a\n", 8) || png.substr(12, 4) != "IHDR") {
     return ::testing::AssertionFailure() << path << " is not a PNG";
   }
-  if (big_endian(png, 16) != width || big_endian(png, 20) != height) {
-    return ::testing::AssertionFailure() << path << " is " << big_endian(png, 16) << "x" << big_endian(png, 20);
+  if (test::big_endian(png, 16) != width || test::big_endian(png, 20) != height) {
+    return ::testing::AssertionFailure() << path << " is " << test::big_endian(png, 16) << "x" << test::big_endian(png, 20);
   }
   return ::testing::AssertionSuccess();
 }
@@ -236,7 +225,7 @@ TEST_F(FiguresTest, RecallCurvesOfReports) {
   EXPECT_EQ(single.n.back(), 100);
   EXPECT_GE(sequence.recall[0], single.recall[0]);
   write_recall_curves(path("recall.svg"), {single, sequence, {"by hand", {1, 10, 100}, {0.2, 0.5, 0.9}}}, "simulated");
-  EXPECT_NE(slurp(path("recall.svg")).find("<svg"), std::string::npos);
+  EXPECT_NE(test::read_file(path("recall.svg")).find("<svg"), std::string::npos);
   EXPECT_TRUE(contains(error_of([&] { write_recall_curves(path("bad.png"), {{"x", {1, 2}, {0.5}}}, ""); }),
                        "bad.png: recall curve 'x'"));
   EXPECT_TRUE(contains(error_of([&] { write_recall_curves(path("bad.png"), {}, ""); }), "no recall curves"));
@@ -270,7 +259,7 @@ class FiguresCommand : public test::TempFolderTest {
     const std::string out = path("output.txt");
     const std::string cmd = "cd '" + dir().string() + "' && '" SEQMATCHNET_BINARY "' " + args + " > '" + out + "' 2>&1";
     const int status = std::system(cmd.c_str());
-    *log = slurp(out);
+    *log = test::read_file(out);
     fs::remove(out);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
@@ -290,7 +279,7 @@ TEST_F(FiguresCommand, WritesTheThreeFigures) {
 
   ASSERT_EQ(run("figures route.yaml --out svg --format svg", &log), 0) << log;  // raw descriptors only
   for (const char* name : {"distance_profile.svg", "distance_matrix.svg", "recall_at_n.svg"}) {
-    EXPECT_NE(slurp(path("svg/") + name).find("<svg"), std::string::npos) << name;
+    EXPECT_NE(test::read_file(path("svg/") + name).find("<svg"), std::string::npos) << name;
   }
   std::ifstream raw_in(path("svg/metrics.json"));
   EXPECT_EQ(nlohmann::json::parse(raw_in)["recall_at_n"].size(), 2u);

@@ -21,17 +21,6 @@ namespace {
 using test::contains;
 using test::error_of;
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-uint32_t big_endian(const std::string& bytes, size_t at) {
-  uint32_t v = 0;
-  for (size_t i = 0; i < 4; ++i) v = v << 8 | static_cast<unsigned char>(bytes[at + i]);
-  return v;
-}
-
 // Recall@N-like curves, N = 1..100.
 std::vector<plot::Series> recall_curves(int count) {
   std::vector<plot::Series> series;
@@ -97,12 +86,12 @@ TEST_F(PlotTest, PngHasSignatureAndRequestedSize) {
   o.size = {640, 480};
   const std::string p = path("recall.png");
   plot::write_line_plot(p, recall_curves(3), o);
-  const std::string png = read_file(p);
+  const std::string png = test::read_file(p);
   ASSERT_GE(png.size(), 24u);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   EXPECT_EQ(png.substr(12, 4), "IHDR");
-  EXPECT_EQ(big_endian(png, 16), 640u);
-  EXPECT_EQ(big_endian(png, 20), 480u);
+  EXPECT_EQ(test::big_endian(png, 16), 640u);
+  EXPECT_EQ(test::big_endian(png, 20), 480u);
   EXPECT_EQ(files_in_dir(), 1u);  // no temporary left behind
 }
 
@@ -110,11 +99,11 @@ TEST_F(PlotTest, MatrixPngHasRequestedSize) {
   const DistanceExample e = distance_example(60, 3, 1);
   const std::string p = path("m.PNG");
   plot::write_matrix_image(p, e.distances, matrix_options("d", e), {500, 400});
-  const std::string png = read_file(p);
+  const std::string png = test::read_file(p);
   ASSERT_GE(png.size(), 24u);
   EXPECT_EQ(png.substr(1, 3), "PNG");
-  EXPECT_EQ(big_endian(png, 16), 500u);
-  EXPECT_EQ(big_endian(png, 20), 400u);
+  EXPECT_EQ(test::big_endian(png, 16), 500u);
+  EXPECT_EQ(test::big_endian(png, 20), 400u);
 }
 
 // cairo writes text as glyph outlines (<symbol> + <use>), not as <text>: check the document's
@@ -124,7 +113,7 @@ TEST_F(PlotTest, SvgIsAnSvgDocumentOfTheRequestedSizeThatGrowsWithTheSeries) {
   o.size = {800, 500};
   plot::write_line_plot(path("one.svg"), recall_curves(1), o);
   plot::write_line_plot(path("three.svg"), recall_curves(3), o);
-  const std::string one = read_file(path("one.svg")), three = read_file(path("three.svg"));
+  const std::string one = test::read_file(path("one.svg")), three = test::read_file(path("three.svg"));
   EXPECT_TRUE(contains(one.substr(0, 200), "<?xml"));
   EXPECT_TRUE(contains(one, "<svg"));
   EXPECT_TRUE(contains(one, "</svg>"));
@@ -190,14 +179,14 @@ TEST_F(PlotTest, NonFiniteCellsAndConstantMatricesAreDrawn) {
   Matrix<float> m(20, 30, 2.0f);
   m(3, 4) = INFINITY;
   plot::write_matrix_image(path("flat.svg"), m);
-  EXPECT_TRUE(contains(read_file(path("flat.svg")), "</svg>"));
+  EXPECT_TRUE(contains(test::read_file(path("flat.svg")), "</svg>"));
   EXPECT_EQ(files_in_dir(), 1u);
 }
 
 TEST_F(PlotTest, ReplacesAnExistingFileAtomically) {
   const std::string p = write_file("r.svg", "old");
   plot::write_line_plot(p, recall_curves(2));
-  EXPECT_TRUE(contains(read_file(p), "<svg"));
+  EXPECT_TRUE(contains(test::read_file(p), "<svg"));
   EXPECT_EQ(files_in_dir(), 1u);
 }
 

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -82,6 +83,19 @@ std::string error_of(F f) {
   }
   ADD_FAILURE() << "expected a UserError";
   return "";
+}
+
+// The whole contents of a file ("" when it cannot be read).
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// The 32-bit big-endian number at byte `at` of `bytes` (PNG's IHDR width at 16, height at 20).
+inline uint32_t big_endian(const std::string& bytes, size_t at) {
+  uint32_t v = 0;
+  for (size_t i = 0; i < 4; ++i) v = v << 8 | static_cast<unsigned char>(bytes[at + i]);
+  return v;
 }
 
 // Whether `text` contains `part`, quoting both when it does not.
