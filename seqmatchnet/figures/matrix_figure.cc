@@ -107,9 +107,9 @@ void write_matrix_figure(const std::string& path, const MatrixFigure& figure, co
     return o;
   };
   plot::write_matrix_panels(path,
-                            {{&figure.single.distances, options(figure.single, "single-frame distance, L = 1")},
+                            {{&figure.single.distances, options(figure.single, "single frame (L = 1)")},
                              {&figure.sequence.distances,
-                              options(figure.sequence, fmt::format("sequence distance, L = {}", figure.seq_len))}},
+                              options(figure.sequence, fmt::format("sequence (L = {})", figure.seq_len))}},
                             size);
 }
 
