@@ -18,6 +18,7 @@
 #include "seqmatchnet/config/yaml_reader.h"
 #include "seqmatchnet/data/release_dataset.h"
 #include "seqmatchnet/eval/evaluate.h"
+#include "seqmatchnet/figures/distance_profile.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "seqmatchnet/train/trainer.h"
 
@@ -109,6 +110,20 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   const TrainReport report = train_model(in);
   nlohmann::json metrics = report.to_json();
   metrics["seconds"] = seconds_since(start);
+  // The paper's Figure 2 for this run: query-negative distance profiles of single-frame and
+  // sequence mining under the trained model, on the training dataset's test split.
+  const SplitData split = *select_split(loaded.data, loaded.options, "test", /*whole_if_unset=*/true, o.train.seq_len);
+  SeqMatchTransform model = load_checkpoint((fs::path(dir) / "checkpoints" / "best.pt").string()).model;
+  model->to(device);
+  model->eval();
+  DistanceProfileOptions profile_options;
+  profile_options.seq_len = o.train.seq_len;
+  profile_options.negative_radius = loaded.options.radius.train_negative;
+  const DistanceProfile profile = distance_profile(model, split, profile_options, device);
+  write_distance_profile((fs::path(dir) / "distance_profile.png").string(), profile,
+                         fmt::format("{}: {} loss, {} mining", fs::path(dir).filename().string(), o.train.loss,
+                                     o.train.mining));
+  metrics["distance_profile"] = {{"offsets", profile.offsets}, {"single", profile.single}, {"sequence", profile.sequence}};
   run.write_metrics(metrics);
   return seconds_since(start);
 }

@@ -4,7 +4,8 @@
 // interrupted batch resumes where it stopped.
 //
 // Output folder:
-//   train/<dataset>-<hash>/   an ordinary train run (config.yaml, metrics.json, checkpoints/);
+//   train/<dataset>-<hash>/   an ordinary train run (config.yaml, metrics.json, checkpoints/) plus
+//                             distance_profile.png (the paper's Figure 2 for that model);
 //                             done when metrics.json exists, resumed from last.pt otherwise
 //   cells/<row>__<column>.json  the cell's evaluation (Recall@1..100, the data it used, seconds)
 //   table.md, table.csv, figures/   written by reproduce/table.h and reproduce/figures.h

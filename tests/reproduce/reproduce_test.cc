@@ -112,6 +112,9 @@ TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
   }
   // Training on the other city: one run per training dataset, shared by nothing else here.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir() / "out" / "train"), fs::directory_iterator()), 2);
+  for (const auto& run : fs::directory_iterator(dir() / "out" / "train")) {
+    EXPECT_TRUE(fs::exists(run.path() / "distance_profile.png")) << run.path();  // Figure 2 of each trained model
+  }
   EXPECT_TRUE(first.cells[2].train_data.find("tiny simulated b-sim") != std::string::npos);  // trained on b, tested on a
   // The trained transform beats the raw descriptors on the simulated route.
   EXPECT_GT(first.cells[2].at(1), first.cells[0].at(1));
