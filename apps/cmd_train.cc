@@ -33,17 +33,7 @@ int run_train(const TrainArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   const Dataset data = load_dataset(setup.options.data);
   open_run_folder(setup, resume ? args.resume : args.out, "train");
-  TrainerInputs inputs;
-  inputs.data = &data;
-  inputs.data_options = setup.options.data;
-  inputs.model = setup.options.model;
-  inputs.train = setup.options.train;
-  inputs.eval = setup.options.eval;
-  inputs.device = setup.device;
-  inputs.seed = static_cast<uint64_t>(setup.options.seed);
-  inputs.run_dir = setup.run->dir();
-  inputs.resume = resume;
-  const TrainReport report = train_model(inputs);
+  const TrainReport report = train_model(trainer_inputs(setup.options, data, setup.device, setup.run->dir(), resume));
   setup.run->write_metrics(report.to_json());
   const std::string table = format_comparison_table(report, {1, 5, 20});
   if (!table.empty()) std::cout << "\n" << table << std::flush;

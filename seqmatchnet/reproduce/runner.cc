@@ -97,17 +97,7 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   o.data = loaded.options;
   RunFolder run(dir);
   run.write_config(resolved_config_yaml(o));
-  TrainerInputs in;
-  in.data = &loaded.data;
-  in.data_options = loaded.options;
-  in.model = o.model;
-  in.train = o.train;
-  in.eval = o.eval;
-  in.device = device;
-  in.seed = static_cast<uint64_t>(o.seed);
-  in.run_dir = dir;
-  in.resume = resume;
-  const TrainReport report = train_model(in);
+  const TrainReport report = train_model(trainer_inputs(o, loaded.data, device, dir, resume));
   nlohmann::json metrics = report.to_json();
   metrics["seconds"] = seconds_since(start);
   // The paper's Figure 2 for this run: query-negative distance profiles of single-frame and
@@ -143,29 +133,13 @@ std::string slug(const std::string& name) {
   return out.empty() ? "x" : out;
 }
 
-nlohmann::json CellResult::to_json() const {
-  return {{"row", row},           {"column", column},       {"done", done},
-          {"reason", reason},     {"test_data", test_data}, {"train_data", train_data},
-          {"stand_in", stand_in}, {"recall", recall},       {"radius", radius},
-          {"num_queries", num_queries}, {"train_seconds", train_seconds}, {"eval_seconds", eval_seconds}};
-}
+// One field list for both directions of a cell file.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(CellResult, row, column, done, reason, test_data, train_data, stand_in, recall,
+                                   radius, num_queries, train_seconds, eval_seconds)
 
-CellResult CellResult::from_json(const nlohmann::json& j) {
-  CellResult c;
-  c.row = j.at("row");
-  c.column = j.at("column");
-  c.done = j.at("done");
-  c.reason = j.at("reason");
-  c.test_data = j.at("test_data");
-  c.train_data = j.at("train_data");
-  c.stand_in = j.at("stand_in");
-  c.recall = j.at("recall").get<std::vector<double>>();
-  c.radius = j.at("radius");
-  c.num_queries = j.at("num_queries");
-  c.train_seconds = j.at("train_seconds");
-  c.eval_seconds = j.at("eval_seconds");
-  return c;
-}
+nlohmann::json CellResult::to_json() const { return *this; }
+
+CellResult CellResult::from_json(const nlohmann::json& j) { return j.get<CellResult>(); }
 
 DatasetSource resolve_dataset_source(const Suite& suite, const std::string& key, const ReproduceOptions& options) {
   const SuiteDataset& d = suite.datasets.at(key);

@@ -239,4 +239,19 @@ std::string format_comparison_table(const TrainReport& report, const std::vector
   return s.str();
 }
 
+TrainerInputs trainer_inputs(const ExperimentOptions& options, const Dataset& data, const torch::Device& device,
+                             const std::string& run_dir, bool resume) {
+  TrainerInputs in;
+  in.data = &data;
+  in.data_options = options.data;
+  in.model = options.model;
+  in.train = options.train;
+  in.eval = options.eval;
+  in.device = device;
+  in.seed = static_cast<uint64_t>(options.seed);
+  in.run_dir = run_dir;
+  in.resume = resume;
+  return in;
+}
+
 }  // namespace seqmatchnet

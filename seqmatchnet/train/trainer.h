@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "seqmatchnet/config/experiment.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/model/transform.h"
@@ -26,6 +27,11 @@ struct TrainerInputs {
   std::string run_dir;  // checkpoints/ is written here
   bool resume = false;  // continue from run_dir/checkpoints/last.pt
 };
+
+// The inputs of a run of the experiment `options` on `data` (already loaded with
+// options.data, which the loader may have resolved), writing checkpoints into `run_dir`.
+TrainerInputs trainer_inputs(const ExperimentOptions& options, const Dataset& data, const torch::Device& device,
+                             const std::string& run_dir, bool resume);
 
 struct TrainReport {
   nlohmann::json history = nlohmann::json::array();  // per epoch: loss, lr, triplets, val recall
