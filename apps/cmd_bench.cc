@@ -3,10 +3,11 @@
 
 #include <iostream>
 
+#include "apps/choice_option.h"
 #include "apps/commands.h"
 #include "seqmatchnet/bench/benchmarks.h"
 #include "seqmatchnet/bench/shortlist_bench.h"
-#include "seqmatchnet/config/experiment.h"
+#include "seqmatchnet/runtime/device.h"
 
 namespace seqmatchnet::cli {
 
@@ -48,8 +49,7 @@ void add_bench_command(CLI::App& root, Action* selected) {
   cmd->add_option("--repeats", o.repeats, "Timed runs per step (best reported)")->capture_default_str();
   cmd->add_flag("--shortlist", o.run_shortlist,
                 "Instead: time the shortlist (FAISS top-K + sequence re-ranking) on a simulated route of --n-ref frames");
-  cmd->add_option("--index", o.shortlist.index, "--shortlist: FAISS index")
-      ->check(CLI::IsMember({"flat", "ivf", "hnsw"}))
+  add_choice_option(cmd, "--index", o.shortlist.index, "--shortlist: FAISS index (flat, ivf or hnsw)")
       ->capture_default_str();
   cmd->add_option("--k", o.shortlist.k, "--shortlist: candidates per query frame and list length")->capture_default_str();
   cmd->add_option("--nlist", o.shortlist.nlist, "--shortlist ivf: inverted lists (0 = 4 sqrt(N))")->capture_default_str();

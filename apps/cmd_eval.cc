@@ -8,7 +8,7 @@
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
 #include "seqmatchnet/eval/evaluate.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/experiment/eval_inputs.h"
 
 namespace seqmatchnet::cli {
 
@@ -24,12 +24,13 @@ struct EvalArgs {
 
 int run_eval(const EvalArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
-  ExperimentOptions& o = setup.options;  // load_dataset may resolve o.data's splits and radii
-  const EvalInputs in = load_eval_inputs(setup, args.checkpoint, args.split);
+  ExperimentOptions& o = setup.options;
+  const EvalInputs in = load_eval_inputs(o, setup.device, args.checkpoint, parse_choice_or_throw<SplitName>(args.split, "--split"));
+  o.data = in.data.options;  // config.yaml shows a release's splits and radii
   const SeqMatchTransform& model = in.model;
   const SplitData& split = in.split;
   open_run_folder(setup, args.out, "eval-" + args.split);
-  const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device);
+  const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device, o.match);
   nlohmann::json metrics = report.to_json();
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
   setup.run->write_metrics(metrics);
@@ -45,7 +46,7 @@ void add_eval_command(CLI::App& root, Action* selected) {
   CLI::App* cmd = root.add_subcommand("eval", "Recall@N of a checkpoint (or of the raw descriptors) on a split");
   cmd->add_option("config", args->config, "Experiment YAML file")->required();
   cmd->add_option("--checkpoint", args->checkpoint, "Checkpoint (.pt from train); none = raw descriptors");
-  cmd->add_option("--split", args->split, "Split to evaluate")->check(CLI::IsMember({"train", "val", "test"}));
+  cmd->add_option("--split", args->split, "Split to evaluate")->check(CLI::IsMember(choice_names<SplitName>()));
   cmd->add_option("--set", args->overrides, "Override a config key: --set eval.seq_len=10 (repeatable)")
       ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows
   cmd->add_option("--out", args->out, "Run folder (default runs/<name>/eval-<split>)");

@@ -17,7 +17,7 @@ struct ExportArgs {
 };
 
 int run_export(const ExportArgs& a) {
-  LoadedCheckpoint loaded = load_checkpoint(a.checkpoint);
+  LoadedCheckpoint loaded = load_model(a.checkpoint, torch::kCPU);
   const int64_t seq_len = a.seq_len > 0 ? a.seq_len : loaded.state.seq_len;
   export_torchscript(loaded.model, seq_len, a.out);
   spdlog::info("wrote {} ({} -> {} dims, seq_len {}): torch.jit.load(\"{}\") in Python, torch::jit::load in C++",

@@ -3,7 +3,7 @@
 //
 // Writes the figures of a run into DIR: distance_profile (the paper's Figure 2), distance_matrix
 // (single-frame vs sequence distances over a stretch of the route) and recall_at_n (raw L = 1,
-// raw L = eval.seq_len, and the checkpoint at eval.seq_len), plus figures.json with their numbers.
+// raw L = eval.seq_len, and the checkpoint at eval.seq_len), plus metrics.json with their numbers.
 
 #include <iostream>
 
@@ -15,10 +15,10 @@
 #include "apps/experiment_setup.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/eval/evaluate.h"
+#include "seqmatchnet/experiment/eval_inputs.h"
 #include "seqmatchnet/figures/distance_profile.h"
 #include "seqmatchnet/figures/matrix_figure.h"
 #include "seqmatchnet/figures/recall_curves.h"
-#include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet::cli {
 
@@ -37,8 +37,9 @@ struct FiguresArgs {
 
 int run_figures(const FiguresArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
-  ExperimentOptions& o = setup.options;  // load_dataset resolves a release's splits and radii in it
-  const EvalInputs in = load_eval_inputs(setup, args.checkpoint, args.split);
+  ExperimentOptions& o = setup.options;
+  const EvalInputs in = load_eval_inputs(o, setup.device, args.checkpoint, parse_choice_or_throw<SplitName>(args.split, "--split"));
+  o.data = in.data.options;  // a release's splits and radii
   const SeqMatchTransform& model = in.model;
   const SplitData& split = in.split;
   if (args.start < 0 || args.start >= split.query.size()) {
@@ -66,13 +67,13 @@ int run_figures(const FiguresArgs& args) {
   std::vector<RecallCurve> curves;
   eval.seq_len = 1;
   curves.push_back(recall_curve("raw descriptors, single frame (L = 1)",
-                                evaluate(SeqMatchTransform{nullptr}, split, eval, o.data.radius.eval, setup.device)));
+                                evaluate(SeqMatchTransform{nullptr}, split, eval, o.data.radius.eval, setup.device, o.match)));
   eval.seq_len = L;
   curves.push_back(recall_curve(fmt::format("raw descriptors, sequence matching (L = {})", L),
-                                evaluate(SeqMatchTransform{nullptr}, split, eval, o.data.radius.eval, setup.device)));
+                                evaluate(SeqMatchTransform{nullptr}, split, eval, o.data.radius.eval, setup.device, o.match)));
   if (model) {
     curves.push_back(recall_curve(fmt::format("trained, sequence matching (L = {})", L),
-                                  evaluate(model, split, eval, o.data.radius.eval, setup.device)));
+                                  evaluate(model, split, eval, o.data.radius.eval, setup.device, o.match)));
   }
 
   open_run_folder(setup, args.out, "figures");
@@ -111,7 +112,7 @@ void add_figures_command(CLI::App& root, Action* selected) {
                                                   "matrices, Recall@N curves");
   cmd->add_option("config", args->config, "Experiment YAML file")->required();
   cmd->add_option("--checkpoint", args->checkpoint, "Checkpoint (.pt from train); none = raw descriptors only");
-  cmd->add_option("--split", args->split, "Split to draw")->check(CLI::IsMember({"train", "val", "test"}));
+  cmd->add_option("--split", args->split, "Split to draw")->check(CLI::IsMember(choice_names<SplitName>()));
   cmd->add_option("--set", args->overrides, "Override a config key: --set eval.seq_len=10 (repeatable)")
       ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows
   cmd->add_option("--out", args->out, "Output folder (default runs/<name>/figures)");

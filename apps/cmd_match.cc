@@ -1,24 +1,18 @@
 // seqmatchnet match --reference R --query Q [--checkpoint FILE | --model FILE.pt] [--seq-len L]
-//                   [--top-k K [--shortlist flat|ivf|hnsw]] --out FILE
+//                   [--top-k K [--shortlist flat|ivf|hnsw] | --online] [--aggregation shifted|conv2d] --out FILE
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
-#include <optional>
 
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
 #include "seqmatchnet/common/error.h"
-#include "seqmatchnet/config/experiment.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/matrix_io.h"
-#include "seqmatchnet/data/windows.h"
-#include "seqmatchnet/match/online_localizer.h"
-#include "seqmatchnet/match/retrieval.h"
-#include "seqmatchnet/match/sequence_distance.h"
-#include "seqmatchnet/match/shortlist.h"
+#include "seqmatchnet/match/retriever.h"
 #include "seqmatchnet/model/export.h"
+#include "seqmatchnet/runtime/device.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet::cli {
@@ -32,6 +26,7 @@ struct MatchArgs {
   int64_t top_k = 0;
   bool online = false;
   std::string shortlist;  // "" = exhaustive matrix
+  std::string aggregation = choice_name(Aggregation::kShiftedDiagonal);
   std::string out;
   std::string device = "cpu";
   int64_t threads = 0;
@@ -46,32 +41,55 @@ std::string distances_path(const std::string& out) {
   return colon == std::string::npos ? renamed : renamed + out.substr(colon);
 }
 
-// --online: the paper's test-time mode. Query frames are matched one at a time as they would
-// arrive on the robot, each with the trailing window of the frames before it (a query sequence
-// bound starts a new window); writes the K best reference frames per query frame.
-void match_online(const torch::Tensor& ref, const Traversal& reference, const torch::Tensor& qry,
-                  const Traversal& query, int64_t seq_len, int64_t k, const std::string& out) {
-  OnlineLocalizer localizer(ref, reference.seq_bounds, seq_len);
-  const int64_t m = qry.size(0), kk = std::min(k, ref.size(0));
-  torch::Tensor indices = torch::empty({m, kk}, torch::kLong), distances = torch::empty({m, kk});
-  std::vector<double> latency_ms;
-  const auto query_bounds = query.seq_bounds.accessor<int64_t, 2>();
-  for (int64_t j = 0; j < m; ++j) {
-    if (j > 0 && query_bounds[j][0] == j) localizer.reset();
-    const auto start = std::chrono::steady_clock::now();
-    const OnlineMatch match = localizer.localize(qry[j], kk);
-    indices[j].copy_(match.indices);
-    distances[j].copy_(match.distances);
-    latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+// Both traversals through the model of --model or --checkpoint (raw, L2-normalised descriptors
+// without either); `seq_len` becomes the model's training L unless --seq-len is given.
+struct EmbeddedPair {
+  EmbeddedTraversal reference, query;
+  int64_t seq_len = 5;
+};
+
+EmbeddedPair embed_pair(const MatchArgs& a, const Traversal& reference, const Traversal& query,
+                        const torch::Device& device) {
+  EmbeddedPair out;
+  torch::Tensor ref, qry;
+  if (!a.model.empty()) {
+    const TorchScriptTransform model(a.model);
+    require_input_dim(a.model, model.in_dim(), a.reference, reference.dim());
+    out.seq_len = model.seq_len();
+    ref = model.embed(reference.descriptors).to(device);
+    qry = model.embed(query.descriptors).to(device);
+  } else {
+    SeqMatchTransform model{nullptr};
+    if (!a.checkpoint.empty()) {
+      const LoadedCheckpoint loaded = load_model(a.checkpoint, device);
+      model = loaded.model;
+      out.seq_len = loaded.state.seq_len;
+      require_input_dim(a.checkpoint, model->in_dim(), a.reference, reference.dim());
+    }
+    ref = embed_frames(model, reference.descriptors, device);
+    qry = embed_frames(model, query.descriptors, device);
   }
-  std::sort(latency_ms.begin(), latency_ms.end());
-  spdlog::info("online: {} query frames against {} reference frames, L = {}: latency median {:.2f} ms, 95th percentile "
-               "{:.2f} ms per frame",
-               m, ref.size(0), seq_len, latency_ms[latency_ms.size() / 2], latency_ms[latency_ms.size() * 95 / 100]);
-  write_matrix(out, to_int64_matrix(indices));
-  write_matrix(distances_path(out), to_float_matrix(distances));
-  spdlog::info("wrote the {} best reference frames per query frame to {} and their distances to {}", kk, out,
-               distances_path(out));
+  if (a.seq_len > 0) out.seq_len = a.seq_len;
+  out.reference = {ref, reference.seq_bounds};
+  out.query = {qry, query.seq_bounds};
+  return out;
+}
+
+RetrieverOptions retriever_options(const MatchArgs& a, int64_t seq_len) {
+  if (a.online && !a.shortlist.empty()) throw UserError("--online and --shortlist: give one of them, not both");
+  if (!a.shortlist.empty() && a.top_k <= 0) {
+    throw UserError("--shortlist: expected --top-k K as well (the shortlist yields top-K lists, not a matrix)");
+  }
+  RetrieverOptions o;
+  o.mode = a.online ? RetrievalMode::kOnline : a.shortlist.empty() ? RetrievalMode::kExhaustive : RetrievalMode::kShortlist;
+  o.seq_len = seq_len;
+  o.aggregation = parse_choice_or_throw<Aggregation>(a.aggregation, "--aggregation");
+  if (!a.shortlist.empty()) {
+    o.shortlist.enabled = true;
+    o.shortlist.index = parse_choice_or_throw<ShortlistIndex>(a.shortlist, "--shortlist");
+    o.shortlist.k = a.top_k;
+  }
+  return o;
 }
 
 int run_match(const MatchArgs& a) {
@@ -81,64 +99,32 @@ int run_match(const MatchArgs& a) {
   const Traversal reference = load_traversal_files("reference", {a.reference, "", a.reference_bounds});
   const Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
   require_same_dim(reference, query, a.reference, a.query);
-  int64_t seq_len = 5;
-  torch::Tensor ref, qry;
-  if (!a.model.empty()) {
-    const TorchScriptTransform model(a.model);
-    require_input_dim(a.model, model.in_dim(), a.reference, reference.dim());
-    seq_len = model.seq_len();
-    ref = model.embed(reference.descriptors).to(device);
-    qry = model.embed(query.descriptors).to(device);
-  } else {
-    SeqMatchTransform model{nullptr};
-    if (!a.checkpoint.empty()) {
-      LoadedCheckpoint loaded = load_checkpoint(a.checkpoint);
-      model = loaded.model;
-      seq_len = loaded.state.seq_len;
-      require_input_dim(a.checkpoint, model->in_dim(), a.reference, reference.dim());
-      model->to(device);
-      model->eval();
-    }
-    ref = embed_frames(model, reference.descriptors, device);
-    qry = embed_frames(model, query.descriptors, device);
-  }
-  if (a.seq_len > 0) seq_len = a.seq_len;
+  const EmbeddedPair embedded = embed_pair(a, reference, query, device);
+  const int64_t seq_len = embedded.seq_len;
   require_windows(reference, seq_len, a.reference, a.reference_bounds);
   require_windows(query, seq_len, a.query, a.query_bounds);
-  if (a.online && !a.shortlist.empty()) throw UserError("--online and --shortlist: give one of them, not both");
-  if (a.online) {
-    match_online(ref, reference, qry, query, seq_len, a.top_k > 0 ? a.top_k : 1, a.out);
-    return 0;
-  }
+  const RetrieverOptions options = retriever_options(a, seq_len);
   spdlog::info("matching {} query against {} reference frames, L = {}", query.size(), reference.size(), seq_len);
-  if (!a.shortlist.empty() && a.top_k <= 0) {
-    throw UserError("--shortlist: expected --top-k K as well (the shortlist yields top-K lists, not a matrix)");
-  }
-  const auto exhaustive = [&] {
-    return sequence_distance_matrix(ref, qry, window_starts(reference.seq_bounds, seq_len),
-                                    window_starts(query.seq_bounds, seq_len), seq_len);
-  };
-  if (a.top_k <= 0) {
-    const torch::Tensor distances = exhaustive();
+  if (options.mode == RetrievalMode::kExhaustive && a.top_k <= 0) {
+    const torch::Tensor distances = exhaustive_distances(embedded.reference, embedded.query, seq_len, options.aggregation);
     write_matrix(a.out, to_float_matrix(distances));
     spdlog::info("wrote the [{}, {}] sequence distance matrix to {}", distances.size(0), distances.size(1), a.out);
     return 0;
   }
-  Retrieval top;
-  if (a.shortlist.empty()) {
-    top = retrieve_top_k(exhaustive(), a.top_k);
-  } else {
-    ShortlistOptions options;
-    options.enabled = true;
-    options.index = a.shortlist;
-    options.k = a.top_k;
-    top = shortlist_retrieve(ref.to(torch::kCPU), qry.to(torch::kCPU), reference.seq_bounds, query.seq_bounds, seq_len,
-                             options);
+  const std::unique_ptr<Retriever> retriever = make_retriever(options);
+  const Retrieval top = retriever->retrieve(embedded.reference, embedded.query, a.top_k > 0 ? a.top_k : 1);
+  const nlohmann::json used = retriever->parameters_used();
+  if (options.mode == RetrievalMode::kOnline) {
+    spdlog::info("online: {} query frames against {} reference frames, L = {}: latency median {:.2f} ms, 95th "
+                 "percentile {:.2f} ms per frame",
+                 query.size(), reference.size(), seq_len, used.value("latency_ms_median", 0.0),
+                 used.value("latency_ms_p95", 0.0));
   }
+  spdlog::info("retrieval: {}", used.dump());
   write_matrix(a.out, to_int64_matrix(top.indices));
   write_matrix(distances_path(a.out), to_float_matrix(top.distances));
-  spdlog::info("wrote top-{} reference indices [{}, {}] to {} and their distances to {}", top.indices.size(1),
-               top.indices.size(0), top.indices.size(1), a.out, distances_path(a.out));
+  spdlog::info("wrote the {} best reference frames per query frame [{}, {}] to {} and their distances to {}",
+               top.indices.size(1), top.indices.size(0), top.indices.size(1), a.out, distances_path(a.out));
   return 0;
 }
 
@@ -164,7 +150,11 @@ void add_match_command(CLI::App& root, Action* selected) {
   cmd->add_option("--shortlist", a->shortlist,
                   "With --top-k: FAISS top-K single-frame candidates re-ranked by sequence distance, no N x M matrix "
                   "(rows with fewer than K candidates end in index -1, distance inf)")
-      ->check(CLI::IsMember({"flat", "ivf", "hnsw"}));
+      ->check(CLI::IsMember(choice_names<ShortlistIndex>()));
+  cmd->add_option("--aggregation", a->aggregation,
+                  "How Eq. 4 sums the aligned frame distances: shifted (default, fast) or conv2d (the paper's form); "
+                  "same numbers")
+      ->check(CLI::IsMember(choice_names<Aggregation>()));
   cmd->add_option("--out", a->out, "Output: [N_ref, N_query] float32 .npy or file.h5:/dataset")->required();
   cmd->add_option("--device", a->device, "cpu or cuda");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);

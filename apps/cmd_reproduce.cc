@@ -5,7 +5,9 @@
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
-#include "seqmatchnet/config/experiment.h"
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/common/stop_request.h"
+#include "seqmatchnet/runtime/device.h"
 #include "seqmatchnet/reproduce/runner.h"
 #include "seqmatchnet/reproduce/suite.h"
 #include "seqmatchnet/reproduce/table.h"
@@ -26,7 +28,14 @@ int run_reproduce(ReproduceArgs args) {
   configure_threads(args.threads);
   spdlog::info("{}: {} rows x {} columns, output {}", args.suite, suite.rows.size(), suite.columns.size(),
                args.options.out);
-  const ReproduceReport report = run_suite(suite, args.options);
+  install_stop_handlers();  // SIGTERM / Ctrl-C: the running training saves its position first
+  ReproduceReport report;
+  try {
+    report = run_suite(suite, args.options);
+  } catch (const Interrupted& e) {
+    spdlog::warn("{}; run the same command again to continue", e.what());
+    return kInterruptedExitCode;
+  }
   write_suite_outputs(suite, report, args.options.synthetic, args.options.out);
   std::cout << format_table_markdown(suite, report, args.options.synthetic) << std::flush;
   spdlog::info("table in {}/table.md and table.csv, Recall@N plots in {}/figures", args.options.out, args.options.out);

@@ -6,7 +6,7 @@
 
 #include "apps/commands.h"
 #include "seqmatchnet/common/error.h"
-#include "seqmatchnet/config/experiment.h"
+#include "seqmatchnet/experiment/experiment_options.h"
 #include "seqmatchnet/data/matrix_io.h"
 
 namespace seqmatchnet::cli {

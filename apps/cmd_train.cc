@@ -8,7 +8,8 @@
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
 #include "seqmatchnet/common/error.h"
-#include "seqmatchnet/train/trainer.h"
+#include "seqmatchnet/common/stop_request.h"
+#include "seqmatchnet/experiment/trainer_inputs.h"
 
 namespace seqmatchnet::cli {
 
@@ -32,8 +33,16 @@ int run_train(const TrainArgs& args) {
   }
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   const Dataset data = load_dataset(setup.options.data);
+  setup.options.data = data.options;  // config.yaml shows a release's splits and radii
   open_run_folder(setup, resume ? args.resume : args.out, "train");
+  install_stop_handlers();  // SIGTERM / Ctrl-C: finish the step, save last.pt, exit
   const TrainReport report = train_model(trainer_inputs(setup.options, data, setup.device, setup.run->dir(), resume));
+  if (report.interrupted) {
+    spdlog::warn("stopped at {}; {}/checkpoints/last.pt holds the position: continue with `seqmatchnet train {} "
+                 "--resume {}`",
+                 report.interrupted_at, setup.run->dir(), args.config, setup.run->dir());
+    return kInterruptedExitCode;
+  }
   setup.run->write_metrics(report.to_json());
   const std::string table = format_comparison_table(report, {1, 5, 20});
   if (!table.empty()) std::cout << "\n" << table << std::flush;

@@ -2,7 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/runtime/device.h"
 
 namespace seqmatchnet::cli {
 
@@ -13,20 +13,6 @@ ExperimentSetup load_experiment_setup(const std::string& config, const std::vect
   configure_threads(setup.options.threads);
   spdlog::info("{}: {} threads, device {}", config, torch::get_num_threads(), setup.device.str());
   return setup;
-}
-
-EvalInputs load_eval_inputs(ExperimentSetup& setup, const std::string& checkpoint, const std::string& split) {
-  ExperimentOptions& o = setup.options;
-  EvalInputs in;
-  if (!checkpoint.empty()) {
-    in.model = load_checkpoint(checkpoint).model;
-    in.model->to(setup.device);
-    in.model->eval();
-  }
-  in.data = load_dataset(o.data);
-  if (in.model) require_input_dim(checkpoint, in.model->in_dim(), "the data", in.data.reference.dim());
-  in.split = *select_split(in.data, o.data, split, /*whole_if_unset=*/true, o.eval.seq_len);
-  return in;
 }
 
 void open_run_folder(ExperimentSetup& setup, const std::string& out, const std::string& default_leaf) {

@@ -1,5 +1,6 @@
 #pragma once
-// What train and eval share: reading the experiment and preparing the run folder and machine.
+// What the experiment commands (train, eval, figures) share on the command line: reading the
+// experiment, preparing the machine, and opening the run folder.
 
 #include <memory>
 #include <string>
@@ -8,30 +9,18 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/common/run_folder.h"
-#include "seqmatchnet/config/experiment.h"
-#include "seqmatchnet/data/dataset.h"
-#include "seqmatchnet/model/transform.h"
+#include "seqmatchnet/experiment/experiment_options.h"
 
 namespace seqmatchnet::cli {
 
 struct ExperimentSetup {
-  ExperimentOptions options;
+  ExperimentOptions options;  // as read; commands put the loaded data's resolved options back
   torch::Device device = torch::kCPU;
   std::unique_ptr<RunFolder> run;
 };
 
 // Loads CONFIG with --set overrides, picks the device and sets the thread count.
 ExperimentSetup load_experiment_setup(const std::string& config, const std::vector<std::string>& overrides);
-
-// What eval-like commands work on: the model of --checkpoint (empty = raw descriptors, on the
-// setup's device, in eval mode), the dataset and one split of it, windows of eval.seq_len.
-// Loading the dataset may resolve setup.options.data (a release's splits and radii).
-struct EvalInputs {
-  SeqMatchTransform model{nullptr};
-  Dataset data;
-  SplitData split;
-};
-EvalInputs load_eval_inputs(ExperimentSetup& setup, const std::string& checkpoint, const std::string& split);
 
 // Creates the run folder (`out`, or runs/<name>/<default_leaf>) and writes its config.yaml. Called
 // once the inputs have been read, so that bad input leaves no run folder behind.

@@ -207,7 +207,6 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
     const Dataset data = load_dataset(data_options);
     TrainerInputs in;
     in.data = &data;
-    in.data_options = data_options;
     in.train.seq_len = o.seq_len;
     in.train.epochs = 1;
     in.device = device;

@@ -109,7 +109,7 @@ std::string ShortlistBenchReport::format() const {
   std::ostringstream out;
   out << fmt::format("shortlist ({}, k = {}) on a simulated route: N = {} reference, M = {} query frames, D = {}, "
                      "L = {}, {} threads\n",
-                     shortlist.index, shortlist.k, n_ref, n_query, dim, seq_len, threads);
+                     choice_name(shortlist.index), shortlist.k, n_ref, n_query, dim, seq_len, threads);
   out << fmt::format("  time     build {:.2f} s, search {:.2f} s, re-rank {:.2f} s, total {:.2f} s "
                      "(simulating the route: {:.1f} s)\n",
                      s.build_seconds, s.search_seconds, s.rerank_seconds, total_seconds, simulate_seconds);

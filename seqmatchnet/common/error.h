@@ -18,4 +18,8 @@ class UserError : public std::runtime_error {
 // Exit code of the command line for a UserError.
 inline constexpr int kUserErrorExitCode = 2;
 
+// Exit code of a command that a SIGTERM or SIGINT stopped after saving its state (128 + 15, what
+// a shell reports for a process ended by SIGTERM, so schedulers and scripts see a preemption).
+inline constexpr int kInterruptedExitCode = 143;
+
 }  // namespace seqmatchnet

@@ -11,7 +11,8 @@
 //   void check(const std::string& prefix) const;  // throws UserError("<prefix>.<key>: expected ...")
 //
 // Field types a visitor understands: bool, int64_t, double, std::string (YAML null <-> ""),
-// std::vector<int64_t>, std::vector<double>, std::vector<std::string>.
+// std::vector<int64_t>, std::vector<double>, std::vector<std::string>, and typed choices (enums
+// declaring choices(), see config/choice.h).
 // The YAML reader (config/yaml_reader.h) uses visit_fields to fill the struct, rejecting unknown
 // keys and wrong types; the writer uses it to dump the fully resolved config. Defaults therefore
 // live in exactly one place: the struct's member initialisers.

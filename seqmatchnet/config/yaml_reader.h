@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
 
 namespace seqmatchnet {
@@ -32,6 +33,17 @@ YAML::Node to_node(const std::string& v);
 YAML::Node to_node(const std::vector<int64_t>& v);
 YAML::Node to_node(const std::vector<double>& v);
 YAML::Node to_node(const std::vector<std::string>& v);
+// A typed choice (config/choice.h): the spelling as a string, anything else is an error listing
+// the allowed spellings.
+template <typename E, std::enable_if_t<is_choice_v<E>, int> = 0>
+void convert(const YAML::Node& node, const std::string& key, E* out) {
+  if (!node.IsScalar()) throw UserError(key + ": expected " + choice_list<E>() + ", found " + describe(node));
+  *out = parse_choice_or_throw<E>(node.Scalar(), key);
+}
+template <typename E, std::enable_if_t<is_choice_v<E>, int> = 0>
+YAML::Node to_node(E v) {
+  return YAML::Node(choice_name(v));
+}
 // Throws UserError naming the first key of `node` not in `known`.
 void reject_unknown_keys(const YAML::Node& node, const std::string& prefix, const std::vector<std::string>& known);
 }  // namespace yaml_detail

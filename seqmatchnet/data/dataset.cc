@@ -43,14 +43,12 @@ void ReleaseOptions::check(const std::string& prefix) const {
 }
 
 void DataOptions::check(const std::string& prefix) const {
-  require(source == "synthetic" || source == "files" || source == "seqnet-release", prefix, "source",
-          "synthetic, files or seqnet-release, got '" + source + "'");
-  if (source == "synthetic") synthetic.check(config_key(prefix, "synthetic"));
-  if (source == "files") {
+  if (source == DataSource::kSynthetic) synthetic.check(config_key(prefix, "synthetic"));
+  if (source == DataSource::kFiles) {
     check_files(reference, config_key(prefix, "reference"));
     check_files(query, config_key(prefix, "query"));
   }
-  if (source == "seqnet-release") seqnet_release.check(config_key(prefix, "seqnet_release"));
+  if (source == DataSource::kSeqnetRelease) seqnet_release.check(config_key(prefix, "seqnet_release"));
   for (const auto& [name, split] : {std::pair{"train", &splits.train}, {"val", &splits.val}, {"test", &splits.test}}) {
     const std::string key = config_key(prefix, std::string("splits.") + name);
     check_range(split->reference, key + ".reference");
@@ -114,12 +112,13 @@ Traversal load_traversal_files(const std::string& name, const TraversalFilesOpti
   return make_traversal(name, descriptors, positions, bounds);
 }
 
-Dataset load_dataset(DataOptions& options) {
+Dataset load_dataset(const DataOptions& options) {
   options.check("data");
   Dataset data;
-  if (options.source == "seqnet-release") {
+  data.options = options;
+  if (options.source == DataSource::kSeqnetRelease) {
     data = load_release_dataset(options);
-  } else if (options.source == "synthetic") {
+  } else if (options.source == DataSource::kSynthetic) {
     const SimulatedRoute route = simulate_route(options.synthetic);
     data.reference = make_traversal("reference", route.reference.descriptors, route.reference.positions,
                                     route.reference.seq_bounds);
@@ -163,16 +162,16 @@ Traversal select_range(const Traversal& t, const std::vector<int64_t>& range, co
 
 }  // namespace
 
-std::optional<SplitData> select_split(const Dataset& data, const DataOptions& options, const std::string& name,
-                                      bool whole_if_unset, int64_t min_frames) {
-  const SplitOptions& split = name == "train" ? options.splits.train : name == "val" ? options.splits.val : options.splits.test;
+std::optional<SplitData> select_split(const Dataset& data, SplitName name, bool whole_if_unset, int64_t min_frames) {
+  const DataOptions& options = data.options;
+  const SplitOptions& split = options.splits[name];
   if (!split.is_set() && !whole_if_unset) return std::nullopt;
-  const std::string key = "data.splits." + name;
+  const std::string key = "data.splits." + choice_name(name);
   SplitData out;
   out.name = name;
   // Without a range the whole traversal is used: name its file (or the simulated route).
   TraversalFilesOptions reference_files = options.reference, query_files = options.query;
-  if (options.source == "seqnet-release") {
+  if (options.source == DataSource::kSeqnetRelease) {
     const ReleaseOptions& r = options.seqnet_release;
     const ReleasePreset& preset = find_release_preset(r.dataset);
     for (auto [files, query] : {std::pair{&reference_files, false}, {&query_files, true}}) {
@@ -180,7 +179,7 @@ std::optional<SplitData> select_split(const Dataset& data, const DataOptions& op
       *files = {p.descriptors, "", p.seq_bounds};
     }
   }
-  const bool files = options.source != "synthetic";
+  const bool files = options.source != DataSource::kSynthetic;
   const std::string whole_reference = files ? reference_files.descriptors : "data.synthetic (reference traversal)";
   const std::string whole_query = files ? query_files.descriptors : "data.synthetic (query traversal)";
   const auto bounds_of = [&](const TraversalFilesOptions& f) {

@@ -2,15 +2,33 @@
 // The data of an experiment: a reference and a query traversal, their splits and radii, from
 // the embedded route simulator, from the user's files, or from the authors' data release.
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/data/simulator.h"
 #include "seqmatchnet/data/traversal.h"
 
 namespace seqmatchnet {
+
+// Where an experiment's traversals come from (data.source).
+enum class DataSource {
+  kSynthetic,      // the embedded route simulator (data.synthetic)
+  kFiles,          // the user's descriptor and position files (data.reference, data.query)
+  kSeqnetRelease,  // the authors' data release (data.seqnet_release)
+};
+constexpr std::array<Choice<DataSource>, 3> choices(DataSource) {
+  return {{{DataSource::kSynthetic, "synthetic"}, {DataSource::kFiles, "files"}, {DataSource::kSeqnetRelease, "seqnet-release"}}};
+}
+
+// The splits of an experiment (data.splits.<name>, `--split`).
+enum class SplitName { kTrain, kVal, kTest };
+constexpr std::array<Choice<SplitName>, 3> choices(SplitName) {
+  return {{{SplitName::kTrain, "train"}, {SplitName::kVal, "val"}, {SplitName::kTest, "test"}}};
+}
 
 // Files of one traversal (data.reference / data.query).
 struct TraversalFilesOptions {
@@ -52,6 +70,9 @@ struct SplitsOptions {
     v.section("val", val);
     v.section("test", test);
   }
+  const SplitOptions& operator[](SplitName name) const {
+    return name == SplitName::kTrain ? train : name == SplitName::kVal ? val : test;
+  }
 };
 
 // Radii in position units (frames or metres), as the release's posDistThr / nonTrivPosDistSqThr.
@@ -89,7 +110,7 @@ struct ReleaseOptions {
 };
 
 struct DataOptions {
-  std::string source = "synthetic";  // synthetic (embedded route simulator) | files | seqnet-release
+  DataSource source = DataSource::kSynthetic;  // synthetic | files | seqnet-release
   SimulatorOptions synthetic;        // used when source == synthetic
   TraversalFilesOptions reference;   // used when source == files
   TraversalFilesOptions query;
@@ -110,19 +131,20 @@ struct DataOptions {
   void check(const std::string& prefix) const;
 };
 
-// Both traversals, whole.
+// Both traversals, whole, and the options they were loaded with, resolved.
 struct Dataset {
   Traversal reference;
   Traversal query;
+  // The data section as loaded: the given options, except that for source seqnet-release the
+  // splits and radii are the release's (see release_dataset.h). Everything downstream (splits,
+  // radii, the run folder's config.yaml) reads these, never the unresolved input.
+  DataOptions options;
 };
 
 // Loads (or simulates) the traversals. Throws UserError on any bad file, on descriptors whose
 // dimension differs between traversals, and on splits outside the traversals. Warns about
-// all-zero descriptor rows.
-// For source seqnet-release it also resolves `options.splits` and `options.radius` from the
-// release (see release_dataset.h), so that everything downstream, the run folder's config.yaml
-// included, sees the release's splits and radii.
-Dataset load_dataset(DataOptions& options);
+// all-zero descriptor rows. `options` is not changed: the resolved copy is Dataset::options.
+Dataset load_dataset(const DataOptions& options);
 
 // Throws UserError("<query_file>: descriptors are <d>-D, expected <D>-D like <reference_file>") unless
 // both traversals have the same descriptor dimension.
@@ -140,15 +162,15 @@ Traversal load_traversal_files(const std::string& name, const TraversalFilesOpti
 
 // One split of both traversals.
 struct SplitData {
-  std::string name;  // train | val | test
+  SplitName name = SplitName::kTest;
   Traversal reference;
   Traversal query;
 };
 
-// The split `name` (train | val | test). Unset splits give the whole traversals when
-// `whole_if_unset`, nullopt otherwise. Throws UserError when a range is outside its traversal or
-// the split has no window of `min_frames` frames (a sequence of that length must fit).
-std::optional<SplitData> select_split(const Dataset& data, const DataOptions& options, const std::string& name,
-                                      bool whole_if_unset, int64_t min_frames);
+// The split `name` of `data` (its ranges from data.options.splits). Unset splits give the whole
+// traversals when `whole_if_unset`, nullopt otherwise. Throws UserError when a range is outside
+// its traversal or the split has no window of `min_frames` frames (a sequence of that length
+// must fit).
+std::optional<SplitData> select_split(const Dataset& data, SplitName name, bool whole_if_unset, int64_t min_frames);
 
 }  // namespace seqmatchnet

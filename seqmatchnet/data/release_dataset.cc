@@ -67,10 +67,12 @@ void set_radius(double& radius, double value, double default_value, const std::s
 
 }  // namespace
 
-Dataset load_release_dataset(DataOptions& options) {
-  const ReleaseOptions& o = options.seqnet_release;
+Dataset load_release_dataset(const DataOptions& given) {
+  const ReleaseOptions& o = given.seqnet_release;
   const ResolvedRelease release = resolve_release(o.root, o.dataset, o.descriptors);
   Dataset data;
+  data.options = given;
+  DataOptions& options = data.options;
   data.reference = load_release_traversal("reference", release.reference, o, release.preset);
   data.query = load_release_traversal("query", release.query, o, release.preset);
   require_same_dim(data.reference, data.query, release.reference.files.descriptors, release.query.files.descriptors);

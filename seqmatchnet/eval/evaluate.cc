@@ -5,8 +5,6 @@
 #include <spdlog/spdlog.h>
 
 #include "seqmatchnet/data/windows.h"
-#include "seqmatchnet/match/retrieval.h"
-#include "seqmatchnet/match/sequence_distance.h"
 
 namespace seqmatchnet {
 
@@ -23,46 +21,31 @@ void EvalOptions::check(const std::string& prefix) const {
               ") when the shortlist is enabled, got " + std::to_string(shortlist.k));
 }
 
-torch::Tensor split_sequence_distances(SeqMatchTransform model, const Traversal& reference, const Traversal& query,
-                                       int64_t seq_len, const torch::Device& device) {
-  const torch::Tensor ref = embed_frames(model, reference.descriptors, device);
-  const torch::Tensor qry = embed_frames(model, query.descriptors, device);
-  return sequence_distance_matrix(ref, qry, window_starts(reference.seq_bounds, seq_len),
-                                  window_starts(query.seq_bounds, seq_len), seq_len);
+EmbeddedTraversal embed_traversal(SeqMatchTransform model, const Traversal& traversal, const torch::Device& device) {
+  return {embed_frames(model, traversal.descriptors, device), traversal.seq_bounds};
 }
 
-namespace {
-
-// The top of each query's ranking: the shortlist's candidates, or the exhaustive matrix's best.
-Retrieval top_matches(SeqMatchTransform model, const SplitData& split, const EvalOptions& options,
-                      const torch::Device& device) {
-  if (!options.shortlist.enabled) {
-    const torch::Tensor distances =
-        split_sequence_distances(model, split.reference, split.query, options.seq_len, device);
-    return retrieve_top_k(distances, options.recall_at.back());
-  }
-  const torch::Tensor ref = embed_frames(model, split.reference.descriptors, device).to(torch::kCPU);
-  const torch::Tensor qry = embed_frames(model, split.query.descriptors, device).to(torch::kCPU);
-  ShortlistStats stats;
-  Retrieval top = shortlist_retrieve(ref, qry, split.reference.seq_bounds, split.query.seq_bounds, options.seq_len,
-                                     options.shortlist, &stats);
-  spdlog::debug("shortlist ({}, k = {}): {:.1f} candidates per query, index {:.1f} MiB, {:.2f} s", options.shortlist.index,
-                options.shortlist.k, static_cast<double>(stats.candidates) / std::max<int64_t>(qry.size(0), 1),
-                static_cast<double>(stats.index_bytes) / (1 << 20),
-                stats.build_seconds + stats.search_seconds + stats.rerank_seconds);
-  return top;
+RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchOptions& match) {
+  RetrieverOptions r;
+  r.mode = options.shortlist.enabled ? RetrievalMode::kShortlist : RetrievalMode::kExhaustive;
+  r.seq_len = options.seq_len;
+  r.aggregation = match.aggregation;
+  r.shortlist = options.shortlist;
+  return r;
 }
-
-}  // namespace
 
 RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const EvalOptions& options, double radius,
-                      const torch::Device& device) {
-  const Retrieval top = top_matches(model, split, options, device);
+                      const torch::Device& device, const MatchOptions& match) {
+  const std::unique_ptr<Retriever> retriever = make_retriever(eval_retriever_options(options, match));
+  const Retrieval top = retriever->retrieve(embed_traversal(model, split.reference, device),
+                                            embed_traversal(model, split.query, device), options.recall_at.back());
   const torch::Tensor has_window = window_starts(split.query.seq_bounds, options.seq_len) >= 0;
   RecallReport report = compute_recall(top.indices, split.reference.positions, split.query.positions, has_window,
                                        options.recall_at, radius, options.radii);
-  report.split = split.name;
+  report.split = choice_name(split.name);
   report.seq_len = options.seq_len;
+  report.retrieval = retriever->parameters_used();
+  spdlog::debug("{} split, L = {}: retrieval {}", report.split, report.seq_len, report.retrieval.dump());
   return report;
 }
 

@@ -10,6 +10,8 @@
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/eval/recall.h"
+#include "seqmatchnet/match/match_options.h"
+#include "seqmatchnet/match/retriever.h"
 #include "seqmatchnet/match/shortlist.h"
 #include "seqmatchnet/model/transform.h"
 
@@ -34,15 +36,17 @@ struct EvalOptions {
   void check(const std::string& prefix) const;
 };
 
-// The sequence distance matrix [N_ref, M_query] of a split's traversals after `model` (raw,
-// L2-normalised descriptors when `model` is empty), with windows of length `seq_len`.
-torch::Tensor split_sequence_distances(SeqMatchTransform model, const Traversal& reference, const Traversal& query,
-                                       int64_t seq_len, const torch::Device& device);
+// A traversal's frames through `model` (raw, L2-normalised descriptors when `model` is empty),
+// on `device`, with its sequence bounds: what a Retriever matches.
+EmbeddedTraversal embed_traversal(SeqMatchTransform model, const Traversal& traversal, const torch::Device& device);
+
+// The retriever evaluation uses: the shortlist when options.shortlist.enabled, else exhaustive.
+RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchOptions& match);
 
 // Evaluates `model` (or the raw descriptors when empty) on `split` with localisation radius
-// `radius`: from the exhaustive sequence matrix, or from the shortlist when
-// options.shortlist.enabled.
+// `radius`, through the retriever eval_retriever_options() picks; the report's `retrieval` says
+// what it used.
 RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const EvalOptions& options, double radius,
-                      const torch::Device& device);
+                      const torch::Device& device, const MatchOptions& match = {});
 
 }  // namespace seqmatchnet

@@ -41,6 +41,7 @@ nlohmann::json RecallReport::to_json() const {
     by_radius[number_key(radii[k])] = row;
   }
   j["recall_at_radius"] = by_radius;
+  if (!retrieval.is_null()) j["retrieval"] = retrieval;
   return j;
 }
 

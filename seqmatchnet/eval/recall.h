@@ -19,11 +19,12 @@ struct RecallReport {
   std::vector<double> recall;        // share of the num_queries with a true match in their top N
   std::vector<double> radii;         // extra localisation radii
   std::vector<std::vector<double>> recall_at_radius;  // [radius][N], each with its own denominator
+  nlohmann::json retrieval;          // what the retriever used (Retriever::parameters_used), or null
 
   // Recall@n; throws std::out_of_range when n is not in recall_at.
   double at(int64_t n) const;
   // {"split", "seq_len", "radius", "num_queries", "num_total", "recall": {"1": r, ...},
-  //  "recall_at_radius": {"10": {"1": r, ...}, ...}}
+  //  "recall_at_radius": {"10": {"1": r, ...}, ...}, "retrieval": {...} when set}
   nlohmann::json to_json() const;
   // One line: "R@1 0.512  R@5 0.734  R@10 ..."
   std::string summary() const;

@@ -41,7 +41,7 @@ DistanceProfile distance_profile(SeqMatchTransform model, const SplitData& split
   const int64_t L = options.seq_len, half = L / 2;
   const Traversal& reference = split.reference;
   const Traversal& query = split.query;
-  const std::string what = split.name.empty() ? std::string("split") : split.name + " split";
+  const std::string what = choice_name(split.name) + " split";
 
   const torch::Tensor fitting_queries = torch::nonzero(centred_window_fits(query.seq_bounds, L)).flatten();
   if (fitting_queries.numel() == 0) {

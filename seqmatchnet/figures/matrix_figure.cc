@@ -59,7 +59,7 @@ MatrixFigure matrix_figure(SeqMatchTransform model, const SplitData& split, cons
   torch::NoGradGuard no_grad;
   const Traversal& reference = split.reference;
   const Traversal& query = split.query;
-  const std::string what = split.name.empty() ? std::string("split") : split.name + " split";
+  const std::string what = choice_name(split.name) + " split";
   if (options.start < 0 || options.start >= query.size()) {
     throw UserError(fmt::format("start query frame {} is outside the {}'s query frames 0..{}", options.start, what,
                                 query.size() - 1));

@@ -19,7 +19,7 @@ FrameIndex::FrameIndex(const torch::Tensor& reference, const ShortlistOptions& o
   const torch::Tensor x = reference.contiguous();
   const auto n = static_cast<faiss::Index::idx_t>(x.size(0));
   const auto d = static_cast<int>(x.size(1));
-  if (options.index == "ivf") {
+  if (options.index == ShortlistIndex::kIvf) {
     // FAISS's k-means needs at least one training point per list; it would throw a FaissException.
     require(ivf_list_count(options, n) <= n, "eval.shortlist", "nlist",
             "at most one list per reference frame (" + std::to_string(n) + "), got " + std::to_string(options.nlist));
@@ -32,9 +32,11 @@ FrameIndex::FrameIndex(const torch::Tensor& reference, const ShortlistOptions& o
     const auto lists = static_cast<int64_t>(ivf->nlist);
     const int64_t probes = options.nprobe > 0 ? options.nprobe : std::max<int64_t>(32, lists / 4);
     ivf->nprobe = static_cast<size_t>(std::min(probes, lists));
+    nlist_ = lists;
+    nprobe_ = static_cast<int64_t>(ivf->nprobe);
     ivf->train(n, x.data_ptr<float>());
     index_ = std::move(ivf);
-  } else if (options.index == "hnsw") {
+  } else if (options.index == ShortlistIndex::kHnsw) {
     auto hnsw = std::make_unique<faiss::IndexHNSWFlat>(d, static_cast<int>(options.m), faiss::METRIC_INNER_PRODUCT);
     hnsw->hnsw.efSearch = static_cast<int>(options.ef_search);
     index_ = std::move(hnsw);

@@ -35,9 +35,16 @@ class FrameIndex {
   // Bytes the index holds: vectors, inverted lists and coarse centroids, or graph links.
   int64_t bytes() const;
 
+  // ivf: the lists built and the lists searched per query frame, as resolved from the options'
+  // automatic values (0 for flat and hnsw).
+  int64_t nlist() const { return nlist_; }
+  int64_t nprobe() const { return nprobe_; }
+
  private:
   std::unique_ptr<faiss::Index> quantizer_;  // ivf only: the coarse centroids
   std::unique_ptr<faiss::Index> index_;
+  int64_t nlist_ = 0;
+  int64_t nprobe_ = 0;
 };
 
 // The number of inverted lists an ivf index over n frames uses (options.nlist, or its default).

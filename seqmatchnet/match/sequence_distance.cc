@@ -17,10 +17,19 @@ torch::Tensor centre_frame_distance(const torch::Tensor& a, const torch::Tensor&
   return paired_distance(a.select(-2, centre), b.select(-2, centre));
 }
 
+namespace {
+
+// I_L / L as a conv2d weight [1, 1, L, L].
+torch::Tensor identity_kernel(int64_t seq_len, const torch::TensorOptions& options) {
+  return (torch::eye(seq_len, options) / static_cast<double>(seq_len)).view({1, 1, seq_len, seq_len});
+}
+
+}  // namespace
+
 torch::Tensor conv2d_identity_aggregate(const torch::Tensor& frame_distances, int64_t seq_len) {
-  const auto kernel =
-      (torch::eye(seq_len, frame_distances.options()) / static_cast<double>(seq_len)).view({1, 1, seq_len, seq_len});
-  return torch::conv2d(frame_distances.unsqueeze(0).unsqueeze(0), kernel).squeeze(0).squeeze(0);
+  return torch::conv2d(frame_distances.unsqueeze(0).unsqueeze(0), identity_kernel(seq_len, frame_distances.options()))
+      .squeeze(0)
+      .squeeze(0);
 }
 
 torch::Tensor shifted_diagonal_aggregate(const torch::Tensor& frame_distances, int64_t seq_len) {
@@ -82,7 +91,8 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
 
 torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const torch::Tensor& query,
                                         const torch::Tensor& reference_starts,
-                                        const torch::Tensor& query_starts_subset, int64_t seq_len) {
+                                        const torch::Tensor& query_starts_subset, int64_t seq_len,
+                                        Aggregation aggregation) {
   const torch::NoGradGuard no_grad;
   const auto device = reference.device();
   torch::Tensor ref_starts;
@@ -91,7 +101,17 @@ torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const to
   const auto [distinct, position] = at::_unique(q_frames.flatten(), /*sorted=*/true, /*return_inverse=*/true);
   const torch::Tensor frames = frame_distance_matrix(reference, query.index_select(0, distinct));  // [N, U]
   const torch::Tensor where = position.view_as(q_frames);                                       // [K, L]
-  torch::Tensor out = torch::zeros({reference.size(0), query_starts_subset.size(0)}, reference.options());
+  const int64_t n = reference.size(0), k = query_starts_subset.size(0);
+  if (aggregation == Aggregation::kConv2d) {
+    // strips[k, 0, r, t] = frame distance of reference frame r to frame t of query window k;
+    // the identity kernel sums its diagonals: valid[k, a] = 1/L sum_t strips[k, 0, a + t, t].
+    const torch::Tensor strips = frames.index_select(1, where.flatten()).view({n, k, seq_len}).permute({1, 0, 2});
+    const torch::Tensor valid = torch::conv2d(strips.unsqueeze(1), identity_kernel(seq_len, frames.options()))
+                                    .view({k, n - seq_len + 1});  // [K, N-L+1]
+    torch::Tensor out = valid.index_select(1, ref_starts.clamp_max(n - seq_len)).t().contiguous();
+    return out.masked_fill_(~ref_valid.unsqueeze(1), std::numeric_limits<float>::infinity());
+  }
+  torch::Tensor out = torch::zeros({n, k}, reference.options());
   for (int64_t t = 0; t < seq_len; ++t) {
     const torch::Tensor rows = frames.index_select(0, (ref_starts + t).clamp_max(reference.size(0) - 1));
     out.add_(rows.index_select(1, where.select(1, t)));

@@ -2,7 +2,11 @@
 // Sequence matching distances: paper Eq. 3 (one pair of sequences) and Eq. 4 (all pairs, as a
 // 2-D convolution of M_single with an L x L identity kernel).
 
+#include <array>
+
 #include <torch/torch.h>
+
+#include "seqmatchnet/config/choice.h"
 
 namespace seqmatchnet {
 
@@ -22,10 +26,15 @@ torch::Tensor conv2d_identity_aggregate(const torch::Tensor& frame_distances, in
 // memory per t) instead of a convolution: the "shifted diagonal sum".
 torch::Tensor shifted_diagonal_aggregate(const torch::Tensor& frame_distances, int64_t seq_len);
 
+// How Eq. 4 sums the L aligned frame distances; both give the same numbers (tests/match).
 enum class Aggregation {
-  kShiftedDiagonal,  // default: measured far faster on the CPU (see `seqmatchnet bench`)
+  kShiftedDiagonal,  // default: L shifted slice additions, one pass over memory per t; ~34x faster
+                     // than conv2d on the CPU at 15000 x 15000 (`seqmatchnet bench`)
   kConv2d,           // the paper's formulation, torch::conv2d with I_L / L
 };
+constexpr std::array<Choice<Aggregation>, 2> choices(Aggregation) {
+  return {{{Aggregation::kShiftedDiagonal, "shifted"}, {Aggregation::kConv2d, "conv2d"}}};
+}
 
 struct SequenceMatrixOptions {
   Aggregation aggregation = Aggregation::kShiftedDiagonal;
@@ -49,10 +58,12 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
 
 // The same numbers for an arbitrary subset of query windows (e.g. the queries mined at one cache
 // refresh), without the full matrix: one product of all reference frames with the distinct query
-// frames the subset needs, then L shifted gathers ("shifted diagonal sum").
+// frames the subset needs, then either L shifted gathers (kShiftedDiagonal), or, for kConv2d,
+// the K windows' [N, L] frame-distance strips stacked as a batch and convolved with I_L / L.
 // query_starts_subset: [K] int64 (all >= 0). Returns [N, K].
 torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const torch::Tensor& query,
                                         const torch::Tensor& reference_starts,
-                                        const torch::Tensor& query_starts_subset, int64_t seq_len);
+                                        const torch::Tensor& query_starts_subset, int64_t seq_len,
+                                        Aggregation aggregation = Aggregation::kShiftedDiagonal);
 
 }  // namespace seqmatchnet

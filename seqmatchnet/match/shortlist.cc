@@ -19,7 +19,6 @@
 namespace seqmatchnet {
 
 void ShortlistOptions::check(const std::string& p) const {
-  require(index == "flat" || index == "ivf" || index == "hnsw", p, "index", "flat, ivf or hnsw, got '" + index + "'");
   require(k >= 1, p, "k", "K >= 1 candidates per query, got " + std::to_string(k));
   require(nlist >= 0, p, "nlist", "0 (automatic) or a number of lists >= 1, got " + std::to_string(nlist));
   require(nprobe >= 0, p, "nprobe", "0 (automatic) or a number of lists >= 1, got " +
@@ -99,6 +98,8 @@ Retrieval shortlist_retrieve(const torch::Tensor& reference, const torch::Tensor
   const FrameIndex index(ref, options);
   s.build_seconds = seconds_since(start);
   s.index_bytes = index.bytes();
+  s.nlist = index.nlist();
+  s.nprobe = index.nprobe();
 
   torch::Tensor indices = torch::full({m, k}, -1, torch::kInt64);
   torch::Tensor distances = torch::full({m, k}, std::numeric_limits<float>::infinity(), torch::kFloat32);

@@ -20,19 +20,31 @@
 // results and the [M, k] output: O(N D + M k), never an N x M matrix. With k >= N every reference
 // frame is a candidate and the result equals exhaustive top-k.
 
+#include <array>
 #include <string>
 
 #include <torch/torch.h>
 
+#include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/match/retrieval.h"
 
 namespace seqmatchnet {
 
+// The FAISS index over single-frame reference descriptors.
+enum class ShortlistIndex {
+  kFlat,  // exact inner-product search
+  kIvf,   // inverted lists (k-means cells), nprobe of nlist searched
+  kHnsw,  // a navigable small-world graph
+};
+constexpr std::array<Choice<ShortlistIndex>, 3> choices(ShortlistIndex) {
+  return {{{ShortlistIndex::kFlat, "flat"}, {ShortlistIndex::kIvf, "ivf"}, {ShortlistIndex::kHnsw, "hnsw"}}};
+}
+
 // YAML section eval.shortlist.
 struct ShortlistOptions {
   bool enabled = false;        // off: evaluation uses the exhaustive matrix
-  std::string index = "flat";  // flat (exact) | ivf (inverted lists) | hnsw (graph)
+  ShortlistIndex index = ShortlistIndex::kFlat;  // flat (exact) | ivf (inverted lists) | hnsw (graph)
 
   // Nearest reference frames per query frame, and the length of each query's re-ranked list.
   // 100 = the largest default Recall@N, so every default Recall@N is read off genuine ranks, and
@@ -77,6 +89,8 @@ struct ShortlistStats {
   int64_t working_bytes = 0;    // largest chunk of search results and candidates held at once
   int64_t output_bytes = 0;     // the [M, k] indices and distances
   int64_t candidates = 0;       // distinct candidate windows re-ranked, summed over queries
+  int64_t nlist = 0;            // ivf: inverted lists built (the resolved options.nlist)
+  int64_t nprobe = 0;           // ivf: lists searched per query frame (the resolved options.nprobe)
   double build_seconds = 0;     // index construction (training included)
   double search_seconds = 0;    // FAISS search of all query frames
   double rerank_seconds = 0;    // candidate generation and exact sequence distances

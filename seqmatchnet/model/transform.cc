@@ -6,7 +6,6 @@ namespace seqmatchnet {
 
 void TransformOptions::check(const std::string& prefix) const {
   require(out_dim >= 0, prefix, "out_dim", "0 (same as the input) or a positive integer, got " + std::to_string(out_dim));
-  require(init == "identity" || init == "random", prefix, "init", "identity or random, got '" + init + "'");
 }
 
 SeqMatchTransformImpl::SeqMatchTransformImpl(int64_t in_dim, int64_t out_dim)
@@ -24,7 +23,7 @@ void SeqMatchTransformImpl::reset_to_identity() {
 
 SeqMatchTransform make_transform(const TransformOptions& options, int64_t in_dim) {
   SeqMatchTransform model(in_dim, options.out_dim > 0 ? options.out_dim : in_dim);
-  if (options.init == "identity") model->reset_to_identity();
+  if (options.init == TransformInit::kIdentity) model->reset_to_identity();
   return model;
 }
 

@@ -1,19 +1,29 @@
 #pragma once
 // The learnt transform of paper Eq. 1: X' = W X + B, then L2 normalisation.
 
+#include <array>
 #include <functional>
 #include <string>
 
 #include <torch/torch.h>
 
+#include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
 
 namespace seqmatchnet {
 
+// How the transform starts training.
+enum class TransformInit {
+  kIdentity,  // W = I, B = 0: training starts at the raw descriptors (our default)
+  kRandom,    // LibTorch's default Linear init, as the authors' release
+};
+constexpr std::array<Choice<TransformInit>, 2> choices(TransformInit) {
+  return {{{TransformInit::kIdentity, "identity"}, {TransformInit::kRandom, "random"}}};
+}
+
 struct TransformOptions {
-  int64_t out_dim = 0;            // output dimension; 0 = the input dimension D (the paper keeps D)
-  std::string init = "identity";  // identity: W = I, B = 0, training starts at the raw descriptors;
-                                  // random: LibTorch's default Linear init (as the authors' release)
+  int64_t out_dim = 0;                          // output dimension; 0 = the input dimension D (the paper keeps D)
+  TransformInit init = TransformInit::kIdentity;  // identity | random
 
   template <class Visitor>
   void visit_fields(Visitor& v) {

@@ -14,13 +14,15 @@
 #include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/common/progress.h"
 #include "seqmatchnet/common/run_folder.h"
-#include "seqmatchnet/config/experiment.h"
 #include "seqmatchnet/config/yaml_reader.h"
 #include "seqmatchnet/data/release_dataset.h"
 #include "seqmatchnet/eval/evaluate.h"
+#include "seqmatchnet/experiment/eval_inputs.h"
+#include "seqmatchnet/experiment/experiment_options.h"
+#include "seqmatchnet/experiment/trainer_inputs.h"
 #include "seqmatchnet/figures/distance_profile.h"
+#include "seqmatchnet/runtime/device.h"
 #include "seqmatchnet/train/checkpoint.h"
-#include "seqmatchnet/train/trainer.h"
 
 namespace seqmatchnet {
 
@@ -44,7 +46,7 @@ std::vector<std::string> concat(std::initializer_list<const std::vector<std::str
 // Files a stand-in's data section names (the file part of "file.h5:/dataset").
 std::vector<std::string> data_files(const YAML::Node& data) {
   std::vector<std::string> files;
-  if (!data || !data["source"] || data["source"].as<std::string>() != "files") return files;
+  if (!data || !data["source"] || data["source"].as<std::string>() != choice_name(DataSource::kFiles)) return files;
   for (const char* traversal : {"reference", "query"}) {
     for (const char* key : {"descriptors", "positions", "seq_bounds"}) {
       const YAML::Node v = data[traversal][key];
@@ -58,23 +60,13 @@ std::vector<std::string> data_files(const YAML::Node& data) {
 }
 
 // One process-wide cache of loaded datasets, keyed by their data section: suites evaluate many
-// cells on the same data.
-struct LoadedData {
-  DataOptions options;  // resolved (a release fills splits and radii)
-  Dataset data;
-};
-
-const LoadedData& cached_dataset(const DataOptions& options) {
-  static std::map<std::string, std::unique_ptr<LoadedData>> cache;
+// cells on the same data. Each Dataset holds its resolved options (a release's splits and radii).
+const Dataset& cached_dataset(const DataOptions& options) {
+  static std::map<std::string, std::unique_ptr<Dataset>> cache;
   YAML::Emitter key;
   key << YamlWriter::write(options);
   auto& slot = cache[key.c_str()];
-  if (!slot) {
-    auto loaded = std::make_unique<LoadedData>();
-    loaded->options = options;
-    loaded->data = load_dataset(loaded->options);
-    slot = std::move(loaded);
-  }
+  if (!slot) slot = std::make_unique<Dataset>(load_dataset(options));
   return *slot;
 }
 
@@ -92,27 +84,26 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   const auto start = std::chrono::steady_clock::now();
   ExperimentOptions o = experiment_from_assignments(assignments, what);
   const torch::Device device = resolve_device(o.device);
-  const LoadedData& loaded = cached_dataset(o.data);
+  const Dataset& data = cached_dataset(o.data);
   const bool resume = fs::exists(fs::path(dir) / "checkpoints" / "last.pt");
-  o.data = loaded.options;
+  o.data = data.options;
   RunFolder run(dir);
   run.write_config(resolved_config_yaml(o));
-  const TrainReport report = train_model(trainer_inputs(o, loaded.data, device, dir, resume));
+  const TrainReport report = train_model(trainer_inputs(o, data, device, dir, resume));
+  if (report.interrupted) throw Interrupted(report.interrupted_at, dir);
   nlohmann::json metrics = report.to_json();
   metrics["seconds"] = seconds_since(start);
   // The paper's Figure 2 for this run: query-negative distance profiles of single-frame and
   // sequence mining under the trained model, on the training dataset's test split.
-  const SplitData split = *select_split(loaded.data, loaded.options, "test", /*whole_if_unset=*/true, o.train.seq_len);
-  SeqMatchTransform model = load_checkpoint((fs::path(dir) / "checkpoints" / "best.pt").string()).model;
-  model->to(device);
-  model->eval();
+  const SplitData split = *select_split(data, SplitName::kTest, /*whole_if_unset=*/true, o.train.seq_len);
+  const SeqMatchTransform model = load_model((fs::path(dir) / "checkpoints" / "best.pt").string(), device).model;
   DistanceProfileOptions profile_options;
   profile_options.seq_len = o.train.seq_len;
-  profile_options.negative_radius = loaded.options.radius.train_negative;
+  profile_options.negative_radius = data.options.radius.train_negative;
   const DistanceProfile profile = distance_profile(model, split, profile_options, device);
   write_distance_profile((fs::path(dir) / "distance_profile.png").string(), profile,
-                         fmt::format("{}: {} loss, {} mining", fs::path(dir).filename().string(), o.train.loss,
-                                     o.train.mining));
+                         fmt::format("{}: {} loss, {} mining", fs::path(dir).filename().string(), choice_name(o.train.loss),
+                                     choice_name(o.train.mining)));
   metrics["distance_profile"] = {{"offsets", profile.offsets}, {"single", profile.single}, {"sequence", profile.sequence}};
   run.write_metrics(metrics);
   return seconds_since(start);
@@ -249,16 +240,10 @@ ReproduceReport run_suite(const Suite& suite, const ReproduceOptions& options) {
       ExperimentOptions o = experiment_from_assignments(
           concat({&suite.base, &test.assignments, &row.set, &column.set, &options.overrides, &full_recall}), what);
       const torch::Device device = resolve_device(o.device);
-      const LoadedData& loaded = cached_dataset(o.data);
-      SeqMatchTransform model{nullptr};
-      if (!checkpoint.empty()) {
-        model = load_checkpoint(checkpoint).model;
-        require_input_dim(checkpoint, model->in_dim(), cell.test_data, loaded.data.reference.dim());
-        model->to(device);
-        model->eval();
-      }
-      const SplitData split = *select_split(loaded.data, loaded.options, "test", /*whole_if_unset=*/true, o.eval.seq_len);
-      const RecallReport r = evaluate(model, split, o.eval, loaded.options.radius.eval, device);
+      const Dataset& data = cached_dataset(o.data);
+      const SeqMatchTransform model = load_model_for(checkpoint, device, cell.test_data, data.reference.dim());
+      const SplitData split = *select_split(data, SplitName::kTest, /*whole_if_unset=*/true, o.eval.seq_len);
+      const RecallReport r = evaluate(model, split, o.eval, data.options.radius.eval, device, o.match);
       cell.done = true;
       cell.recall = r.recall;
       cell.radius = r.radius;

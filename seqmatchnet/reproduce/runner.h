@@ -8,9 +8,10 @@
 //                             distance_profile.png (the paper's Figure 2 for that model);
 //                             done when metrics.json exists, resumed from last.pt otherwise
 //   cells/<row>__<column>.json  the cell's evaluation (Recall@1..100, the data it used, seconds)
-//   table.md, table.csv, figures/   written by reproduce/table.h and reproduce/figures.h
+//   table.md, table.csv, figures/   written by reproduce/table.h (write_suite_outputs)
 
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -62,7 +63,16 @@ struct ReproduceReport {
 // The data of dataset `key` for this run (a stand-in with options.synthetic).
 DatasetSource resolve_dataset_source(const Suite& suite, const std::string& key, const ReproduceOptions& options);
 
+// Runs every cell. A stop request (SIGTERM, Ctrl-C) during a training ends the suite with
+// Interrupted after that training saved its position; running the suite again resumes it.
 ReproduceReport run_suite(const Suite& suite, const ReproduceOptions& options);
+
+// Thrown by run_suite when a stop request interrupted a training.
+struct Interrupted : std::runtime_error {
+  Interrupted(const std::string& where, const std::string& run_dir)
+      : std::runtime_error("stopped at " + where + " of " + run_dir), run_dir(run_dir) {}
+  std::string run_dir;
+};
 
 // File-name-safe form of a row or column name: "Single / SeqMatch" -> "single-seqmatch".
 std::string slug(const std::string& name);

@@ -50,6 +50,11 @@ void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::op
   archive.write("history_json", string_tensor(state.history_json));
   archive.write("optimizer_name", string_tensor(state.optimizer));
   archive.write("negative_cache", state.negative_cache.defined() ? state.negative_cache : torch::empty({0}, torch::kInt64));
+  if (state.mid_epoch()) {
+    archive.write("epoch_order", state.epoch_order);
+    archive.write("chunk_triplets", state.chunk_triplets.defined() ? state.chunk_triplets : torch::empty({0}, torch::kInt64));
+    archive.write("epoch_position_json", string_tensor(state.epoch_position_json));
+  }
   write_atomically(path, [&](const std::string& temporary) { archive.save_to(temporary); });
 }
 
@@ -73,6 +78,12 @@ LoadedCheckpoint load_checkpoint(const std::string& path) {
     s.history_json = tensor_string(read(archive, "history_json"));
     s.optimizer = tensor_string(read(archive, "optimizer_name"));
     s.negative_cache = read(archive, "negative_cache");
+    torch::Tensor position;
+    if (archive.try_read("epoch_position_json", position)) {
+      s.epoch_position_json = tensor_string(position);
+      s.epoch_order = read(archive, "epoch_order");
+      s.chunk_triplets = read(archive, "chunk_triplets");
+    }
     out.model = SeqMatchTransform(s.in_dim, s.out_dim);
     torch::serialize::InputArchive model_archive;
     archive.read("model", model_archive);
@@ -81,6 +92,13 @@ LoadedCheckpoint load_checkpoint(const std::string& path) {
   } catch (const c10::Error& e) {
     throw UserError(path + ": not a seqmatchnet checkpoint (expected a file written by `seqmatchnet train`)");
   }
+}
+
+LoadedCheckpoint load_model(const std::string& path, const torch::Device& device) {
+  LoadedCheckpoint loaded = load_checkpoint(path);
+  loaded.model->to(device);
+  loaded.model->eval();
+  return loaded;
 }
 
 void load_optimizer_state(const std::string& path, torch::optim::Optimizer& optimizer) {

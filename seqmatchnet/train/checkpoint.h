@@ -26,6 +26,13 @@ struct CheckpointState {
   std::string history_json;      // per-epoch history so far (JSON array)
   std::string optimizer;         // sgd | adam: which optimiser state is stored
   torch::Tensor negative_cache;  // the miner's per-query negatives (NegativeMiner::export_cache)
+
+  // Where a stop request interrupted epoch `epoch + 1` (trainer.cc); all empty when the
+  // checkpoint was written at the end of an epoch.
+  torch::Tensor epoch_order;        // [Q] int64: that epoch's shuffled order of training queries
+  torch::Tensor chunk_triplets;     // the current chunk's mined triplets, flattened
+  std::string epoch_position_json;  // {"chunk_start", "next_batch", "loss_sum", "steps", ...}
+  bool mid_epoch() const { return !epoch_position_json.empty(); }
 };
 
 // Writes `model`, `optimizer` (may be null) and `state` to `path` atomically.
@@ -40,6 +47,11 @@ struct LoadedCheckpoint {
 // Reads a checkpoint written by save_checkpoint (model on the CPU). UserError naming the file
 // when it is missing or not a seqmatchnet checkpoint.
 LoadedCheckpoint load_checkpoint(const std::string& path);
+
+// The one way to load a trained model for use: the checkpoint at `path` (load_checkpoint), its
+// transform moved to `device` and in eval mode. Used by eval, match, export, figures, reproduce
+// and the trainer's final evaluation.
+LoadedCheckpoint load_model(const std::string& path, const torch::Device& device);
 
 // Restores the optimiser state stored in `path` into `optimizer` (built over the loaded model's
 // parameters, of the kind state.optimizer names).

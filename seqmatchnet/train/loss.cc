@@ -7,8 +7,8 @@ namespace seqmatchnet {
 
 torch::Tensor triplet_margin_loss(const torch::Tensor& anchor, const torch::Tensor& positive,
                                   const torch::Tensor& negatives, const torch::Tensor& pair_anchor,
-                                  const std::string& metric, double margin) {
-  const auto distance = metric == "seqmatch" ? sequence_distance : centre_frame_distance;
+                                  TripletMetric metric, double margin) {
+  const auto distance = metric == TripletMetric::kSeqMatch ? sequence_distance : centre_frame_distance;
   const torch::Tensor d_ap = distance(anchor, positive);                              // [B]
   const torch::Tensor d_an = distance(anchor.index_select(0, pair_anchor), negatives);  // [P]
   return torch::relu(d_ap.index_select(0, pair_anchor) - d_an + margin).mean();
@@ -28,7 +28,7 @@ torch::Tensor embed_windows(SeqMatchTransform model, const torch::Tensor& descri
 }  // namespace
 
 torch::Tensor batch_loss(SeqMatchTransform model, const TrainingSet& set, const std::vector<Triplet>& batch,
-                         const std::string& metric, double margin, const torch::Device& device) {
+                         TripletMetric metric, double margin, const torch::Device& device) {
   std::vector<int64_t> queries, references, pair_anchor;
   for (size_t b = 0; b < batch.size(); ++b) {
     queries.push_back(batch[b].query);

@@ -13,16 +13,16 @@
 namespace seqmatchnet {
 
 // anchor, positive: [B, L, D'] embedded windows; negatives: [P, L, D']; pair_anchor: [P] int64,
-// the anchor (row of `anchor`) of each negative. metric: "seqmatch" (Eq. 3, mean of the L aligned
-// distances) or "single" (centre frames only). Returns the scalar mean over the P pairs of
+// the anchor (row of `anchor`) of each negative. metric: seqmatch (Eq. 3, mean of the L aligned
+// distances) or single (centre frames only). Returns the scalar mean over the P pairs of
 // max(d(a, p) - d(a, n) + margin, 0) (differentiable).
 torch::Tensor triplet_margin_loss(const torch::Tensor& anchor, const torch::Tensor& positive,
                                   const torch::Tensor& negatives, const torch::Tensor& pair_anchor,
-                                  const std::string& metric, double margin);
+                                  TripletMetric metric, double margin);
 
 // The loss of a batch of mined triplets through `model`: every distinct frame the batch's
 // windows touch is transformed once (windows overlap), then windows are gathered.
 torch::Tensor batch_loss(SeqMatchTransform model, const TrainingSet& set, const std::vector<Triplet>& batch,
-                         const std::string& metric, double margin, const torch::Device& device);
+                         TripletMetric metric, double margin, const torch::Device& device);
 
 }  // namespace seqmatchnet

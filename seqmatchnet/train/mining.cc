@@ -9,7 +9,8 @@
 
 namespace seqmatchnet {
 
-NegativeMiner::NegativeMiner(const TrainingSet& set, const TrainOptions& options) : set_(set), options_(options) {}
+NegativeMiner::NegativeMiner(const TrainingSet& set, const TrainOptions& options, Aggregation aggregation)
+    : set_(set), options_(options), aggregation_(aggregation) {}
 
 torch::Tensor NegativeMiner::mining_distances(const std::vector<int64_t>& chunk, const torch::Tensor& reference,
                                               const torch::Tensor& query) const {
@@ -17,9 +18,9 @@ torch::Tensor NegativeMiner::mining_distances(const std::vector<int64_t>& chunk,
   frames.reserve(chunk.size());
   for (int64_t k : chunk) frames.push_back(set_.queries[static_cast<size_t>(k)]);
   const torch::Tensor centres = torch::tensor(frames, torch::kInt64);
-  if (options_.mining == "seqmatch") {
+  if (options_.mining == TripletMetric::kSeqMatch) {
     const torch::Tensor starts = set_.query_starts.index_select(0, centres);
-    return sequence_distance_columns(reference, query, set_.reference_starts, starts, set_.seq_len);
+    return sequence_distance_columns(reference, query, set_.reference_starts, starts, set_.seq_len, aggregation_);
   }
   const torch::NoGradGuard no_grad;
   torch::Tensor d = frame_distance_matrix(reference, query.index_select(0, centres.to(query.device())));

@@ -18,6 +18,7 @@
 
 #include <torch/torch.h>
 
+#include "seqmatchnet/match/sequence_distance.h"
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/train_options.h"
 #include "seqmatchnet/train/training_set.h"
@@ -37,7 +38,9 @@ struct MiningStats {
 
 class NegativeMiner {
  public:
-  NegativeMiner(const TrainingSet& set, const TrainOptions& options);
+  // `aggregation`: how sequence mining sums Eq. 4 (match.aggregation; same numbers either way).
+  NegativeMiner(const TrainingSet& set, const TrainOptions& options,
+                Aggregation aggregation = Aggregation::kShiftedDiagonal);
 
   // Mines triplets for the query entries `chunk` (indices into set.queries), given the mining
   // distances `distances` [N_ref, chunk.size()] (float, CPU or device; column k belongs to
@@ -68,6 +71,7 @@ class NegativeMiner {
  private:
   const TrainingSet& set_;
   TrainOptions options_;
+  Aggregation aggregation_;
   std::unordered_map<int64_t, std::vector<int64_t>> cache_;
 };
 

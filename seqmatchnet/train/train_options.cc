@@ -11,8 +11,6 @@ std::string str(int64_t v) { return std::to_string(v); }
 
 void TrainOptions::check(const std::string& p) const {
   require(seq_len >= 1, p, "seq_len", "a sequence length >= 1, got " + str(seq_len));
-  require(loss == "single" || loss == "seqmatch", p, "loss", "single or seqmatch, got '" + loss + "'");
-  require(mining == "single" || mining == "seqmatch", p, "mining", "single or seqmatch, got '" + mining + "'");
   require(margin > 0, p, "margin", "a positive number, got " + str(margin));
   require(epochs >= 1, p, "epochs", "an integer >= 1, got " + str(epochs));
   require(batch_size >= 1, p, "batch_size", "an integer >= 1, got " + str(batch_size));
@@ -20,7 +18,6 @@ void TrainOptions::check(const std::string& p) const {
   require(negative_pool >= 1, p, "negative_pool", "an integer >= 1, got " + str(negative_pool));
   require(hard_candidates >= negatives, p, "hard_candidates", "an integer >= train.negatives, got " + str(hard_candidates));
   require(cache_refresh >= 1, p, "cache_refresh", "an integer >= 1, got " + str(cache_refresh));
-  require(optimizer == "sgd" || optimizer == "adam", p, "optimizer", "sgd or adam, got '" + optimizer + "'");
   require(lr > 0, p, "lr", "a positive learning rate, got " + str(lr));
   require(momentum >= 0 && momentum < 1, p, "momentum", "a number in [0, 1), got " + str(momentum));
   require(weight_decay >= 0, p, "weight_decay", "a number >= 0, got " + str(weight_decay));

@@ -2,16 +2,32 @@
 // The `train` section of an experiment: loss, mining, optimiser and schedule. Defaults are the
 // authors' release's.
 
+#include <array>
 #include <string>
 
+#include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
 
 namespace seqmatchnet {
 
+// The distance a triplet loss or the negative mining ranks by.
+enum class TripletMetric {
+  kSingle,    // the centre frames only (the release's "centerOnly")
+  kSeqMatch,  // sequence matching, paper Eq. 3: the mean of the L order-aligned frame distances
+};
+constexpr std::array<Choice<TripletMetric>, 2> choices(TripletMetric) {
+  return {{{TripletMetric::kSingle, "single"}, {TripletMetric::kSeqMatch, "seqmatch"}}};
+}
+
+enum class OptimizerKind { kSgd, kAdam };
+constexpr std::array<Choice<OptimizerKind>, 2> choices(OptimizerKind) {
+  return {{{OptimizerKind::kSgd, "sgd"}, {OptimizerKind::kAdam, "adam"}}};
+}
+
 struct TrainOptions {
   int64_t seq_len = 5;               // L of the training sequences
-  std::string loss = "seqmatch";     // single (centre frame only) | seqmatch (Eq. 3 over L frames)
-  std::string mining = "seqmatch";   // single | seqmatch: the metric that ranks negatives
+  TripletMetric loss = TripletMetric::kSeqMatch;    // single | seqmatch: the loss's distance
+  TripletMetric mining = TripletMetric::kSeqMatch;  // single | seqmatch: the metric that ranks negatives
   double margin = 0.1;               // as the release: the triplet hinge uses sqrt(margin)
   int64_t epochs = 50;               // passes over the training queries
   int64_t batch_size = 16;           // queries per optimiser step
@@ -19,7 +35,7 @@ struct TrainOptions {
   int64_t negative_pool = 1000;      // random potential negatives sampled per query and refresh
   int64_t hard_candidates = 100;     // violating negatives are taken among this many nearest
   int64_t cache_refresh = 1000;      // queries between rebuilds of the embedding/distance cache
-  std::string optimizer = "sgd";     // sgd | adam
+  OptimizerKind optimizer = OptimizerKind::kSgd;  // sgd | adam
   double lr = 0.001;                 // learning rate at epoch 0
   double momentum = 0.9;             // SGD momentum
   double weight_decay = 0.001;       // L2 penalty (both optimisers)

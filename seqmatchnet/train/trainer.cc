@@ -13,6 +13,8 @@
 
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/progress.h"
+#include "seqmatchnet/common/stopwatch.h"
+#include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "seqmatchnet/train/loss.h"
 #include "seqmatchnet/train/mining.h"
@@ -38,7 +40,7 @@ nlohmann::json TrainReport::to_json() const {
 namespace {
 
 std::unique_ptr<torch::optim::Optimizer> make_optimizer(const TrainOptions& o, SeqMatchTransform model) {
-  if (o.optimizer == "adam") {
+  if (o.optimizer == OptimizerKind::kAdam) {
     return std::make_unique<torch::optim::Adam>(model->parameters(),
                                                 torch::optim::AdamOptions(o.lr).weight_decay(o.weight_decay));
   }
@@ -61,163 +63,352 @@ void restore_rng(std::mt19937_64& rng, const std::string& state) {
   s >> rng;
 }
 
-// One pass over the training queries; returns the mean loss over optimiser steps.
-struct EpochResult {
-  double loss = 0;
-  int64_t triplets = 0;
-  int64_t skipped = 0;
+// Triplets as one int64 tensor [query, positive, count, negatives..., query, ...] and back.
+torch::Tensor flatten_triplets(const std::vector<Triplet>& triplets) {
+  std::vector<int64_t> flat;
+  for (const Triplet& t : triplets) {
+    flat.push_back(t.query);
+    flat.push_back(t.positive);
+    flat.push_back(static_cast<int64_t>(t.negatives.size()));
+    flat.insert(flat.end(), t.negatives.begin(), t.negatives.end());
+  }
+  return torch::tensor(flat, torch::kInt64);
+}
+
+std::vector<Triplet> unflatten_triplets(const torch::Tensor& flat_tensor) {
+  const torch::Tensor c = flat_tensor.to(torch::kInt64).contiguous();
+  const int64_t* p = c.data_ptr<int64_t>();
+  const int64_t n = c.numel();
+  std::vector<Triplet> out;
+  for (int64_t i = 0; i + 2 < n;) {
+    Triplet t;
+    t.query = p[i];
+    t.positive = p[i + 1];
+    const int64_t count = p[i + 2];
+    t.negatives.assign(p + i + 3, p + i + 3 + count);
+    out.push_back(std::move(t));
+    i += 3 + count;
+  }
+  return out;
+}
+
+std::vector<int64_t> tensor_to_vector(const torch::Tensor& t) {
+  const torch::Tensor c = t.to(torch::kInt64).contiguous();
+  return std::vector<int64_t>(c.data_ptr<int64_t>(), c.data_ptr<int64_t>() + c.numel());
+}
+
+// Where an epoch stands: its query order, the chunk being trained and its triplets, and the
+// running sums. Saved in last.pt when a stop request interrupts the epoch.
+struct EpochPosition {
+  std::vector<int64_t> order;     // indices into TrainingSet::queries, shuffled
+  size_t chunk_start = 0;         // first entry of `order` in the current chunk
+  bool chunk_mined = false;       // `triplets` belong to the chunk at chunk_start
+  std::vector<Triplet> triplets;  // the current chunk's, when mined
+  size_t next_batch = 0;          // first triplet of the next step
+  double loss_sum = 0;
+  int64_t steps = 0, mined = 0, skipped = 0;
+  double seconds = 0;             // time spent in this epoch before an interruption
+
+  void save(CheckpointState* s) const {
+    s->epoch_order = torch::tensor(order, torch::kInt64);
+    s->chunk_triplets = flatten_triplets(triplets);
+    s->epoch_position_json = nlohmann::json{{"chunk_start", chunk_start}, {"chunk_mined", chunk_mined},
+                                            {"next_batch", next_batch},   {"loss_sum", loss_sum},
+                                            {"steps", steps},             {"mined", mined},
+                                            {"skipped", skipped},         {"seconds", seconds}}
+                                 .dump();
+  }
+  static EpochPosition load(const CheckpointState& s) {
+    EpochPosition p;
+    const nlohmann::json j = nlohmann::json::parse(s.epoch_position_json);
+    p.order = tensor_to_vector(s.epoch_order);
+    p.chunk_start = j.at("chunk_start").get<size_t>();
+    p.chunk_mined = j.at("chunk_mined").get<bool>();
+    p.triplets = unflatten_triplets(s.chunk_triplets);
+    p.next_batch = j.at("next_batch").get<size_t>();
+    p.loss_sum = j.at("loss_sum").get<double>();
+    p.steps = j.at("steps").get<int64_t>();
+    p.mined = j.at("mined").get<int64_t>();
+    p.skipped = j.at("skipped").get<int64_t>();
+    p.seconds = j.at("seconds").get<double>();
+    return p;
+  }
 };
 
-EpochResult run_epoch(SeqMatchTransform model, torch::optim::Optimizer& optimizer, const TrainingSet& set,
-                      NegativeMiner& miner, const TrainOptions& o, const torch::Device& device, std::mt19937_64& rng,
-                      const std::string& label) {
-  std::vector<int64_t> order(set.queries.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::shuffle(order.begin(), order.end(), rng);
-  EpochResult result;
-  double loss_sum = 0;
-  int64_t steps = 0;
-  Progress progress(label, static_cast<int64_t>(order.size()), "queries");
-  for (size_t c0 = 0; c0 < order.size(); c0 += static_cast<size_t>(o.cache_refresh)) {
-    const std::vector<int64_t> chunk(order.begin() + static_cast<std::ptrdiff_t>(c0),
-                                     order.begin() + static_cast<std::ptrdiff_t>(std::min(order.size(), c0 + o.cache_refresh)));
-    // The cache: the training frames through the current model, mining distances of the chunk.
-    model->eval();
-    MiningStats stats;
-    const std::vector<Triplet> triplets = miner.mine(chunk, miner.refresh(model, chunk, device), rng, &stats);
-    result.triplets += stats.mined;
-    result.skipped += stats.skipped;
-    model->train();
-    int64_t reported = 0;
-    for (size_t b0 = 0; b0 < triplets.size(); b0 += static_cast<size_t>(o.batch_size)) {
-      const std::vector<Triplet> batch(triplets.begin() + static_cast<std::ptrdiff_t>(b0),
-                                       triplets.begin() + static_cast<std::ptrdiff_t>(std::min(triplets.size(), b0 + o.batch_size)));
-      optimizer.zero_grad();
-      const torch::Tensor loss = batch_loss(model, set, batch, o.loss, o.hinge_margin(), device);
-      loss.backward();
-      optimizer.step();
-      loss_sum += loss.item<double>();
-      ++steps;
-      // Progress counts queries of the chunk, mined or skipped, in proportion.
-      const int64_t upto = static_cast<int64_t>(chunk.size() * std::min(triplets.size(), b0 + o.batch_size) / triplets.size());
-      progress.advance(upto - reported, fmt::format("loss {:.4f}", loss_sum / static_cast<double>(steps)));
-      reported = upto;
+struct Splits {
+  SplitData train;
+  std::optional<SplitData> val, test;
+};
+
+Splits select_splits(const TrainerInputs& in) {
+  return {*select_split(*in.data, SplitName::kTrain, /*whole_if_unset=*/true, in.train.seq_len),
+          select_split(*in.data, SplitName::kVal, false, in.eval.seq_len),
+          select_split(*in.data, SplitName::kTest, false, in.eval.seq_len)};
+}
+
+// One training run: the model, its optimiser and miner, the RNG and the checkpoint state.
+class TrainingRun {
+ public:
+  TrainingRun(const TrainerInputs& in, const Splits& splits)
+      : in_(in),
+        o_(in.train),
+        set_(make_training_set(splits.train.reference, splits.train.query, o_.seq_len,
+                               in.data->options.radius.train_positive, in.data->options.radius.train_negative)),
+        rng_(in.seed),
+        miner_(set_, o_, in.match.aggregation) {
+    if (set_.queries.empty()) {
+      throw UserError("data.radius.train_positive: no training query has a reference frame within " +
+                      fmt::format("{}", in.data->options.radius.train_positive) +
+                      " (check positions, units and data.splits.train)");
     }
-    progress.advance(static_cast<int64_t>(chunk.size()) - reported);
+    spdlog::info("training on {} of {} query frames ({} reference frames), L = {}, loss {}, mining {}",
+                 set_.queries.size(), splits.train.query.size(), splits.train.reference.size(), o_.seq_len,
+                 choice_name(o_.loss), choice_name(o_.mining));
+    const std::string checkpoints = (std::filesystem::path(in.run_dir) / "checkpoints").string();
+    std::filesystem::create_directories(checkpoints);
+    last_path_ = checkpoints + "/last.pt";
+    best_path_ = checkpoints + "/best.pt";
+    torch::manual_seed(in.seed);
+    if (in.resume) {
+      resume(splits.train.reference.dim());
+    } else {
+      model_ = make_transform(in.model, splits.train.reference.dim());
+      state_.in_dim = model_->in_dim();
+      state_.out_dim = model_->out_dim();
+      state_.seq_len = o_.seq_len;
+      state_.optimizer = choice_name(o_.optimizer);
+    }
+    model_->to(in.device);
+    optimizer_ = make_optimizer(o_, model_);
+    if (in.resume) load_optimizer_state(last_path_, *optimizer_);
   }
-  result.loss = steps > 0 ? loss_sum / static_cast<double>(steps) : 0.0;
-  progress.finish(fmt::format("loss {:.4f}", result.loss));
-  return result;
+
+  int64_t first_epoch() const { return state_.epoch + 1; }
+  const std::string& best_path() const { return best_path_; }
+  const CheckpointState& state() const { return state_; }
+  nlohmann::json& history() { return history_; }
+
+  // Phase 2. Trains epoch `epoch` from its start, or from where the resumed checkpoint stopped.
+  // Returns false when a stop request ended it early (last.pt then holds the position).
+  bool run_epoch(int64_t epoch, EpochPosition* position) {
+    EpochPosition& p = *position;
+    if (p.order.empty()) {
+      p.order.resize(set_.queries.size());
+      std::iota(p.order.begin(), p.order.end(), 0);
+      std::shuffle(p.order.begin(), p.order.end(), rng_);
+    }
+    set_learning_rate(*optimizer_, learning_rate(epoch));
+    const auto start = std::chrono::steady_clock::now();
+    Progress progress(fmt::format("epoch {}/{}", epoch, o_.epochs), static_cast<int64_t>(p.order.size()), "queries");
+    progress.advance(static_cast<int64_t>(p.chunk_start));
+    const size_t refresh = static_cast<size_t>(o_.cache_refresh), batch = static_cast<size_t>(o_.batch_size);
+    for (; p.chunk_start < p.order.size(); p.chunk_start += refresh, p.chunk_mined = false, p.next_batch = 0) {
+      const std::vector<int64_t> chunk(
+          p.order.begin() + static_cast<std::ptrdiff_t>(p.chunk_start),
+          p.order.begin() + static_cast<std::ptrdiff_t>(std::min(p.order.size(), p.chunk_start + refresh)));
+      if (!p.chunk_mined) mine(chunk, &p);
+      const auto done_in_chunk = [&](size_t upto) {  // progress counts the chunk's queries in proportion
+        return static_cast<int64_t>(p.triplets.empty() ? 0 : chunk.size() * upto / p.triplets.size());
+      };
+      int64_t reported = done_in_chunk(p.next_batch);
+      progress.advance(reported);
+      model_->train();
+      while (p.next_batch < p.triplets.size()) {
+        const size_t end = std::min(p.triplets.size(), p.next_batch + batch);
+        p.loss_sum += step(std::vector<Triplet>(p.triplets.begin() + static_cast<std::ptrdiff_t>(p.next_batch),
+                                                p.triplets.begin() + static_cast<std::ptrdiff_t>(end)));
+        ++p.steps;
+        p.next_batch = end;
+        progress.advance(done_in_chunk(end) - reported, fmt::format("loss {:.4f}", p.loss_sum / static_cast<double>(p.steps)));
+        reported = done_in_chunk(end);
+        const bool epoch_ends = end == p.triplets.size() && p.chunk_start + refresh >= p.order.size();
+        if (stop_requested() && !epoch_ends) {
+          p.seconds += seconds_since(start);
+          interrupt(epoch, p);
+          return false;
+        }
+      }
+      progress.advance(static_cast<int64_t>(chunk.size()) - reported);
+    }
+    p.seconds += seconds_since(start);
+    progress.finish(fmt::format("loss {:.4f}", mean_loss(p)));
+    return true;
+  }
+
+  // Phase 3. Validates epoch `epoch`, records it, and writes best.pt (when it is the best so far)
+  // and last.pt. Returns true when patience says to stop.
+  bool validate_and_checkpoint(int64_t epoch, const EpochPosition& p, const std::optional<SplitData>& val) {
+    nlohmann::json entry = {{"epoch", epoch}, {"loss", mean_loss(p)}, {"lr", learning_rate(epoch)},
+                            {"triplets", p.mined},   {"skipped", p.skipped}};
+    const auto start = std::chrono::steady_clock::now();
+    double score = static_cast<double>(epoch);  // without val, the newest epoch is the best
+    if (val) {
+      model_->eval();
+      const RecallReport v = evaluate(model_, *val, in_.eval, in_.data->options.radius.eval, in_.device, in_.match);
+      entry["val"] = v.to_json()["recall"];
+      score = v.at(5);
+      spdlog::info("epoch {}: loss {:.4f}, val {}", epoch, mean_loss(p), v.summary());
+    } else {
+      spdlog::info("epoch {}: loss {:.4f} ({} triplets, {} queries skipped)", epoch, mean_loss(p), p.mined, p.skipped);
+    }
+    entry["seconds"] = p.seconds + seconds_since(start);
+    seconds_ += entry["seconds"].get<double>();
+    ++epochs_run_;
+    history_.push_back(entry);
+
+    state_.epoch = epoch;
+    if (score > state_.best_score) {
+      state_.best_score = score;
+      state_.best_epoch = epoch;
+      state_.stale_epochs = 0;
+    } else {
+      ++state_.stale_epochs;
+    }
+    EpochPosition boundary;  // empty: the checkpoint is at the end of an epoch
+    fill_state(boundary);
+    if (state_.best_epoch == epoch) save_checkpoint(best_path_, model_, optimizer_.get(), state_);
+    save_checkpoint(last_path_, model_, optimizer_.get(), state_);
+    if (o_.patience > 0 && state_.stale_epochs >= o_.patience) {
+      spdlog::info("early stopping: no better val Recall@5 for {} epochs", o_.patience);
+      return true;
+    }
+    return false;
+  }
+
+  double seconds_per_epoch() const { return epochs_run_ > 0 ? seconds_ / static_cast<double>(epochs_run_) : 0.0; }
+
+  // Where a resumed run stands inside its epoch (empty at a boundary).
+  EpochPosition resumed_position() const { return state_.mid_epoch() ? EpochPosition::load(state_) : EpochPosition{}; }
+
+  std::string interrupted_at;
+
+ private:
+  void resume(int64_t data_dim) {
+    LoadedCheckpoint loaded = load_checkpoint(last_path_);
+    model_ = loaded.model;
+    state_ = loaded.state;
+    require_input_dim(last_path_, state_.in_dim, "the data", data_dim);
+    restore_rng(rng_, state_.rng_state);
+    history_ = nlohmann::json::parse(state_.history_json);
+    if (state_.negative_cache.defined()) miner_.import_cache(state_.negative_cache);
+    if (state_.mid_epoch()) {
+      const EpochPosition p = EpochPosition::load(state_);
+      spdlog::info("resuming {} inside epoch {}, at query {} of {}", in_.run_dir, state_.epoch + 1, p.chunk_start,
+                   p.order.size());
+    } else {
+      spdlog::info("resuming {} after epoch {}", in_.run_dir, state_.epoch);
+    }
+  }
+
+  double learning_rate(int64_t epoch) const {
+    return o_.lr * std::pow(o_.lr_gamma, static_cast<double>((epoch - 1) / o_.lr_step));
+  }
+
+  static double mean_loss(const EpochPosition& p) {
+    return p.steps > 0 ? p.loss_sum / static_cast<double>(p.steps) : 0.0;
+  }
+
+  // The cache refresh: the training frames through the current model, triplets of the chunk.
+  void mine(const std::vector<int64_t>& chunk, EpochPosition* p) {
+    model_->eval();
+    MiningStats stats;
+    p->triplets = miner_.mine(chunk, miner_.refresh(model_, chunk, in_.device), rng_, &stats);
+    p->mined += stats.mined;
+    p->skipped += stats.skipped;
+    p->chunk_mined = true;
+    p->next_batch = 0;
+  }
+
+  // One optimiser step on `batch`; returns its loss.
+  double step(const std::vector<Triplet>& batch) {
+    optimizer_->zero_grad();
+    const torch::Tensor loss = batch_loss(model_, set_, batch, o_.loss, o_.hinge_margin(), in_.device);
+    loss.backward();
+    optimizer_->step();
+    return loss.item<double>();
+  }
+
+  void fill_state(const EpochPosition& p) {
+    state_.rng_state = serialise_rng(rng_);
+    state_.history_json = history_.dump();
+    state_.negative_cache = miner_.export_cache();
+    if (p.order.empty()) {
+      state_.epoch_order = torch::Tensor();
+      state_.chunk_triplets = torch::Tensor();
+      state_.epoch_position_json.clear();
+    } else {
+      p.save(&state_);
+    }
+  }
+
+  void interrupt(int64_t epoch, const EpochPosition& p) {
+    fill_state(p);
+    save_checkpoint(last_path_, model_, optimizer_.get(), state_);
+    const size_t steps_in_chunk = (p.triplets.size() + static_cast<size_t>(o_.batch_size) - 1) / static_cast<size_t>(o_.batch_size);
+    interrupted_at = fmt::format("epoch {}, query {} of {} (step {} of {} in its chunk)", epoch, p.chunk_start,
+                                 p.order.size(), (p.next_batch + static_cast<size_t>(o_.batch_size) - 1) /
+                                                     static_cast<size_t>(o_.batch_size), steps_in_chunk);
+  }
+
+  const TrainerInputs& in_;
+  const TrainOptions& o_;
+  TrainingSet set_;
+  std::mt19937_64 rng_;
+  NegativeMiner miner_;
+  SeqMatchTransform model_{nullptr};
+  std::unique_ptr<torch::optim::Optimizer> optimizer_;
+  CheckpointState state_;
+  nlohmann::json history_ = nlohmann::json::array();
+  std::string last_path_, best_path_;
+  double seconds_ = 0;
+  int64_t epochs_run_ = 0;
+};
+
+// Phase 4: the best checkpoint on val and test, and the raw descriptors as the baseline.
+void final_report(const TrainerInputs& in, const Splits& splits, const TrainingRun& run, TrainReport* report) {
+  const double radius = in.data->options.radius.eval;
+  SeqMatchTransform best = load_model(run.best_path(), in.device).model;
+  report->best_epoch = run.state().best_epoch;
+  report->best_val_recall5 = splits.val ? run.state().best_score : -1.0;
+  if (splits.val) report->val = evaluate(best, *splits.val, in.eval, radius, in.device, in.match);
+  if (splits.test) report->test = evaluate(best, *splits.test, in.eval, radius, in.device, in.match);
+  const std::optional<SplitData>& final_split = splits.test ? splits.test : splits.val;
+  if (final_split) {
+    EvalOptions single = in.eval;
+    single.seq_len = 1;
+    report->raw_single_test = evaluate(nullptr, *final_split, single, radius, in.device, in.match);
+    report->raw_sequence_test = evaluate(nullptr, *final_split, in.eval, radius, in.device, in.match);
+  }
 }
 
 }  // namespace
 
 TrainReport train_model(const TrainerInputs& in) {
-  const TrainOptions& o = in.train;
-  const DataOptions& d = in.data_options;
-  const SplitData train_split = *select_split(*in.data, d, "train", /*whole_if_unset=*/true, o.seq_len);
-  const std::optional<SplitData> val_split = select_split(*in.data, d, "val", false, in.eval.seq_len);
-  const std::optional<SplitData> test_split = select_split(*in.data, d, "test", false, in.eval.seq_len);
-
-  const TrainingSet set = make_training_set(train_split.reference, train_split.query, o.seq_len, d.radius.train_positive,
-                                            d.radius.train_negative);
-  if (set.queries.empty()) {
-    throw UserError("data.radius.train_positive: no training query has a reference frame within " +
-                    fmt::format("{}", d.radius.train_positive) + " (check positions, units and data.splits.train)");
-  }
-  spdlog::info("training on {} of {} query frames ({} reference frames), L = {}, loss {}, mining {}", set.queries.size(),
-               train_split.query.size(), train_split.reference.size(), o.seq_len, o.loss, o.mining);
-
-  const std::string checkpoints = (std::filesystem::path(in.run_dir) / "checkpoints").string();
-  std::filesystem::create_directories(checkpoints);
-  const std::string last_path = checkpoints + "/last.pt", best_path = checkpoints + "/best.pt";
-
-  std::mt19937_64 rng(in.seed);
-  torch::manual_seed(in.seed);
+  const Splits splits = select_splits(in);
+  TrainingRun run(in, splits);  // phase 1: start or resume
   TrainReport report;
-  CheckpointState state;
-  SeqMatchTransform model{nullptr};
-  if (in.resume) {
-    LoadedCheckpoint loaded = load_checkpoint(last_path);
-    model = loaded.model;
-    state = loaded.state;
-    require_input_dim(last_path, state.in_dim, "the data", train_split.reference.dim());
-    restore_rng(rng, state.rng_state);
-    report.history = nlohmann::json::parse(state.history_json);
-    spdlog::info("resuming {} after epoch {}", in.run_dir, state.epoch);
-  } else {
-    model = make_transform(in.model, train_split.reference.dim());
-    state.in_dim = model->in_dim();
-    state.out_dim = model->out_dim();
-    state.seq_len = o.seq_len;
-    state.optimizer = o.optimizer;
-  }
-  model->to(in.device);
-  auto optimizer = make_optimizer(o, model);
-  if (in.resume) load_optimizer_state(last_path, *optimizer);
-  NegativeMiner miner(set, o);
-  if (in.resume && state.negative_cache.defined()) miner.import_cache(state.negative_cache);
-
-  double seconds = 0;
-  int64_t epochs_run = 0;
-  for (int64_t epoch = state.epoch + 1; epoch <= o.epochs; ++epoch) {
-    const auto start = std::chrono::steady_clock::now();
-    const double lr = o.lr * std::pow(o.lr_gamma, static_cast<double>((epoch - 1) / o.lr_step));
-    set_learning_rate(*optimizer, lr);
-    const EpochResult r = run_epoch(model, *optimizer, set, miner, o, in.device, rng,
-                                    fmt::format("epoch {}/{}", epoch, o.epochs));
-    nlohmann::json entry = {{"epoch", epoch}, {"loss", r.loss}, {"lr", lr}, {"triplets", r.triplets}, {"skipped", r.skipped}};
-    double score = static_cast<double>(epoch);  // without val, the newest epoch is the best
-    if (val_split) {
-      model->eval();
-      const RecallReport v = evaluate(model, *val_split, in.eval, d.radius.eval, in.device);
-      entry["val"] = v.to_json()["recall"];
-      score = v.at(5);
-      spdlog::info("epoch {}: loss {:.4f}, val {}", epoch, r.loss, v.summary());
-    } else {
-      spdlog::info("epoch {}: loss {:.4f} ({} triplets, {} queries skipped)", epoch, r.loss, r.triplets, r.skipped);
+  EpochPosition position = run.resumed_position();
+  for (int64_t epoch = run.first_epoch(); epoch <= in.train.epochs; ++epoch, position = EpochPosition{}) {
+    if (!run.run_epoch(epoch, &position)) {
+      report.interrupted = true;
+      report.interrupted_at = run.interrupted_at;
+      report.history = run.history();
+      return report;
     }
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    entry["seconds"] = elapsed;
-    seconds += elapsed;
-    ++epochs_run;
-    report.history.push_back(entry);
-
-    state.epoch = epoch;
-    if (score > state.best_score) {
-      state.best_score = score;
-      state.best_epoch = epoch;
-      state.stale_epochs = 0;
-    } else {
-      ++state.stale_epochs;
-    }
-    state.rng_state = serialise_rng(rng);
-    state.history_json = report.history.dump();
-    state.negative_cache = miner.export_cache();
-    if (state.best_epoch == epoch) save_checkpoint(best_path, model, optimizer.get(), state);
-    save_checkpoint(last_path, model, optimizer.get(), state);
-    if (o.patience > 0 && state.stale_epochs >= o.patience) {
-      spdlog::info("early stopping: no better val Recall@5 for {} epochs", o.patience);
+    if (run.validate_and_checkpoint(epoch, position, splits.val)) {
       report.stopped_early = true;
       break;
     }
+    if (stop_requested() && epoch < in.train.epochs) {  // arrived during validation: last.pt is at the boundary
+      report.interrupted = true;
+      report.interrupted_at = fmt::format("the end of epoch {}", epoch);
+      report.history = run.history();
+      return report;
+    }
   }
-  report.seconds_per_epoch = epochs_run > 0 ? seconds / static_cast<double>(epochs_run) : 0.0;
-
-  SeqMatchTransform best = load_checkpoint(best_path).model;
-  best->to(in.device);
-  best->eval();
-  report.best_epoch = state.best_epoch;
-  report.best_val_recall5 = val_split ? state.best_score : -1.0;
-  if (val_split) report.val = evaluate(best, *val_split, in.eval, d.radius.eval, in.device);
-  const std::optional<SplitData>& final_split = test_split ? test_split : val_split;
-  if (test_split) report.test = evaluate(best, *test_split, in.eval, d.radius.eval, in.device);
-  if (final_split) {
-    EvalOptions single = in.eval;
-    single.seq_len = 1;
-    report.raw_single_test = evaluate(nullptr, *final_split, single, d.radius.eval, in.device);
-    report.raw_sequence_test = evaluate(nullptr, *final_split, in.eval, d.radius.eval, in.device);
-  }
+  report.history = run.history();
+  report.seconds_per_epoch = run.seconds_per_epoch();
+  final_report(in, splits, run, &report);
   return report;
 }
 
@@ -237,21 +428,6 @@ std::string format_comparison_table(const TrainReport& report, const std::vector
   row(fmt::format("raw, sequence matching (L={})", report.raw_sequence_test->seq_len), *report.raw_sequence_test);
   row(fmt::format("trained, sequence matching (L={})", trained->seq_len), *trained);
   return s.str();
-}
-
-TrainerInputs trainer_inputs(const ExperimentOptions& options, const Dataset& data, const torch::Device& device,
-                             const std::string& run_dir, bool resume) {
-  TrainerInputs in;
-  in.data = &data;
-  in.data_options = options.data;
-  in.model = options.model;
-  in.train = options.train;
-  in.eval = options.eval;
-  in.device = device;
-  in.seed = static_cast<uint64_t>(options.seed);
-  in.run_dir = run_dir;
-  in.resume = resume;
-  return in;
 }
 
 }  // namespace seqmatchnet

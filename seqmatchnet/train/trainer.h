@@ -1,25 +1,32 @@
 #pragma once
-// The training loop: mining at every cache refresh, SGD/Adam steps on the triplet loss,
-// validation every epoch, best/last checkpoints, early stopping and resuming.
+// The training loop, in phases that read top-down (train_model):
+//   1. start or resume   splits, training set, model, optimiser and miner; from
+//                        checkpoints/last.pt when resuming, mid-epoch if a stop interrupted it;
+//   2. one epoch         per chunk of cache_refresh queries, mine at the refresh, then SGD/Adam
+//                        steps on the triplet loss; a stop request (SIGTERM) ends it after the
+//                        current step with the position saved in last.pt;
+//   3. validate and checkpoint   val Recall@5 picks best.pt; last.pt every epoch; patience;
+//   4. final report      best.pt on val and test, and the raw baselines.
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "seqmatchnet/config/experiment.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/eval/evaluate.h"
+#include "seqmatchnet/match/match_options.h"
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/train_options.h"
 
 namespace seqmatchnet {
 
 struct TrainerInputs {
-  const Dataset* data = nullptr;
-  DataOptions data_options;
+  const Dataset* data = nullptr;  // splits and radii come from data->options (resolved)
   TransformOptions model;
+  MatchOptions match;             // aggregation of mining and validation distances
   TrainOptions train;
   EvalOptions eval;
   torch::Device device = torch::kCPU;
@@ -27,11 +34,6 @@ struct TrainerInputs {
   std::string run_dir;  // checkpoints/ is written here
   bool resume = false;  // continue from run_dir/checkpoints/last.pt
 };
-
-// The inputs of a run of the experiment `options` on `data` (already loaded with
-// options.data, which the loader may have resolved), writing checkpoints into `run_dir`.
-TrainerInputs trainer_inputs(const ExperimentOptions& options, const Dataset& data, const torch::Device& device,
-                             const std::string& run_dir, bool resume);
 
 struct TrainReport {
   nlohmann::json history = nlohmann::json::array();  // per epoch: loss, lr, triplets, val recall
@@ -43,6 +45,11 @@ struct TrainReport {
   std::optional<RecallReport> raw_sequence_test;  // raw descriptors, L = eval.seq_len
   double seconds_per_epoch = 0;                   // mean over the epochs run in this process
   bool stopped_early = false;
+  // A stop request (stop_request.h) ended training before its last epoch: last.pt holds where
+  // it stopped, nothing was evaluated, and `--resume` continues. `interrupted_at` says where
+  // ("epoch 3, step 41 of 62").
+  bool interrupted = false;
+  std::string interrupted_at;
 
   nlohmann::json to_json() const;
 };

@@ -42,7 +42,7 @@ TEST(Bench, ShortlistModeReportsTimesMemoryAndRecall) {
   o.n_ref = 800;
   o.n_query = 300;
   o.dim = 32;
-  o.shortlist.index = "ivf";
+  o.shortlist.index = ShortlistIndex::kIvf;
   o.shortlist.k = 20;
   const ShortlistBenchReport r = run_shortlist_benchmark(o);
   EXPECT_EQ(r.n_query, 300);

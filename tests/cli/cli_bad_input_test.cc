@@ -25,6 +25,7 @@
 #include "seqmatchnet/data/npy.h"
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/train/train_options.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -535,7 +536,7 @@ TEST_F(CliBadInputTest, EvalCheckpointForOtherDimension) {
   state.in_dim = 4;
   state.out_dim = 4;
   state.seq_len = 5;
-  state.optimizer = "sgd";
+  state.optimizer = choice_name(OptimizerKind::kSgd);
   save_checkpoint(path("dim4.pt"), make_transform(TransformOptions{}, 4), nullptr, state);
   const RunResult r = eval_failing(files_config(), "--checkpoint '" + path("dim4.pt") + "'");
   expect_user_error(r, {"dim4.pt", "4-D", "8-D"});

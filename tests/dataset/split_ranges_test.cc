@@ -64,9 +64,15 @@ TEST(SplitRanges, OneRangeIsThePlainSlice) {
   EXPECT_TRUE(a.positions.equal(b.positions));
 }
 
+// `data` with its options set to `o`, as load_dataset would return it.
+Dataset with(Dataset data, const DataOptions& o) {
+  data.options = o;
+  return data;
+}
+
 DataOptions files_options() {
   DataOptions o;
-  o.source = "files";
+  o.source = DataSource::kFiles;
   o.reference = {"r.npy", "r_pos.npy", ""};
   o.query = {"q.npy", "q_pos.npy", ""};
   return o;
@@ -76,7 +82,7 @@ TEST(SplitRanges, SelectSplitConcatenatesPairs) {
   Dataset data{numbered(20), numbered(20)};
   DataOptions o = files_options();
   o.splits.train = {{0, 5, 10, 15}, {2, 8}};
-  const SplitData s = *select_split(data, o, "train", false, 3);
+  const SplitData s = *select_split(with(data, o), SplitName::kTrain, false, 3);
   EXPECT_EQ(s.reference.size(), 10);
   EXPECT_EQ(column(s.reference.positions, 0)[5], 10);
   EXPECT_EQ(column(s.reference.seq_bounds, 0)[5], 5);
@@ -87,7 +93,7 @@ TEST(SplitRanges, ARangeOutsideTheTraversalNamesItself) {
   Dataset data{numbered(20), numbered(20)};
   DataOptions o = files_options();
   o.splits.test = {{0, 5, 10, 25}, {0, 5}};
-  const std::string e = error_of([&] { select_split(data, o, "test", false, 3); });
+  const std::string e = error_of([&] { select_split(with(data, o), SplitName::kTest, false, 3); });
   EXPECT_TRUE(contains(e, "data.splits.test.reference: [10, 25) is outside"));
 }
 
@@ -95,7 +101,7 @@ TEST(SplitRanges, TooShortRangesHaveNoWindow) {
   Dataset data{numbered(20), numbered(20)};
   DataOptions o = files_options();
   o.splits.val = {{0, 2, 10, 12}, {0, 5}};  // 4 frames, but no range holds 3
-  const std::string e = error_of([&] { select_split(data, o, "val", false, 3); });
+  const std::string e = error_of([&] { select_split(with(data, o), SplitName::kVal, false, 3); });
   EXPECT_TRUE(contains(e, "sequence length 3"));
 }
 

@@ -7,7 +7,8 @@
 #include <filesystem>
 #include <unistd.h>
 
-#include "seqmatchnet/config/experiment.h"
+#include "seqmatchnet/experiment/experiment_options.h"
+#include "seqmatchnet/runtime/device.h"
 #include "seqmatchnet/train/trainer.h"
 
 namespace seqmatchnet {
@@ -29,7 +30,6 @@ TEST(Nordland, TrainedBeatsRawDescriptorsAtL5) {
   configure_threads(0);
   TrainerInputs in;
   in.data = &data;
-  in.data_options = o.data;
   in.model = o.model;
   in.train = o.train;
   in.eval = o.eval;

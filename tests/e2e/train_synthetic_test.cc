@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/train/trainer.h"
 
 namespace seqmatchnet {
@@ -16,21 +17,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
+DataOptions small_route() {
+  DataOptions d;
+  d.source = DataSource::kSynthetic;
+  d.synthetic.seed = 7;
+  d.synthetic.reference_frames = 2000;
+  d.synthetic.dim = 64;
+  d.splits.train = {{0, 1400}, {0, 1400}};
+  d.splits.test = {{1400, 2000}, {1400, 1990}};
+  d.radius.eval = 4;
+  d.radius.train_positive = 4;
+  d.radius.train_negative = 20;
+  return d;
+}
+
 TrainerInputs small_route_inputs(const Dataset& data, const std::string& dir) {
   TrainerInputs in;
   in.data = &data;
-  in.data_options.source = "synthetic";
-  in.data_options.synthetic.seed = 7;
-  in.data_options.synthetic.reference_frames = 2000;
-  in.data_options.synthetic.dim = 64;
-  in.data_options.splits.train = {{0, 1400}, {0, 1400}};
-  in.data_options.splits.test = {{1400, 2000}, {1400, 1990}};
-  in.data_options.radius.eval = 4;
-  in.data_options.radius.train_positive = 4;
-  in.data_options.radius.train_negative = 20;
   in.train.seq_len = 5;
   in.train.epochs = 3;
-  in.train.optimizer = "adam";
+  in.train.optimizer = OptimizerKind::kAdam;
   in.train.lr = 0.0005;
   in.train.weight_decay = 0;
   in.eval.seq_len = 5;
@@ -51,7 +57,7 @@ struct TrainSynthetic : ::testing::Test {
 // Margin stated in the spirit: at L = 5 on this fixed seed, the trained transform must
 // lift test Recall@1 by at least 0.10 over the raw descriptors.
 TEST_F(TrainSynthetic, SeqMatchTrainingBeatsRawDescriptorsAtL5) {
-  DataOptions options = small_route_inputs(Dataset{}, "").data_options;
+  DataOptions options = small_route();
   const Dataset data = load_dataset(options);
   const TrainerInputs in = small_route_inputs(data, (root / "run").string());
   const TrainReport report = train_model(in);
@@ -70,7 +76,7 @@ TEST_F(TrainSynthetic, SeqMatchTrainingBeatsRawDescriptorsAtL5) {
 }
 
 TEST_F(TrainSynthetic, ResumeEqualsUninterruptedRun) {
-  DataOptions options = small_route_inputs(Dataset{}, "").data_options;
+  DataOptions options = small_route();
   options.synthetic.reference_frames = 600;
   options.synthetic.dim = 16;
   options.splits.train = {{0, 400}, {0, 400}};
@@ -78,7 +84,6 @@ TEST_F(TrainSynthetic, ResumeEqualsUninterruptedRun) {
   const Dataset data = load_dataset(options);
 
   TrainerInputs full = small_route_inputs(data, (root / "full").string());
-  full.data_options = options;
   full.train.cache_refresh = 150;  // several refreshes per epoch
   full.train.epochs = 3;
   train_model(full);
@@ -101,6 +106,52 @@ TEST_F(TrainSynthetic, ResumeEqualsUninterruptedRun) {
   EXPECT_TRUE(torch::allclose(a.model->linear()->bias, b.model->linear()->bias, 1e-5, 1e-6));
   // And training moved the weights away from the identity start.
   EXPECT_GT((a.model->linear()->weight - torch::eye(16)).abs().max().item<double>(), 1e-3);
+}
+
+// A stop request (what SIGTERM sets) before every run: each run trains one step, saves its
+// position inside the epoch and returns; resuming over and over must end with the weights,
+// history and best epoch of one uninterrupted run.
+TEST_F(TrainSynthetic, InterruptedAfterEveryStepAndResumedEqualsUninterruptedRun) {
+  DataOptions options = small_route();
+  options.synthetic.reference_frames = 300;
+  options.synthetic.dim = 8;
+  options.splits.train = {{0, 200}, {0, 200}};
+  options.splits.val = {{200, 300}, {200, 290}};
+  options.splits.test = {};
+  const Dataset data = load_dataset(options);
+  TrainerInputs full = small_route_inputs(data, (root / "full").string());
+  full.train.epochs = 2;
+  full.train.batch_size = 64;
+  full.train.cache_refresh = 90;  // chunks of 90 queries: several chunks, several steps each
+  full.train.negative_pool = 100;
+  const TrainReport uninterrupted = train_model(full);
+
+  TrainerInputs piecewise = full;
+  piecewise.run_dir = (root / "piecewise").string();
+  int runs = 0, mid_epoch_checkpoints = 0;
+  TrainReport last;
+  for (; runs < 200; ++runs) {
+    request_stop();
+    last = train_model(piecewise);
+    clear_stop_request();
+    piecewise.resume = true;
+    if (!last.interrupted) break;
+    if (load_checkpoint((root / "piecewise/checkpoints/last.pt").string()).state.mid_epoch()) ++mid_epoch_checkpoints;
+  }
+  ASSERT_FALSE(last.interrupted);
+  EXPECT_GT(mid_epoch_checkpoints, 4) << "the stops should land inside epochs";
+  EXPECT_EQ(last.best_epoch, uninterrupted.best_epoch);
+  ASSERT_EQ(last.history.size(), uninterrupted.history.size());
+  for (size_t e = 0; e < last.history.size(); ++e) {
+    EXPECT_DOUBLE_EQ(last.history[e]["loss"].get<double>(), uninterrupted.history[e]["loss"].get<double>()) << e;
+    EXPECT_EQ(last.history[e]["triplets"], uninterrupted.history[e]["triplets"]) << e;
+  }
+  LoadedCheckpoint a = load_checkpoint((root / "full/checkpoints/last.pt").string());
+  LoadedCheckpoint b = load_checkpoint((root / "piecewise/checkpoints/last.pt").string());
+  EXPECT_TRUE(torch::allclose(a.model->linear()->weight, b.model->linear()->weight, 1e-6, 1e-7));
+  EXPECT_TRUE(torch::allclose(a.model->linear()->bias, b.model->linear()->bias, 1e-6, 1e-7));
+  EXPECT_FALSE(b.state.mid_epoch());
+  EXPECT_DOUBLE_EQ(last.val->at(1), uninterrupted.val->at(1));
 }
 
 }  // namespace

@@ -72,7 +72,7 @@ double chord(double degrees) { return 2 * std::sin(degrees * kPi / 360); }
 // c1 = c3 d90; sequence distances: c5 (d40 + 2 d30)/3 < c3 (d90 + d40)/3 < c1 < c4 < c2.
 SplitData hand_made_split() {
   SplitData s;
-  s.name = "test";
+  s.name = SplitName::kTest;
   s.reference = angles_traversal("reference", {60, 90, 0, 90, 40, 30, 30}, {0, 1, 2, 3, 4, 5, 6});
   s.query = angles_traversal("query", {0, 0, 0}, {0, 1, 2});
   return s;
@@ -149,7 +149,7 @@ class FiguresTest : public test::TempFolderTest {
     options.synthetic.reference_frames = 800;
     options.synthetic.dim = 32;
     const Dataset data = load_dataset(options);
-    return *select_split(data, options, "test", /*whole_if_unset=*/true, 5);
+    return *select_split(data, SplitName::kTest, /*whole_if_unset=*/true, 5);
   }
 };
 
@@ -250,7 +250,7 @@ class FiguresCommand : public test::TempFolderTest {
     state.seq_len = 5;
     torch::manual_seed(1);
     TransformOptions random;
-    random.init = "random";
+    random.init = TransformInit::kRandom;
     save_checkpoint(path("model.pt"), make_transform(random, 16), nullptr, state);
   }
 

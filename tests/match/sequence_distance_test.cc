@@ -118,6 +118,33 @@ TEST(SequenceMatrix, ColumnSubsetEqualsFullMatrixColumns) {
   EXPECT_TRUE(torch::allclose(subset, full.index_select(1, cols), 1e-5, 1e-6));
 }
 
+// Mining may aggregate by conv2d (match.aggregation: conv2d): the same columns, with sequence
+// bounds (windows shifted inward, reference frames without a window at +inf).
+TEST(SequenceMatrix, ColumnSubsetByConv2dEqualsShiftedSums) {
+  const int64_t L = 4, n = 37, m = 23;
+  const torch::Tensor r = random_unit_rows(n, 8, 15), q = random_unit_rows(m, 8, 16);
+  torch::Tensor rb = torch::empty({n, 2}, torch::kLong);
+  for (int64_t i = 0; i < n; ++i) {  // sequences [0, 20), [20, 22) (too short: no window), [22, 37)
+    rb[i][0] = i < 20 ? 0 : i < 22 ? 20 : 22;
+    rb[i][1] = i < 20 ? 20 : i < 22 ? 22 : 37;
+  }
+  const torch::Tensor rs = window_starts(rb, L), qs = window_starts(one_sequence(m), L);
+  const torch::Tensor cols = qs.index_select(0, torch::tensor(std::vector<int64_t>{0, 22, 11, 11, 3}));
+  const torch::Tensor shifted = sequence_distance_columns(r, q, rs, cols, L, Aggregation::kShiftedDiagonal);
+  const torch::Tensor conv = sequence_distance_columns(r, q, rs, cols, L, Aggregation::kConv2d);
+  ASSERT_EQ(conv.sizes(), shifted.sizes());
+  EXPECT_TRUE(std::isinf(conv[20][0].item<float>()));
+  EXPECT_TRUE(torch::equal(torch::isinf(conv), torch::isinf(shifted)));
+  const torch::Tensor finite = ~torch::isinf(shifted);
+  EXPECT_TRUE(torch::allclose(conv.masked_select(finite), shifted.masked_select(finite), 1e-5, 1e-6));
+  SequenceMatrixOptions by_conv;
+  by_conv.aggregation = Aggregation::kConv2d;
+  const torch::Tensor full = sequence_distance_matrix(r, q, rs, qs, L, by_conv);
+  EXPECT_TRUE(torch::allclose(conv.masked_select(finite),
+                              full.index_select(1, torch::tensor(std::vector<int64_t>{0, 22, 11, 11, 3})).masked_select(finite),
+                              1e-5, 1e-6));
+}
+
 // Issue 4's memory target: the blocked computation holds its output plus one block of columns
 // and the block's temporaries, far from a second N x M matrix.
 TEST(SequenceMatrix, PeakTensorMemoryStaysWithinOneAndAHalfOutputs) {

@@ -11,33 +11,21 @@
 #include <string>
 #include <vector>
 
-#include "seqmatchnet/config/experiment.h"
+#include "seqmatchnet/experiment/experiment_options.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/match/retrieval.h"
 #include "seqmatchnet/match/sequence_distance.h"
 #include "seqmatchnet/model/transform.h"
+#include "tests/support/tensor_helpers.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace shortlist_test {
 
-torch::Tensor unit_rows(int64_t n, int64_t d, int64_t seed) {
-  torch::manual_seed(seed);
-  return l2_normalise(torch::randn({n, d}));
-}
-
-// [N, 2] bounds of consecutive sequences of the given lengths.
-torch::Tensor bounds_of(const std::vector<int64_t>& lengths) {
-  std::vector<int64_t> flat;
-  int64_t begin = 0;
-  for (int64_t len : lengths) {
-    for (int64_t i = 0; i < len; ++i) flat.insert(flat.end(), {begin, begin + len});
-    begin += len;
-  }
-  return torch::tensor(flat, torch::kInt64).view({begin, 2});
-}
+using test::bounds_of;
+using test::unit_rows;
 
 // A hand-made map: reference sequences [0,15), [15,17) (shorter than L: no window), [17,40);
 // query sequences [0,12), [12,30); unrelated random unit descriptors, so ranks are arbitrary and
@@ -107,14 +95,14 @@ TEST(Shortlist, QueriesWithoutAWindowArePadding) {
 
 // ---- the simulated route: shortlist against exhaustive Recall@1 --------------------------------
 
-class SimulatedRoute : public ::testing::TestWithParam<std::string> {
+class SimulatedRoute : public ::testing::TestWithParam<ShortlistIndex> {
  protected:
   static void SetUpTestSuite() {
     DataOptions d;
     d.synthetic.reference_frames = 3000;
     d.synthetic.dim = 128;
     const Dataset data = load_dataset(d);
-    split_ = new SplitData{"test", data.reference, data.query};
+    split_ = new SplitData{SplitName::kTest, data.reference, data.query};
     exhaustive_ = new RecallReport(evaluate(nullptr, *split_, EvalOptions{}, kRadius, torch::kCPU));
   }
   static void TearDownTestSuite() {
@@ -136,10 +124,11 @@ TEST_P(SimulatedRoute, ShortlistLosesAtMostOneHundredthOfRecallAt1AtTheDefaults)
   EXPECT_EQ(shortlist.num_queries, exhaustive_->num_queries);
   EXPECT_GT(exhaustive_->at(1), 0.4);  // sequence matching works here at all
   EXPECT_GE(shortlist.at(1), exhaustive_->at(1) - 0.01)
-      << GetParam() << ": shortlist " << shortlist.summary() << " vs exhaustive " << exhaustive_->summary();
+      << choice_name(GetParam()) << ": shortlist " << shortlist.summary() << " vs exhaustive " << exhaustive_->summary();
 }
 
-INSTANTIATE_TEST_SUITE_P(Indexes, SimulatedRoute, ::testing::Values("flat", "ivf", "hnsw"));
+INSTANTIATE_TEST_SUITE_P(Indexes, SimulatedRoute,
+                         ::testing::Values(ShortlistIndex::kFlat, ShortlistIndex::kIvf, ShortlistIndex::kHnsw));
 
 // ---- options ----------------------------------------------------------------------------------
 
@@ -151,7 +140,6 @@ TEST(ShortlistOptions, DefaultsAreValidAndBadValuesNameTheirKey) {
     const std::string message = test::error_of([&] { o.check("eval.shortlist"); });
     EXPECT_TRUE(test::contains(message, "eval.shortlist." + key + ": expected"));
   };
-  rejected("index", [](ShortlistOptions& o) { o.index = "annoy"; });
   rejected("k", [](ShortlistOptions& o) { o.k = 0; });
   rejected("nlist", [](ShortlistOptions& o) { o.nlist = -1; });
   rejected("nprobe", [](ShortlistOptions& o) { o.nprobe = -1; });
@@ -159,11 +147,11 @@ TEST(ShortlistOptions, DefaultsAreValidAndBadValuesNameTheirKey) {
   rejected("ef_search", [](ShortlistOptions& o) { o.ef_search = 0; });
   // The retrieval itself refuses bad options before building anything.
   ShortlistOptions bad;
-  bad.index = "lsh";
+  bad.k = 0;
   const Case c;
   EXPECT_TRUE(test::contains(
       test::error_of([&] { shortlist_retrieve(c.ref, c.qry, c.ref_bounds, c.qry_bounds, Case::L, bad); }),
-      "eval.shortlist.index: expected flat, ivf or hnsw, got 'lsh'"));
+      "eval.shortlist.k: expected K >= 1"));
 }
 
 TEST(ShortlistOptions, KMustCoverTheLargestRecallAtOnlyWhenEnabled) {
@@ -186,14 +174,14 @@ TEST_F(ShortlistConfig, YamlAndSetReachTheSectionAndUnknownKeysAreErrors) {
   const std::string path = write_file("exp.yaml", "eval:\n  shortlist:\n    index: hnsw\n    ef_search: 200\n");
   const ExperimentOptions o = load_experiment(path, {"eval.shortlist.enabled=true"});
   EXPECT_TRUE(o.eval.shortlist.enabled);
-  EXPECT_EQ(o.eval.shortlist.index, "hnsw");
+  EXPECT_EQ(o.eval.shortlist.index, ShortlistIndex::kHnsw);
   EXPECT_EQ(o.eval.shortlist.ef_search, 200);
   EXPECT_EQ(o.eval.shortlist.k, 100);
   EXPECT_NE(resolved_config_yaml(o).find("shortlist"), std::string::npos);
   EXPECT_TRUE(test::contains(test::error_of([&] { load_experiment(path, {"eval.shortlist.top=5"}); }),
                              "eval.shortlist"));
   EXPECT_TRUE(test::contains(test::error_of([&] { load_experiment(path, {"eval.shortlist.index=ivfpq"}); }),
-                             "eval.shortlist.index"));
+                             "eval.shortlist.index: expected flat, ivf or hnsw, got 'ivfpq'"));
 }
 
 }  // namespace shortlist_test

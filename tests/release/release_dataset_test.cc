@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "seqmatchnet/config/experiment.h"
+#include "seqmatchnet/experiment/experiment_options.h"
 #include "seqmatchnet/data/npy.h"
 #include "tests/support/release_data.h"
 #include "tests/support/test_support.h"
@@ -46,7 +46,7 @@ class ReleaseDataset : public test::TempFolderTest {
 
   DataOptions options(const std::string& dataset) const {
     DataOptions o;
-    o.source = "seqnet-release";
+    o.source = DataSource::kSeqnetRelease;
     o.seqnet_release.root = dir().string();
     o.seqnet_release.dataset = dataset;
     return o;
@@ -63,8 +63,8 @@ double position(const Traversal& t, int64_t frame, int64_t dim = 0) { return t.p
 TEST_F(ReleaseDataset, NordlandSplitsRadiiAndPositions) {
   write_descriptors("nordland-clean-summer.npy", 27592);
   write_descriptors("nordland-clean-winter.npy", 27592);
-  DataOptions o = options("nordland-sw");
-  const Dataset data = load_dataset(o);
+  const Dataset data = load_dataset(options("nordland-sw"));
+  const DataOptions& o = data.options;
   EXPECT_EQ(data.reference.size(), 27592);
   EXPECT_EQ(data.query.size(), 27592);
   EXPECT_EQ(data.reference.dim(), 8);
@@ -79,15 +79,15 @@ TEST_F(ReleaseDataset, NordlandSplitsRadiiAndPositions) {
   EXPECT_EQ(position(data.query, 15100), 15100);
   EXPECT_EQ(position(data.query, 21199), 21199);
   EXPECT_TRUE(std::isnan(position(data.reference, 15050)));  // between splits: the release gives no position
-  const SplitData test = *select_split(data, o, "test", false, 5);
+  const SplitData test = *select_split(data, SplitName::kTest, false, 5);
   EXPECT_EQ(test.reference.size(), 3000);
   EXPECT_EQ(position(test.query, 0), 15100);
 }
 
 TEST_F(ReleaseDataset, OxfordTrainIsTwoRangesWithABoundAtTheGap) {
   write_oxford();
-  DataOptions o = options("oxford-v1.0");
-  const Dataset data = load_dataset(o);
+  const Dataset data = load_dataset(options("oxford-v1.0"));
+  const DataOptions& o = data.options;
   EXPECT_EQ(data.reference.size(), 4599);
   EXPECT_EQ(data.query.size(), 4550);
   ASSERT_EQ(o.splits.train.reference.size(), 4u);  // two ranges
@@ -100,7 +100,7 @@ TEST_F(ReleaseDataset, OxfordTrainIsTwoRangesWithABoundAtTheGap) {
   EXPECT_DOUBLE_EQ(o.radius.train_positive, 5);
   EXPECT_DOUBLE_EQ(o.radius.train_negative, 20);
 
-  const SplitData train = *select_split(data, o, "train", false, 5);
+  const SplitData train = *select_split(data, SplitName::kTrain, false, 5);
   EXPECT_EQ(train.reference.size(), 2981);
   EXPECT_EQ(train.query.size(), 2931);
   const int64_t gap = o.splits.train.reference[1];  // frames of the first range
@@ -116,16 +116,17 @@ TEST_F(ReleaseDataset, EvalRadiusOverridesThePapers) {
   write_oxford();
   DataOptions o = options("oxford-pnv");
   o.seqnet_release.eval_radius = 25;
-  load_dataset(o);
-  EXPECT_DOUBLE_EQ(o.radius.eval, 25);
-  EXPECT_EQ(o.splits.test.reference.size(), 22u);  // 11 ranges
+  const DataOptions resolved = load_dataset(o).options;
+  EXPECT_DOUBLE_EQ(resolved.radius.eval, 25);
+  EXPECT_EQ(resolved.splits.test.reference.size(), 22u);  // 11 ranges
+  EXPECT_TRUE(o.splits.test.reference.empty());  // the input is not changed
 }
 
 TEST_F(ReleaseDataset, MslsWholeCityWithSequenceBounds) {
   write_descriptors("msls_amman_database.npy", 953);
   write_descriptors("msls_amman_query.npy", 835);
-  DataOptions o = options("msls-amman");
-  const Dataset data = load_dataset(o);
+  const Dataset data = load_dataset(options("msls-amman"));
+  const DataOptions& o = data.options;
   EXPECT_EQ(o.splits.train.reference, (std::vector<int64_t>{0, 953}));
   EXPECT_EQ(o.splits.test.query, (std::vector<int64_t>{0, 835}));
   EXPECT_DOUBLE_EQ(o.radius.eval, 20);
@@ -140,15 +141,14 @@ TEST_F(ReleaseDataset, MslsWholeCityWithSequenceBounds) {
 TEST_F(ReleaseDataset, ResolvedConfigReloadsToTheSameSplits) {
   write_oxford();
   ExperimentOptions e;
-  e.data = options("oxford-v1.0");
-  load_dataset(e.data);
+  e.data = load_dataset(options("oxford-v1.0")).options;
   const std::string yaml = write_file("config.yaml", resolved_config_yaml(e));
   ExperimentOptions again = load_experiment(yaml, {});
   const SplitsOptions before = again.data.splits;
   EXPECT_EQ(before.train.reference, e.data.splits.train.reference);
-  load_dataset(again.data);
-  EXPECT_EQ(again.data.splits.train.query, e.data.splits.train.query);
-  EXPECT_DOUBLE_EQ(again.data.radius.train_positive, 5);
+  const DataOptions reloaded = load_dataset(again.data).options;
+  EXPECT_EQ(reloaded.splits.train.query, e.data.splits.train.query);
+  EXPECT_DOUBLE_EQ(reloaded.radius.train_positive, 5);
 }
 
 TEST_F(ReleaseDataset, MissingDescriptorFileSaysWhereToGetIt) {
@@ -177,8 +177,8 @@ TEST_F(ReleaseDataset, BadOptionsNameTheirKey) {
   r.seqnet_release.root = "";
   EXPECT_TRUE(contains(error_of([&] { load_dataset(r); }), "data.seqnet_release.root"));
   DataOptions s = options("nordland-sw");
-  s.source = "release";
-  EXPECT_TRUE(contains(error_of([&] { load_dataset(s); }), "seqnet-release"));
+  s.seqnet_release.descriptors = "";
+  EXPECT_TRUE(contains(error_of([&] { load_dataset(s); }), "data.seqnet_release.descriptors"));
 }
 
 // The example configs parse, name a known dataset and keep the release's training defaults.
@@ -187,10 +187,10 @@ TEST(ReleaseConfigs, ExampleConfigsLoad) {
     SCOPED_TRACE(name);
     const ExperimentOptions o =
         load_experiment(std::string(SEQMATCHNET_SOURCE_DIR) + "/configs/release/" + name + ".yaml", {});
-    EXPECT_EQ(o.data.source, "seqnet-release");
+    EXPECT_EQ(o.data.source, DataSource::kSeqnetRelease);
     EXPECT_EQ(o.data.seqnet_release.dataset, name);
     EXPECT_EQ(o.data.seqnet_release.root, "../shared/data/seqnet-release");
-    EXPECT_EQ(o.train.optimizer, "sgd");
+    EXPECT_EQ(o.train.optimizer, OptimizerKind::kSgd);
     EXPECT_DOUBLE_EQ(o.train.lr, 0.001);
   }
 }

@@ -24,10 +24,10 @@ TEST(TripletLoss, MatchesHandComputation) {
   // d(a,n1) = (2 + sqrt 2)/2. Margin 0.5.
   const double dap = std::sqrt(0.8) / 2, dan0 = std::sqrt(2.0) / 2, dan1 = (2 + std::sqrt(2.0)) / 2;
   const double expected = (std::max(dap - dan0 + 0.5, 0.0) + std::max(dap - dan1 + 0.5, 0.0)) / 2;
-  EXPECT_NEAR(triplet_margin_loss(a, p, n, pair, "seqmatch", 0.5).item<double>(), expected, 1e-5);
+  EXPECT_NEAR(triplet_margin_loss(a, p, n, pair, TripletMetric::kSeqMatch, 0.5).item<double>(), expected, 1e-5);
   // Single: centre frame only (index L/2 = 1): d(a,p) = 0, d(a,n0) = 0, d(a,n1) = sqrt 2.
   const double expected_single = (0.5 + std::max(0.0 - std::sqrt(2.0) + 0.5, 0.0)) / 2;
-  EXPECT_NEAR(triplet_margin_loss(a, p, n, pair, "single", 0.5).item<double>(), expected_single, 1e-5);
+  EXPECT_NEAR(triplet_margin_loss(a, p, n, pair, TripletMetric::kSingle, 0.5).item<double>(), expected_single, 1e-5);
 }
 
 Traversal line_traversal(int64_t n, int64_t d, int64_t seed) {
@@ -48,7 +48,7 @@ TEST(TripletLoss, GradientMatchesFiniteDifferences) {
   SeqMatchTransform model(6, 4);
   model->to(torch::kFloat64);
   const double margin = 2.0;  // large, so every pair is active and the loss is smooth here
-  for (const std::string metric : {"seqmatch", "single"}) {
+  for (const TripletMetric metric : {TripletMetric::kSeqMatch, TripletMetric::kSingle}) {
     model->zero_grad();
     const torch::Tensor loss = batch_loss(model, set, batch, metric, margin, torch::kCPU);
     loss.backward();

@@ -43,7 +43,7 @@ TEST(TrainingSet, DropsQueriesWhoseWindowCrossesABoundAndListsPositives) {
   }
 }
 
-class MiningTest : public ::testing::TestWithParam<std::string> {};
+class MiningTest : public ::testing::TestWithParam<TripletMetric> {};
 
 TEST_P(MiningTest, OnlyViolatingFarNegativesNearestPositive) {
   const Traversal ref = line(200, 8, 3), qry = line(200, 8, 4);
@@ -124,7 +124,7 @@ TEST(Mining, CacheRoundTrip) {
   EXPECT_TRUE(torch::equal(restored.export_cache(), miner.export_cache()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Metrics, MiningTest, ::testing::Values("single", "seqmatch"));
+INSTANTIATE_TEST_SUITE_P(Metrics, MiningTest, ::testing::Values(TripletMetric::kSingle, TripletMetric::kSeqMatch));
 
 TEST(Mining, SequenceMetricMatchesEq3OnWindows) {
   const Traversal ref = line(40, 6, 7), qry = line(40, 6, 8);
@@ -149,7 +149,7 @@ TEST(Mining, SequenceMetricMatchesEq3OnWindows) {
 // embedding every frame, for both metrics.
 TEST(Mining, RefreshEqualsEmbeddingEveryFrame) {
   const Traversal ref = line(60, 6, 7), qry = line(60, 6, 8);
-  for (const char* metric : {"seqmatch", "single"}) {
+  for (const TripletMetric metric : {TripletMetric::kSeqMatch, TripletMetric::kSingle}) {
     TrainOptions o;
     o.seq_len = 3;
     o.mining = metric;
@@ -158,11 +158,11 @@ TEST(Mining, RefreshEqualsEmbeddingEveryFrame) {
     const std::vector<int64_t> chunk = {2, 11, 30};
     torch::manual_seed(5);
     TransformOptions random_init;
-    random_init.init = "random";
+    random_init.init = TransformInit::kRandom;
     SeqMatchTransform model = make_transform(random_init, 6);
     const torch::Tensor full = miner.mining_distances(chunk, embed_frames(model, ref.descriptors, torch::kCPU),
                                                       embed_frames(model, qry.descriptors, torch::kCPU));
-    EXPECT_TRUE(torch::allclose(miner.refresh(model, chunk, torch::kCPU), full, 1e-5, 1e-6)) << metric;
+    EXPECT_TRUE(torch::allclose(miner.refresh(model, chunk, torch::kCPU), full, 1e-5, 1e-6)) << choice_name(metric);
   }
 }
 

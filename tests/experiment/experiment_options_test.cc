@@ -1,7 +1,8 @@
 // load_experiment, resolved_config_yaml and every section's check(): the experiment file as a
 // whole.
 
-#include "seqmatchnet/config/experiment.h"
+#include "seqmatchnet/experiment/experiment_options.h"
+#include "seqmatchnet/runtime/device.h"
 
 #include <gtest/gtest.h>
 
@@ -32,7 +33,7 @@ TEST_F(ExperimentTest, EmptyFileGivesTheDefaults) {
   EXPECT_EQ(o.name, "experiment");
   EXPECT_EQ(o.seed, 123);
   EXPECT_EQ(o.device, "cpu");
-  EXPECT_EQ(o.data.source, "synthetic");
+  EXPECT_EQ(o.data.source, DataSource::kSynthetic);
   EXPECT_EQ(o.train.epochs, defaults.train.epochs);
   EXPECT_EQ(o.eval.recall_at, defaults.eval.recall_at);
   EXPECT_EQ(resolved_config_yaml(o), resolved_config_yaml(defaults));
@@ -60,7 +61,7 @@ TEST_F(ExperimentTest, FileValuesAndOverrides) {
   EXPECT_EQ(o.data.synthetic.dim, 32);
   EXPECT_DOUBLE_EQ(o.train.lr, 0.01);
   EXPECT_EQ(o.train.epochs, 7);
-  EXPECT_EQ(o.train.optimizer, "adam");
+  EXPECT_EQ(o.train.optimizer, OptimizerKind::kAdam);
   EXPECT_EQ(o.model.out_dim, 16);
   EXPECT_EQ(o.eval.seq_len, 4);
   EXPECT_EQ(o.eval.recall_at, (std::vector<int64_t>{1, 2, 3}));
@@ -131,7 +132,7 @@ TEST_F(ExperimentTest, ResolvedNonDefaultsReloadToTheSameValues) {
   o.name = "round trip";
   o.seed = 0;
   o.threads = 2;
-  o.data.source = "files";
+  o.data.source = DataSource::kFiles;
   o.data.reference = {"ref.h5:/desc", "ref_pos.csv", "ref_bounds.npy"};
   o.data.query = {"q.npy", "q_pos.npy", ""};
   o.data.splits.train = {{0, 100}, {0, 90}};
@@ -140,11 +141,11 @@ TEST_F(ExperimentTest, ResolvedNonDefaultsReloadToTheSameValues) {
   o.data.radius.train_positive = 7.25;
   o.data.radius.train_negative = 1e3;
   o.data.synthetic.noise = 1.0 / 3.0;
-  o.model.init = "random";
+  o.model.init = TransformInit::kRandom;
   o.model.out_dim = 64;
   o.train.lr = 1e-4;
   o.train.momentum = 0.0;
-  o.train.loss = "single";
+  o.train.loss = TripletMetric::kSingle;
   o.eval.recall_at = {1, 10};
   o.eval.radii = {};
   o.check();
@@ -154,7 +155,7 @@ TEST_F(ExperimentTest, ResolvedNonDefaultsReloadToTheSameValues) {
   EXPECT_EQ(back.name, o.name);
   EXPECT_EQ(back.seed, 0);
   EXPECT_EQ(back.threads, 2);
-  EXPECT_EQ(back.data.source, "files");
+  EXPECT_EQ(back.data.source, DataSource::kFiles);
   EXPECT_EQ(back.data.reference.descriptors, "ref.h5:/desc");
   EXPECT_EQ(back.data.reference.positions, "ref_pos.csv");
   EXPECT_EQ(back.data.reference.seq_bounds, "ref_bounds.npy");
@@ -165,11 +166,11 @@ TEST_F(ExperimentTest, ResolvedNonDefaultsReloadToTheSameValues) {
   EXPECT_EQ(back.data.radius.eval, 0.1);
   EXPECT_EQ(back.data.radius.train_positive, 7.25);
   EXPECT_EQ(back.data.synthetic.noise, 1.0 / 3.0);  // exact
-  EXPECT_EQ(back.model.init, "random");
+  EXPECT_EQ(back.model.init, TransformInit::kRandom);
   EXPECT_EQ(back.model.out_dim, 64);
   EXPECT_EQ(back.train.lr, 1e-4);
   EXPECT_EQ(back.train.momentum, 0.0);
-  EXPECT_EQ(back.train.loss, "single");
+  EXPECT_EQ(back.train.loss, TripletMetric::kSingle);
   EXPECT_EQ(back.eval.recall_at, (std::vector<int64_t>{1, 10}));
   EXPECT_TRUE(back.eval.radii.empty());
   EXPECT_EQ(resolved_config_yaml(back), text);
@@ -218,11 +219,10 @@ TEST(ExperimentCheckTest, TopLevelRejectsBadValues) {
 
 TEST(ExperimentCheckTest, DataRejectsBadValues) {
   expect_rejected({
-      {"data.source", [](ExperimentOptions& o) { o.data.source = "file"; }},
-      {"data.reference.descriptors", [](ExperimentOptions& o) { o.data.source = "files"; }},
+      {"data.reference.descriptors", [](ExperimentOptions& o) { o.data.source = DataSource::kFiles; }},
       {"data.query.positions",
        [](ExperimentOptions& o) {
-         o.data.source = "files";
+         o.data.source = DataSource::kFiles;
          o.data.reference = {"r.npy", "rp.npy", ""};
          o.data.query = {"q.npy", "", ""};
        }},
@@ -251,7 +251,7 @@ TEST(ExperimentCheckTest, SyntheticRejectsBadValues) {
 
 TEST(ExperimentCheckTest, SyntheticIsNotCheckedForFilesSource) {
   EXPECT_EQ(check_error([](ExperimentOptions& o) {
-              o.data.source = "files";
+              o.data.source = DataSource::kFiles;
               o.data.reference = {"r.npy", "rp.npy", ""};
               o.data.query = {"q.npy", "qp.npy", ""};
               o.data.synthetic.dim = 0;  // unused
@@ -262,15 +262,12 @@ TEST(ExperimentCheckTest, SyntheticIsNotCheckedForFilesSource) {
 TEST(ExperimentCheckTest, ModelRejectsBadValues) {
   expect_rejected({
       {"model.out_dim", [](ExperimentOptions& o) { o.model.out_dim = -1; }},
-      {"model.init", [](ExperimentOptions& o) { o.model.init = "zeros"; }},
   });
 }
 
 TEST(ExperimentCheckTest, TrainRejectsBadValues) {
   expect_rejected({
       {"train.seq_len", [](ExperimentOptions& o) { o.train.seq_len = 0; }},
-      {"train.loss", [](ExperimentOptions& o) { o.train.loss = "triplet"; }},
-      {"train.mining", [](ExperimentOptions& o) { o.train.mining = "hard"; }},
       {"train.margin", [](ExperimentOptions& o) { o.train.margin = 0; }},
       {"train.epochs", [](ExperimentOptions& o) { o.train.epochs = 0; }},
       {"train.batch_size", [](ExperimentOptions& o) { o.train.batch_size = 0; }},
@@ -278,7 +275,6 @@ TEST(ExperimentCheckTest, TrainRejectsBadValues) {
       {"train.negative_pool", [](ExperimentOptions& o) { o.train.negative_pool = 0; }},
       {"train.hard_candidates", [](ExperimentOptions& o) { o.train.hard_candidates = o.train.negatives - 1; }},
       {"train.cache_refresh", [](ExperimentOptions& o) { o.train.cache_refresh = 0; }},
-      {"train.optimizer", [](ExperimentOptions& o) { o.train.optimizer = "rmsprop"; }},
       {"train.lr", [](ExperimentOptions& o) { o.train.lr = -1; }},
       {"train.momentum", [](ExperimentOptions& o) { o.train.momentum = 1.0; }},
       {"train.weight_decay", [](ExperimentOptions& o) { o.train.weight_decay = -0.5; }},
@@ -299,9 +295,32 @@ TEST(ExperimentCheckTest, EvalRejectsBadValues) {
 }
 
 TEST(ExperimentCheckTest, MessagesShowTheBadValue) {
-  EXPECT_NE(check_error([](ExperimentOptions& o) { o.train.loss = "triplet"; }).find("'triplet'"), std::string::npos);
   EXPECT_NE(check_error([](ExperimentOptions& o) { o.data.synthetic.dim = 0; }).find("got 0"), std::string::npos);
   EXPECT_NE(check_error([](ExperimentOptions& o) { o.eval.seq_len = -3; }).find("got -3"), std::string::npos);
+}
+
+// ---- typed choices --------------------------------------------------------------------------
+
+// Every choice key rejects an unknown spelling with one line naming the key, the allowed values
+// and the text given (the types make a bad value impossible after reading).
+TEST_F(ExperimentTest, EveryChoiceKeyListsItsAllowedValues) {
+  const std::string path = write_file("exp.yaml", "name: choices\n");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"data.source", "synthetic, files or seqnet-release"},
+      {"model.init", "identity or random"},
+      {"match.aggregation", "shifted or conv2d"},
+      {"train.loss", "single or seqmatch"},
+      {"train.mining", "single or seqmatch"},
+      {"train.optimizer", "sgd or adam"},
+      {"eval.shortlist.index", "flat, ivf or hnsw"},
+  };
+  for (const auto& [key, allowed] : cases) {
+    EXPECT_EQ(load_error(path, {key + "=bogus"}), key + ": expected " + allowed + ", got 'bogus'");
+  }
+  const ExperimentOptions o = load_experiment(path, {"match.aggregation=conv2d", "eval.shortlist.index=ivf"});
+  EXPECT_EQ(o.match.aggregation, Aggregation::kConv2d);
+  EXPECT_EQ(o.eval.shortlist.index, ShortlistIndex::kIvf);
+  EXPECT_NE(resolved_config_yaml(o).find("aggregation: conv2d"), std::string::npos);
 }
 
 // ---- devices ----------------------------------------------------------------------------------

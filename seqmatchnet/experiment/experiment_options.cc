@@ -1,6 +1,4 @@
-#include "seqmatchnet/config/experiment.h"
-
-#include <thread>
+#include "seqmatchnet/experiment/experiment_options.h"
 
 #include "seqmatchnet/config/yaml_reader.h"
 
@@ -13,6 +11,7 @@ void ExperimentOptions::check() const {
   require(threads >= 0, "", "threads", "an integer >= 0 (0 = every core), got " + std::to_string(threads));
   data.check("data");
   model.check("model");
+  match.check("match");
   train.check("train");
   eval.check("eval");
 }
@@ -48,23 +47,6 @@ std::string resolved_config_yaml(const ExperimentOptions& options) {
   YAML::Emitter out;
   out << YamlWriter::write(options);
   return std::string(out.c_str()) + "\n";
-}
-
-torch::Device resolve_device(const std::string& device) {
-  if (device == "cpu") return torch::kCPU;
-  if (!torch::cuda::is_available()) {
-    throw UserError("device: '" + device + "' requested but no CUDA device is available (use device: cpu)");
-  }
-  try {
-    return torch::Device(device);
-  } catch (const c10::Error&) {
-    throw UserError("device: expected cpu, cuda or cuda:N, got '" + device + "'");
-  }
-}
-
-void configure_threads(int64_t threads) {
-  const int64_t n = threads > 0 ? threads : std::max<int64_t>(1, std::thread::hardware_concurrency());
-  torch::set_num_threads(static_cast<int>(n));
 }
 
 }  // namespace seqmatchnet

@@ -1,14 +1,15 @@
 #pragma once
 // An experiment file: every section's Options, read strictly from YAML plus --set overrides.
+//
+// Each section's Options struct lives beside the component it configures (data/, model/,
+// match/, train/, eval/); this layer only aggregates them, reads and writes them.
 
 #include <string>
 #include <vector>
 
-#include <torch/torch.h>
-#include <yaml-cpp/yaml.h>
-
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/eval/evaluate.h"
+#include "seqmatchnet/match/match_options.h"
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/train_options.h"
 
@@ -21,6 +22,7 @@ struct ExperimentOptions {
   int64_t threads = 0;              // LibTorch intra-op threads; 0 = every hardware core
   DataOptions data;
   TransformOptions model;
+  MatchOptions match;               // how sequence distances are aggregated (eval and mining)
   TrainOptions train;
   EvalOptions eval;
 
@@ -32,6 +34,7 @@ struct ExperimentOptions {
     v("threads", threads);
     v.section("data", data);
     v.section("model", model);
+    v.section("match", match);
     v.section("train", train);
     v.section("eval", eval);
   }
@@ -48,11 +51,5 @@ ExperimentOptions experiment_from_assignments(const std::vector<std::string>& as
 
 // The fully resolved config (defaults included) as YAML text, for the run folder's config.yaml.
 std::string resolved_config_yaml(const ExperimentOptions& options);
-
-// The torch device the options name; UserError when CUDA is asked for but not available.
-torch::Device resolve_device(const std::string& device);
-
-// Sets LibTorch's thread count (0 = hardware concurrency).
-void configure_threads(int64_t threads);
 
 }  // namespace seqmatchnet

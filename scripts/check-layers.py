@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Checks that the library's folders include only downwards (README, "Layout").
+
+Each folder of seqmatchnet/ has a layer; a file may include headers of its own folder and of
+lower layers, never of a higher layer or of another folder on the same layer. Prints every
+offending include as FILE:LINE: ... and exits 1, or prints a one-line summary and exits 0.
+Usage: scripts/check-layers.py [REPO_ROOT]
+       scripts/check-layers.py --self-test   (the checker finds planted upward and sideways includes)
+"""
+import pathlib
+import re
+import sys
+import tempfile
+
+# Lowest first. Folders on one line share a layer and do not include one another.
+LAYERS = [
+    ["common"],
+    ["config", "plot", "runtime"],
+    ["data"],
+    ["model"],
+    ["match"],
+    ["eval"],
+    ["train"],
+    ["figures", "bench"],
+    ["experiment"],
+    ["reproduce"],
+]
+RANK = {folder: rank for rank, folders in enumerate(LAYERS) for folder in folders}
+INCLUDE = re.compile(r'^\s*#\s*include\s+"seqmatchnet/([^/"]+)/')
+
+
+def check(root: pathlib.Path) -> int:
+    library = root / "seqmatchnet"
+    problems, files, includes = [], 0, 0
+    for path in sorted(library.rglob("*")):
+        if path.suffix not in (".h", ".cc"):
+            continue
+        folder = path.relative_to(library).parts[0]
+        if folder not in RANK:
+            problems.append(f"{path.relative_to(root)}: folder '{folder}' has no layer in scripts/check-layers.py")
+            continue
+        files += 1
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            match = INCLUDE.match(line)
+            if not match:
+                continue
+            includes += 1
+            target = match.group(1)
+            if target == folder:
+                continue
+            if target not in RANK:
+                problems.append(f"{path.relative_to(root)}:{number}: includes unknown folder '{target}'")
+            elif RANK[target] > RANK[folder]:
+                problems.append(f"{path.relative_to(root)}:{number}: {folder}/ includes {target}/, a higher layer")
+            elif RANK[target] == RANK[folder]:
+                problems.append(f"{path.relative_to(root)}:{number}: {folder}/ includes {target}/ of the same layer")
+    for p in problems:
+        print(p)
+    if problems:
+        print(f"{len(problems)} upward or sideways includes")
+        return 1
+    print(f"layers ok: {files} files, {includes} library includes, none upwards or sideways")
+    return 0
+
+
+def self_test() -> int:
+    with tempfile.TemporaryDirectory() as tmp:
+        root = pathlib.Path(tmp)
+        for name, text in {
+            "seqmatchnet/data/a.h": '#include "seqmatchnet/common/x.h"\n#include "seqmatchnet/data/b.h"\n',
+            "seqmatchnet/model/m.h": '#include "seqmatchnet/train/t.h"\n',   # upwards
+            "seqmatchnet/plot/p.h": '#include "seqmatchnet/config/c.h"\n',  # sideways
+        }.items():
+            (root / name).parent.mkdir(parents=True, exist_ok=True)
+            (root / name).write_text(text)
+        found = check(root)
+    print("self-test:", "caught both" if found == 1 else "MISSED the planted includes")
+    return 0 if found == 1 else 1
+
+
+def main() -> int:
+    if sys.argv[1:] == ["--self-test"]:
+        return self_test()
+    return check(pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).resolve().parent.parent))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,75 @@
+#pragma once
+// One interface over the ways of finding each query's best reference frames by sequence
+// matching:
+//
+//   exhaustive  the full [N_ref, M_query] Eq. 4 matrix (centred windows), then its top K;
+//   shortlist   FAISS top-k single-frame candidates re-ranked by exact sequence distance,
+//               never an N x M matrix (shortlist.h);
+//   online      query frames one at a time with trailing windows, as on the robot
+//               (online_localizer.h).
+//
+// Like FAISS's Index::search, one call answers a batch of queries:
+//
+//   std::unique_ptr<Retriever> r = make_retriever(options);
+//   Retrieval top = r->retrieve(reference, query, k);   // indices, distances: [M, k]
+//   nlohmann::json used = r->parameters_used();          // what was actually used
+//
+// Rows are padded with index -1 and distance +inf where fewer than k reference frames qualify
+// (the shortlist found fewer candidates, or the query frame has no window).
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "seqmatchnet/config/choice.h"
+#include "seqmatchnet/match/retrieval.h"
+#include "seqmatchnet/match/sequence_distance.h"
+#include "seqmatchnet/match/shortlist.h"
+
+namespace seqmatchnet {
+
+enum class RetrievalMode { kExhaustive, kShortlist, kOnline };
+constexpr std::array<Choice<RetrievalMode>, 3> choices(RetrievalMode) {
+  return {{{RetrievalMode::kExhaustive, "exhaustive"}, {RetrievalMode::kShortlist, "shortlist"},
+           {RetrievalMode::kOnline, "online"}}};
+}
+
+struct RetrieverOptions {
+  RetrievalMode mode = RetrievalMode::kExhaustive;
+  int64_t seq_len = 5;                                      // L, frames per sequence
+  Aggregation aggregation = Aggregation::kShiftedDiagonal;  // exhaustive: how Eq. 4 is summed
+  ShortlistOptions shortlist;                               // shortlist: index and its parameters
+};
+
+// Embedded frames of one traversal: what a retriever matches.
+struct EmbeddedTraversal {
+  torch::Tensor frames;      // [N, D'] float, L2-normalised rows (through the model)
+  torch::Tensor seq_bounds;  // [N, 2] int64 [start, end) of the sequence holding each frame
+};
+
+class Retriever {
+ public:
+  virtual ~Retriever() = default;
+
+  // The k best reference frames of every query frame, best first: indices [M, k] int64,
+  // distances [M, k] float ascending; k is clipped to N_ref. Query frames are the centres of
+  // their windows (exhaustive, shortlist) or their newest frames (online).
+  virtual Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) = 0;
+
+  // What the last retrieve() used, for logs and metrics.json: {"mode", "seq_len", ...} plus the
+  // mode's own resolved parameters (aggregation; index, nlist, nprobe, candidates; latency).
+  virtual nlohmann::json parameters_used() const = 0;
+};
+
+// The retriever `options.mode` names. UserError when the shortlist options are invalid.
+std::unique_ptr<Retriever> make_retriever(const RetrieverOptions& options);
+
+// The exhaustive sequence distance matrix [N_ref, M_query] (for `match` without --top-k and for
+// figures): Eq. 4 with centred windows shifted inward at bounds, +inf where a frame has no window.
+torch::Tensor exhaustive_distances(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t seq_len,
+                                   Aggregation aggregation);
+
+}  // namespace seqmatchnet

@@ -1,0 +1,108 @@
+// Scheduler preemption with the real binary: SIGTERM during training finishes the step, saves
+// last.pt with the position inside the epoch, exits 143 with one line saying how to resume, and
+// `--resume` ends with the weights of an uninterrupted run.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "seqmatchnet/train/checkpoint.h"
+#include "tests/support/test_support.h"
+
+namespace seqmatchnet {
+namespace cli_preemption_test {
+
+namespace fs = std::filesystem;
+
+class CliPreemption : public test::TempFolderTest {
+ protected:
+  CliPreemption() : TempFolderTest("seqmatchnet_preemption_") {}
+
+  // A training long enough to be stopped while it runs: ~1 s an epoch on two idle cores.
+  std::string config() const {
+    return write_file("train.yaml",
+                      "name: preempt\n"
+                      "data:\n  synthetic: {seed: 5, reference_frames: 3000, dim: 32}\n"
+                      "  splits:\n    train: {reference: [0, 2500], query: [0, 2500]}\n"
+                      "    test: {reference: [2500, 3000], query: [2500, 2990]}\n"
+                      "  radius: {eval: 4, train_positive: 4, train_negative: 20}\n"
+                      "train: {epochs: 6, batch_size: 8, cache_refresh: 500, negative_pool: 200}\n");
+  }
+
+  // Runs the binary with `args` in the test folder; returns the exit status, output in `log`.
+  int run(const std::string& args, std::string* log) const {
+    const std::string out = path("run_output.txt");
+    const std::string cmd = "cd '" + dir().string() + "' && '" SEQMATCHNET_BINARY "' " + args + " > '" + out + "' 2>&1";
+    const int status = std::system(cmd.c_str());
+    *log = test::read_file(out);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+};
+
+TEST_F(CliPreemption, SigtermSavesThePositionAndResumeEqualsAnUninterruptedRun) {
+  const std::string cfg = config();
+  const std::string log_file = path("preempted.txt");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (chdir(dir().c_str()) != 0) _exit(127);
+    const int fd = ::open(log_file.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execl(SEQMATCHNET_BINARY, SEQMATCHNET_BINARY, "train", cfg.c_str(), "--out", "stopped", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait (at most 60 s) until training has started, then a moment more so a few steps ran.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (test::read_file(log_file).find("training on") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ASSERT_EQ(kill(child, SIGTERM), 0);
+  int status = 0;
+  bool exited = false;
+  for (int i = 0; i < 600 && !exited; ++i) {
+    exited = waitpid(child, &status, WNOHANG) == child;
+    if (!exited) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (!exited) {
+    kill(child, SIGKILL);
+    waitpid(child, &status, 0);
+    FAIL() << "the process did not stop within 60 s of SIGTERM";
+  }
+  const std::string log = test::read_file(log_file);
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  ASSERT_EQ(WEXITSTATUS(status), 143) << log;
+  EXPECT_TRUE(test::contains(log, "--resume stopped")) << log;
+  EXPECT_FALSE(fs::exists(dir() / "stopped/metrics.json"));  // not finished: nothing evaluated
+  const LoadedCheckpoint stopped = load_checkpoint((dir() / "stopped/checkpoints/last.pt").string());
+  EXPECT_LT(stopped.state.epoch, 6);
+  // Almost always inside an epoch; a signal that lands while an epoch's checkpoint is written
+  // stops at that epoch's end instead.
+  const bool at_boundary = test::contains(log, "stopped at the end of epoch");
+  EXPECT_TRUE(stopped.state.mid_epoch() || at_boundary) << log;
+
+  std::string resumed_log, full_log;
+  ASSERT_EQ(run("train '" + cfg + "' --resume stopped", &resumed_log), 0) << resumed_log;
+  if (!at_boundary) {
+    EXPECT_TRUE(test::contains(resumed_log, "inside epoch " + std::to_string(stopped.state.epoch + 1))) << resumed_log;
+  }
+  ASSERT_EQ(run("train '" + cfg + "' --out full", &full_log), 0) << full_log;
+  LoadedCheckpoint a = load_checkpoint((dir() / "full/checkpoints/last.pt").string());
+  LoadedCheckpoint b = load_checkpoint((dir() / "stopped/checkpoints/last.pt").string());
+  EXPECT_EQ(b.state.epoch, 6);
+  EXPECT_TRUE(torch::allclose(a.model->linear()->weight, b.model->linear()->weight, 1e-6, 1e-7));
+  EXPECT_TRUE(torch::allclose(a.model->linear()->bias, b.model->linear()->bias, 1e-6, 1e-7));
+}
+
+}  // namespace cli_preemption_test
+}  // namespace seqmatchnet
