@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -275,12 +276,22 @@ void check_uint64_range(const OpenDataset& d, const Matrix<int64_t>& m) {
 
 // ---- Writing --------------------------------------------------------------------------------
 
+// HDF5 does not say why it could not write; the errno of the system call that failed is still
+// set when it returns (its default driver writes with pwrite(2)), so that is the reason given.
+// Callers clear errno before the HDF5 call.
+[[noreturn]] void fail_write(const std::string& where) {
+  const int error = errno;
+  if (error != 0) throw write_error(where, error);
+  fail(where, "cannot write: HDF5 could not write the file");
+}
+
 // Writes the whole HDF5 file at `path` (the temporary that write_atomically renames).
 template <typename T>
 void write_file(const std::string& path, const std::string& where, const std::string& name, const Matrix<T>& m,
                 hid_t file_type, hid_t memory_type) {
+  errno = 0;
   Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-  if (!file.valid()) fail(where, "cannot create the file (permission denied?)");
+  if (!file.valid()) fail_write(where);
   Handle link_options(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   H5Pset_create_intermediate_group(link_options.get(), 1);
   const hsize_t dims[2] = {static_cast<hsize_t>(m.rows), static_cast<hsize_t>(m.cols)};
@@ -289,15 +300,17 @@ void write_file(const std::string& path, const std::string& where, const std::st
       H5Dcreate2(file.get(), name.c_str(), file_type, space.get(), link_options.get(), H5P_DEFAULT, H5P_DEFAULT),
       H5Dclose);
   if (!dataset.valid()) fail(where, "cannot create dataset '" + name + "' (expected a name like /group/desc)");
+  errno = 0;
   if (!m.values.empty() && H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.values.data()) < 0) {
-    fail(where, "write failed (disk full?)");
+    fail_write(where);
   }
   // Everything must be closed before the file, or H5Fclose only defers the flush.
+  errno = 0;
   bool closed = dataset.close();
   closed = space.close() && closed;
   closed = link_options.close() && closed;
   closed = file.close() && closed;
-  if (!closed) fail(where, "write failed (disk full?)");
+  if (!closed) fail_write(where);
 }
 
 template <typename T>

@@ -438,9 +438,8 @@ void write_npy_as(const std::string& path, const Matrix<T>& m, const char* descr
     major = 2;
     header = padded_header(dict, 12);
   }
-  write_atomically(path, [&](const std::string& temporary) {
-    std::ofstream out(temporary, std::ios::binary);
-    if (!out) fail(path, std::string("cannot open for writing (") + std::strerror(errno) + ")");
+  // write_stream_atomically reports a failed write (a full disk) with the system's reason.
+  write_stream_atomically(path, [&](std::ostream& out) {
     out.write(kMagic, kMagicSize);
     out.put(static_cast<char>(major));
     out.put(0);
@@ -448,8 +447,6 @@ void write_npy_as(const std::string& path, const Matrix<T>& m, const char* descr
     for (int i = 0; i < (major == 1 ? 2 : 4); ++i) out.put(static_cast<char>((length >> (8 * i)) & 0xff));
     out << header;
     out.write(reinterpret_cast<const char*>(m.values.data()), static_cast<std::streamsize>(m.values.size() * sizeof(T)));
-    out.close();
-    if (!out) fail(path, "write failed (disk full?)");
   });
 }
 

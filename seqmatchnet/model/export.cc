@@ -49,7 +49,8 @@ void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::str
   module.register_attribute("out_dim", c10::IntType::get(), model->out_dim());
   module.define(kModuleSource);
   module.eval();
-  write_atomically(path, [&](const std::string& temporary) { module.save(temporary); });
+  // Through a stream, as save_checkpoint does: LibTorch cannot fail a write without terminating.
+  write_stream_atomically(path, [&](std::ostream& out) { module.save(out); });
 }
 
 }  // namespace seqmatchnet

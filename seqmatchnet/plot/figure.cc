@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <new>
+#include <ostream>
 
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/error.h"
@@ -29,6 +31,38 @@ int throw_on_exit(const char* message) { throw PlplotFatal{message ? message : "
 void collect_abort(const char* message) {
   if (pending_abort.empty()) pending_abort = message ? message : "unknown error";
 }
+
+// The FILE* that PLplot writes into, passing every byte on to the stream of
+// write_stream_atomically: PLplot and cairo ignore what fwrite returns, so a full disk would give
+// a truncated image; the stream remembers the failure and the write reports it with the reason.
+// PLplot may fclose the FILE itself when it finishes; otherwise the destructor does.
+class StreamFile {
+ public:
+  explicit StreamFile(std::ostream& out) : out_(out) {
+    const cookie_io_functions_t io{nullptr, &StreamFile::write, nullptr, &StreamFile::close};
+    file_ = fopencookie(this, "w", io);
+    if (file_ == nullptr) throw std::bad_alloc();  // fopencookie fails only when out of memory
+  }
+  ~StreamFile() {
+    if (!closed_) std::fclose(file_);
+  }
+  StreamFile(const StreamFile&) = delete;
+  StreamFile& operator=(const StreamFile&) = delete;
+  std::FILE* get() const { return file_; }
+
+ private:
+  static ssize_t write(void* self, const char* data, size_t size) {
+    static_cast<StreamFile*>(self)->out_.write(data, static_cast<std::streamsize>(size));
+    return static_cast<ssize_t>(size);
+  }
+  static int close(void* self) {
+    static_cast<StreamFile*>(self)->closed_ = true;
+    return 0;
+  }
+  std::ostream& out_;
+  std::FILE* file_ = nullptr;
+  bool closed_ = false;
+};
 
 const char* device_of(Format format) { return format == Format::kPng ? "pngcairo" : "svgcairo"; }
 
@@ -87,13 +121,8 @@ void write_figure(const std::string& path, Size size, int columns, const std::fu
     throw UserError(path + ": plot size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
                     " is too small, expected at least 16x16 pixels");
   }
-  write_atomically(path, [&](const std::string& temporary) {
-    // PLplot asks on the terminal for another name when it cannot open the file: find out first.
-    if (std::FILE* probe = std::fopen(temporary.c_str(), "wb")) {
-      std::fclose(probe);
-    } else {
-      throw UserError(path + ": cannot open for writing");
-    }
+  write_stream_atomically(path, [&](std::ostream& out) {
+    StreamFile file(out);  // opened here rather than by PLplot, which would prompt on the terminal on failure
     struct Handlers {  // PLplot's defaults again afterwards, for any other use of PLplot
       Handlers() {
         plsexit(throw_on_exit);
@@ -114,7 +143,7 @@ void write_figure(const std::string& path, Size size, int columns, const std::fu
       auto pls = std::make_unique<plstream>();
       pls->sdev(device);  // also makes the new stream the current one, which plsError sets up
       plsError(&error_code, error_message);
-      pls->sfnam(temporary.c_str());
+      pls->sfile(file.get());
       pls->spage(0, 0, size.width, size.height, 0, 0);
       pls->scolbg(255, 255, 255);
       pls->ssub(std::max(1, columns), 1);

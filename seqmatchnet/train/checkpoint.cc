@@ -50,7 +50,9 @@ void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::op
   archive.write("history_json", string_tensor(state.history_json));
   archive.write("optimizer_name", string_tensor(state.optimizer));
   archive.write("negative_cache", state.negative_cache.defined() ? state.negative_cache : torch::empty({0}, torch::kInt64));
-  write_atomically(path, [&](const std::string& temporary) { archive.save_to(temporary); });
+  // Through a stream that never fails towards LibTorch: on a failed write its serialiser throws
+  // again from a destructor while unwinding, which ends the process (atomic_file.h).
+  write_stream_atomically(path, [&](std::ostream& out) { archive.save_to(out); });
 }
 
 LoadedCheckpoint load_checkpoint(const std::string& path) {
