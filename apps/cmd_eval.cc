@@ -24,11 +24,12 @@ struct EvalArgs {
 
 int run_eval(const EvalArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
+  check_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
   ExperimentOptions& o = setup.options;  // load_dataset may resolve o.data's splits and radii
   const EvalInputs in = load_eval_inputs(setup, args.checkpoint, args.split);
   const SeqMatchTransform& model = in.model;
   const SplitData& split = in.split;
-  open_run_folder(setup, args.out, "eval-" + args.split);
+  open_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
   const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device);
   nlohmann::json metrics = report.to_json();
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);

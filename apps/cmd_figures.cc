@@ -37,6 +37,7 @@ struct FiguresArgs {
 
 int run_figures(const FiguresArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
+  check_run_folder(setup, args.out, "figures", RunFolderUse::kResults);
   ExperimentOptions& o = setup.options;  // load_dataset resolves a release's splits and radii in it
   const EvalInputs in = load_eval_inputs(setup, args.checkpoint, args.split);
   const SeqMatchTransform& model = in.model;
@@ -75,7 +76,7 @@ int run_figures(const FiguresArgs& args) {
                                   evaluate(model, split, eval, o.data.radius.eval, setup.device)));
   }
 
-  open_run_folder(setup, args.out, "figures");
+  open_run_folder(setup, args.out, "figures", RunFolderUse::kResults);
   const auto file = [&](const std::string& name) { return setup.run->file(name + "." + args.format); };
   write_distance_profile(file("distance_profile"), profile, who);
   write_matrix_figure(file("distance_matrix"), matrix, who);

@@ -1,4 +1,4 @@
-// seqmatchnet train CONFIG [--set key=value]... [--out DIR] [--resume DIR]
+// seqmatchnet train CONFIG [--set key=value]... [--out DIR [--overwrite]] [--resume DIR]
 
 #include <filesystem>
 #include <iostream>
@@ -19,6 +19,7 @@ struct TrainArgs {
   std::vector<std::string> overrides;
   std::string out;
   std::string resume;
+  bool overwrite = false;
 };
 
 int run_train(const TrainArgs& args) {
@@ -30,9 +31,13 @@ int run_train(const TrainArgs& args) {
       throw UserError(last + ": checkpoint not found (--resume expects the folder of an interrupted train run)");
     }
   }
+  const RunFolderUse use = resume ? RunFolderUse::kResume
+                                  : args.overwrite ? RunFolderUse::kOverwrite : RunFolderUse::kNewRun;
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
+  const std::string& out = resume ? args.resume : args.out;
+  check_run_folder(setup, out, "train", use);  // before the data is loaded: a refusal comes at once
   const Dataset data = load_dataset(setup.options.data);
-  open_run_folder(setup, resume ? args.resume : args.out, "train");
+  open_run_folder(setup, out, "train", use);
   const TrainReport report = train_model(trainer_inputs(setup.options, data, setup.device, setup.run->dir(), resume));
   setup.run->write_metrics(report.to_json());
   const std::string table = format_comparison_table(report, {1, 5, 20});
@@ -51,7 +56,12 @@ void add_train_command(CLI::App& root, Action* selected) {
   cmd->add_option("--set", args->overrides, "Override a config key: --set train.lr=0.01 (repeatable)")
       ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows
   cmd->add_option("--out", args->out, "Run folder (default runs/<name>/train)");
-  cmd->add_option("--resume", args->resume, "Continue the interrupted run in this folder (its checkpoints/last.pt)");
+  CLI::Option* resume =
+      cmd->add_option("--resume", args->resume, "Continue the interrupted run in this folder (its checkpoints/last.pt)");
+  cmd->add_flag("--overwrite", args->overwrite,
+                "Replace the run already in the run folder: remove its checkpoints/, metrics.json, config.yaml and "
+                "log.txt first (without it, train refuses a folder that holds a run)")
+      ->excludes(resume);
   cmd->callback([args, selected] { *selected = [args] { return run_train(*args); }; });
 }
 

@@ -29,9 +29,23 @@ EvalInputs load_eval_inputs(ExperimentSetup& setup, const std::string& checkpoin
   return in;
 }
 
-void open_run_folder(ExperimentSetup& setup, const std::string& out, const std::string& default_leaf) {
-  const std::string dir = out.empty() ? "runs/" + setup.options.name + "/" + default_leaf : out;
-  setup.run = std::make_unique<RunFolder>(dir);
+namespace {
+
+std::string run_folder_path(const ExperimentSetup& setup, const std::string& out, const std::string& default_leaf) {
+  return out.empty() ? "runs/" + setup.options.name + "/" + default_leaf : out;
+}
+
+}  // namespace
+
+void check_run_folder(const ExperimentSetup& setup, const std::string& out, const std::string& default_leaf,
+                      RunFolderUse use) {
+  RunFolder::check(run_folder_path(setup, out, default_leaf), use);
+}
+
+void open_run_folder(ExperimentSetup& setup, const std::string& out, const std::string& default_leaf,
+                     RunFolderUse use) {
+  const std::string dir = run_folder_path(setup, out, default_leaf);
+  setup.run = std::make_unique<RunFolder>(dir, use);
   setup.run->write_config(resolved_config_yaml(setup.options));
   spdlog::info("output folder {}", dir);
 }

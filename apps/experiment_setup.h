@@ -33,8 +33,15 @@ struct EvalInputs {
 };
 EvalInputs load_eval_inputs(ExperimentSetup& setup, const std::string& checkpoint, const std::string& split);
 
-// Creates the run folder (`out`, or runs/<name>/<default_leaf>) and writes its config.yaml. Called
-// once the inputs have been read, so that bad input leaves no run folder behind.
-void open_run_folder(ExperimentSetup& setup, const std::string& out, const std::string& default_leaf);
+// Refuses (UserError), changing nothing, when the run folder (`out`, or runs/<name>/<default_leaf>)
+// is in use by another process or holds outputs that `use` must not replace (RunFolder::check).
+// Called before the long work, so that a refusal comes at once.
+void check_run_folder(const ExperimentSetup& setup, const std::string& out, const std::string& default_leaf,
+                      RunFolderUse use);
+
+// Creates and locks the run folder (`out`, or runs/<name>/<default_leaf>) and writes its
+// config.yaml. Called once the inputs have been read, so that bad input leaves no run folder behind.
+void open_run_folder(ExperimentSetup& setup, const std::string& out, const std::string& default_leaf,
+                     RunFolderUse use);
 
 }  // namespace seqmatchnet::cli

@@ -95,7 +95,7 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   const LoadedData& loaded = cached_dataset(o.data);
   const bool resume = fs::exists(fs::path(dir) / "checkpoints" / "last.pt");
   o.data = loaded.options;
-  RunFolder run(dir);
+  RunFolder run(dir, RunFolderUse::kResume);  // finished runs were skipped above; a partial one resumes
   run.write_config(resolved_config_yaml(o));
   const TrainReport report = train_model(trainer_inputs(o, loaded.data, device, dir, resume));
   nlohmann::json metrics = report.to_json();

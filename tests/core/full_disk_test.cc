@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <spdlog/spdlog.h>
+
 #include <filesystem>
 #include <memory>
 #include <ostream>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "seqmatchnet/common/atomic_file.h"
+#include "seqmatchnet/common/log_file.h"
 #include "seqmatchnet/common/matrix.h"
 #include "seqmatchnet/data/matrix_io.h"
 #include "seqmatchnet/data/npy.h"
@@ -126,6 +129,18 @@ TEST_F(FullDiskTest, Figure) {
     EXPECT_GT(fs::file_size(target), 1000u) << target;
     fs::remove(target);
   }
+}
+
+TEST_F(FullDiskTest, LogFileWarnsOnceAndTheRunCarriesOn) {
+  spdlog::logger logger("full_disk_test", open_log_file(on_disk("log.txt")));
+  logger.info("before");
+  disk_->fill_leaving(0);
+  testing::internal::CaptureStderr();
+  for (int i = 0; i < 2000; ++i) logger.info("a line that no longer fits on the disk, number {}", i);  // > a page
+  const std::string warnings = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(warnings, "seqmatchnet: warning: " + on_disk("log.txt") + ": cannot write: " + kNoSpace +
+                          "; the log continues on the console only\n");
+  EXPECT_TRUE(contains(read_file(on_disk("log.txt")), "before"));
 }
 
 }  // namespace
