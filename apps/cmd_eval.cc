@@ -24,12 +24,13 @@ struct EvalArgs {
 
 int run_eval(const EvalArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
+  check_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
   ExperimentOptions& o = setup.options;
   const EvalInputs in = load_eval_inputs(o, setup.device, args.checkpoint, parse_choice_or_throw<SplitName>(args.split, "--split"));
   o.data = in.data.options;  // config.yaml shows a release's splits and radii
   const SeqMatchTransform& model = in.model;
   const SplitData& split = in.split;
-  open_run_folder(setup, args.out, "eval-" + args.split);
+  open_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
   const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device, o.match);
   nlohmann::json metrics = report.to_json();
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);

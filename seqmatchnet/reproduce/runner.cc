@@ -87,7 +87,7 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   const Dataset& data = cached_dataset(o.data);
   const bool resume = fs::exists(fs::path(dir) / "checkpoints" / "last.pt");
   o.data = data.options;
-  RunFolder run(dir);
+  RunFolder run(dir, RunFolderUse::kResume);  // finished runs were skipped above; a partial one resumes
   run.write_config(resolved_config_yaml(o));
   const TrainReport report = train_model(trainer_inputs(o, data, device, dir, resume));
   if (report.interrupted) throw Interrupted(report.interrupted_at, dir);

@@ -55,7 +55,9 @@ void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::op
     archive.write("chunk_triplets", state.chunk_triplets.defined() ? state.chunk_triplets : torch::empty({0}, torch::kInt64));
     archive.write("epoch_position_json", string_tensor(state.epoch_position_json));
   }
-  write_atomically(path, [&](const std::string& temporary) { archive.save_to(temporary); });
+  // Through a stream that never fails towards LibTorch: on a failed write its serialiser throws
+  // again from a destructor while unwinding, which ends the process (atomic_file.h).
+  write_stream_atomically(path, [&](std::ostream& out) { archive.save_to(out); });
 }
 
 LoadedCheckpoint load_checkpoint(const std::string& path) {
