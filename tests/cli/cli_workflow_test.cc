@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -118,6 +119,21 @@ TEST_F(CliWorkflow, SynthTrainEvalExportMatch) {
   ASSERT_EQ(b.rows, a.rows);
   ASSERT_EQ(b.cols, a.cols);
   for (size_t i = 0; i < a.values.size(); i += 97) EXPECT_NEAR(a.values[i], b.values[i], 1e-5);
+  // The paper's conv2d form of Eq. 4 gives the same matrix as the default shifted sums.
+  ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
+                "--checkpoint run/checkpoints/best.pt --aggregation conv2d --out m_conv.npy", &log), 0) << log;
+  const Matrix<float> conv = read_descriptor_matrix((dir / "m_conv.npy").string());
+  ASSERT_EQ(conv.values.size(), a.values.size());
+  for (size_t i = 0; i < a.values.size(); ++i) {
+    if (std::isinf(a.values[i])) {
+      EXPECT_TRUE(std::isinf(conv.values[i])) << i;
+    } else {
+      ASSERT_NEAR(conv.values[i], a.values[i], 1e-5) << i;
+    }
+  }
+  EXPECT_NE(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
+                "--aggregation conv3d --out bad.npy", &log), 0);
+  EXPECT_NE(log.find("--aggregation"), std::string::npos) << log;
   const Matrix<double> top_idx = read_position_matrix((dir / "top.npy").string());
   const Matrix<float> top_dist = read_descriptor_matrix((dir / "top_distances.npy").string());
   ASSERT_EQ(top_idx.rows, n_query);
