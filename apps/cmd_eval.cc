@@ -35,8 +35,10 @@ int run_eval(const EvalArgs& args) {
   nlohmann::json metrics = report.to_json();
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
   setup.run->write_metrics(metrics);
-  std::cout << fmt::format("{} ({} split, L={}, {} queries, radius {}): {}\n", model ? "trained" : "raw descriptors",
-                           args.split, o.eval.seq_len, report.num_queries, report.radius, report.summary());
+  std::cout << fmt::format("{} ({} split, L={}, {} queries, radius {}): {}  PR-AUC {:.3f}  R@100%P {:.3f}\n",
+                           model ? "trained" : "raw descriptors", args.split, o.eval.seq_len, report.num_queries,
+                           report.radius, report.summary(), report.precision_recall->auc,
+                           report.precision_recall->recall_at_100p);
   return 0;
 }
 

@@ -1,6 +1,7 @@
 #include "seqmatchnet/eval/evaluate.h"
 
 #include <algorithm>
+#include <limits>
 
 #include <spdlog/spdlog.h>
 
@@ -34,6 +35,22 @@ RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchO
   return r;
 }
 
+namespace {
+
+// Precision-recall of accepting each query's best match by its confidence (precision_recall.h).
+PrecisionRecall best_match_precision_recall(const Retrieval& top, const SplitData& split, const torch::Tensor& has_window,
+                                            double radius, int64_t with_true_match) {
+  const torch::Tensor confidence = match_confidence(top.indices, top.distances, split.reference.positions, radius)
+                                       .masked_fill_(~has_window.to(torch::kCPU), std::numeric_limits<double>::infinity());
+  const torch::Tensor best = top.indices.select(1, 0).to(torch::kCPU).clamp_min(0);
+  const torch::Tensor ref = split.reference.positions.to(torch::kCPU, torch::kFloat64);
+  const torch::Tensor qry = split.query.positions.to(torch::kCPU, torch::kFloat64);
+  const torch::Tensor correct = (ref.index_select(0, best) - qry).norm(2, -1) <= radius;
+  return precision_recall(confidence, correct, with_true_match);
+}
+
+}  // namespace
+
 RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const EvalOptions& options, double radius,
                       const torch::Device& device, const MatchOptions& match) {
   const std::unique_ptr<Retriever> retriever = make_retriever(eval_retriever_options(options, match));
@@ -42,6 +59,7 @@ RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const Eva
   const torch::Tensor has_window = window_starts(split.query.seq_bounds, options.seq_len) >= 0;
   RecallReport report = compute_recall(top.indices, split.reference.positions, split.query.positions, has_window,
                                        options.recall_at, radius, options.radii);
+  report.precision_recall = best_match_precision_recall(top, split, has_window, radius, report.num_queries);
   report.split = choice_name(split.name);
   report.seq_len = options.seq_len;
   report.retrieval = retriever->parameters_used();

@@ -42,6 +42,7 @@ nlohmann::json RecallReport::to_json() const {
   }
   j["recall_at_radius"] = by_radius;
   if (!retrieval.is_null()) j["retrieval"] = retrieval;
+  if (precision_recall) j["precision_recall"] = precision_recall->to_json();
   return j;
 }
 

@@ -1,11 +1,14 @@
 #pragma once
 // Recall@N of retrieved reference frames against position ground truth (release definition).
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
+
+#include "seqmatchnet/eval/precision_recall.h"
 
 namespace seqmatchnet {
 
@@ -20,11 +23,13 @@ struct RecallReport {
   std::vector<double> radii;         // extra localisation radii
   std::vector<std::vector<double>> recall_at_radius;  // [radius][N], each with its own denominator
   nlohmann::json retrieval;          // what the retriever used (Retriever::parameters_used), or null
+  std::optional<PrecisionRecall> precision_recall;  // of the best match's confidence (evaluate() fills it)
 
   // Recall@n; throws std::out_of_range when n is not in recall_at.
   double at(int64_t n) const;
   // {"split", "seq_len", "radius", "num_queries", "num_total", "recall": {"1": r, ...},
-  //  "recall_at_radius": {"10": {"1": r, ...}, ...}, "retrieval": {...} when set}
+  //  "recall_at_radius": {"10": {"1": r, ...}, ...}, "retrieval": {...} and
+  //  "precision_recall": {"auc", "recall_at_100p", "max_f1", "curve"} when set}
   nlohmann::json to_json() const;
   // One line: "R@1 0.512  R@5 0.734  R@10 ..."
   std::string summary() const;

@@ -418,11 +418,11 @@ std::string format_comparison_table(const TrainReport& report, const std::vector
   std::ostringstream s;
   s << fmt::format("{:<32}", fmt::format("{} split, radius {}", trained->split, trained->radius));
   for (int64_t n : columns) s << fmt::format("  R@{:<4}", n);
-  s << "\n";
+  s << "  PR-AUC\n";
   const auto row = [&](const std::string& name, const RecallReport& r) {
     s << fmt::format("{:<32}", name);
     for (int64_t n : columns) s << fmt::format("  {:<6.3f}", r.at(n));
-    s << "\n";
+    s << (r.precision_recall ? fmt::format("  {:.3f}", r.precision_recall->auc) : std::string("  -")) << "\n";
   };
   row("raw, single frame (L=1)", *report.raw_single_test);
   row(fmt::format("raw, sequence matching (L={})", report.raw_sequence_test->seq_len), *report.raw_sequence_test);
