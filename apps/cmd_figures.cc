@@ -2,8 +2,9 @@
 //                            [--format png|svg]
 //
 // Writes the figures of a run into DIR: distance_profile (the paper's Figure 2), distance_matrix
-// (single-frame vs sequence distances over a stretch of the route) and recall_at_n (raw L = 1,
-// raw L = eval.seq_len, and the checkpoint at eval.seq_len), plus metrics.json with their numbers.
+// (single-frame vs sequence distances over a stretch of the route), recall_at_n and pr_curve (raw
+// L = 1, raw L = eval.seq_len, and the checkpoint at eval.seq_len), plus metrics.json with their
+// numbers.
 
 #include <iostream>
 
@@ -18,6 +19,7 @@
 #include "seqmatchnet/experiment/eval_inputs.h"
 #include "seqmatchnet/figures/distance_profile.h"
 #include "seqmatchnet/figures/matrix_figure.h"
+#include "seqmatchnet/figures/pr_curves.h"
 #include "seqmatchnet/figures/recall_curves.h"
 
 namespace seqmatchnet::cli {
@@ -66,22 +68,23 @@ int run_figures(const FiguresArgs& args) {
   EvalOptions eval = o.eval;
   eval.recall_at = recall_n_values(100);
   std::vector<RecallCurve> curves;
-  eval.seq_len = 1;
-  curves.push_back(recall_curve("raw descriptors, single frame (L = 1)",
-                                evaluate(SeqMatchTransform{nullptr}, split, eval, o.data.radius.eval, setup.device, o.match)));
-  eval.seq_len = L;
-  curves.push_back(recall_curve(fmt::format("raw descriptors, sequence matching (L = {})", L),
-                                evaluate(SeqMatchTransform{nullptr}, split, eval, o.data.radius.eval, setup.device, o.match)));
-  if (model) {
-    curves.push_back(recall_curve(fmt::format("trained, sequence matching (L = {})", L),
-                                  evaluate(model, split, eval, o.data.radius.eval, setup.device, o.match)));
-  }
+  std::vector<PrCurve> pr_curves;
+  const auto add_curves = [&](const std::string& name, SeqMatchTransform m, int64_t seq_len) {
+    eval.seq_len = seq_len;
+    const RecallReport report = evaluate(m, split, eval, o.data.radius.eval, setup.device, o.match);
+    curves.push_back(recall_curve(name, report));
+    pr_curves.push_back(pr_curve(name, report));
+  };
+  add_curves("raw descriptors, single frame (L = 1)", nullptr, 1);
+  add_curves(fmt::format("raw descriptors, sequence matching (L = {})", L), nullptr, L);
+  if (model) add_curves(fmt::format("trained, sequence matching (L = {})", L), model, L);
 
   open_run_folder(setup, args.out, "figures", RunFolderUse::kResults);
   const auto file = [&](const std::string& name) { return setup.run->file(name + "." + args.format); };
   write_distance_profile(file("distance_profile"), profile, who);
   write_matrix_figure(file("distance_matrix"), matrix, who);
   write_recall_curves(file("recall_at_n"), curves, fmt::format("{} {}: Recall@N", o.name, args.split));
+  write_pr_curves(file("pr_curve"), pr_curves, fmt::format("{} {}: precision-recall of the best match", o.name, args.split));
 
   nlohmann::json metrics;
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
@@ -95,13 +98,14 @@ int run_figures(const FiguresArgs& args) {
   metrics["distance_matrix"] = {{"query", {matrix.query_begin, matrix.query_end}},
                                 {"reference", {matrix.reference_begin, matrix.reference_end}}};
   for (const RecallCurve& c : curves) metrics["recall_at_n"][c.name] = c.recall;
+  for (const PrCurve& c : pr_curves) metrics["precision_recall"][c.name] = c.pr.to_json();
   setup.run->write_metrics(metrics);
 
   std::cout << fmt::format("distance profile ({}, L={}, t = {}):\n  single-frame mining {:.3f}\n  sequence mining     {:.3f}\n",
                            who, L, fmt::join(profile.offsets, " "), fmt::join(profile.single, " "),
                            fmt::join(profile.sequence, " "));
-  std::cout << fmt::format("figures in {}: distance_profile.{}, distance_matrix.{}, recall_at_n.{}\n",
-                           setup.run->dir(), args.format, args.format, args.format);
+  std::cout << fmt::format("figures in {}: distance_profile.{}, distance_matrix.{}, recall_at_n.{}, pr_curve.{}\n",
+                           setup.run->dir(), args.format, args.format, args.format, args.format);
   return 0;
 }
 

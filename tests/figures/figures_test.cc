@@ -265,20 +265,28 @@ class FiguresCommand : public test::TempFolderTest {
   }
 };
 
-TEST_F(FiguresCommand, WritesTheThreeFigures) {
+TEST_F(FiguresCommand, WritesTheFourFigures) {
   std::string log;
   ASSERT_EQ(run("figures route.yaml --checkpoint model.pt --out figs --start 50 --frames 100", &log), 0) << log;
-  for (const char* name : {"distance_profile.png", "recall_at_n.png"}) EXPECT_TRUE(is_png(path("figs/") + name, 900, 600));
+  for (const char* name : {"distance_profile.png", "recall_at_n.png", "pr_curve.png"}) {
+    EXPECT_TRUE(is_png(path("figs/") + name, 900, 600)) << name;
+  }
   EXPECT_TRUE(is_png(path("figs/distance_matrix.png"), 1500, 640));
   std::ifstream in(path("figs/metrics.json"));
   const nlohmann::json metrics = nlohmann::json::parse(in);
   EXPECT_EQ(metrics["distance_profile"]["t"].size(), 5u);
   EXPECT_EQ(metrics["distance_matrix"]["query"], nlohmann::json({50, 150}));
   EXPECT_EQ(metrics["recall_at_n"].size(), 3u);
+  ASSERT_EQ(metrics["precision_recall"].size(), 3u);
+  for (const auto& [name, pr] : metrics["precision_recall"].items()) {
+    EXPECT_GE(pr["auc"].get<double>(), 0.0) << name;
+    EXPECT_LE(pr["auc"].get<double>(), 1.0) << name;
+    EXPECT_FALSE(pr["curve"]["recall"].empty()) << name;
+  }
   EXPECT_TRUE(contains(log, "single-frame mining"));
 
   ASSERT_EQ(run("figures route.yaml --out svg --format svg", &log), 0) << log;  // raw descriptors only
-  for (const char* name : {"distance_profile.svg", "distance_matrix.svg", "recall_at_n.svg"}) {
+  for (const char* name : {"distance_profile.svg", "distance_matrix.svg", "recall_at_n.svg", "pr_curve.svg"}) {
     EXPECT_NE(test::read_file(path("svg/") + name).find("<svg"), std::string::npos) << name;
   }
   std::ifstream raw_in(path("svg/metrics.json"));
