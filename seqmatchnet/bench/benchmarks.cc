@@ -81,6 +81,232 @@ double peak_rss_mib() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 
+// What every row needs: the options, the device, the machine's measured rates (the floors) and
+// the report the rows are added to.
+class Bench {
+ public:
+  Bench(const BenchOptions& o, const torch::Device& device, BenchReport& report)
+      : o(o), device(device), flop_rate(report.matmul_gflops * 1e9), byte_rate(report.copy_gbytes * 1e9),
+        report_(report) {}
+
+  // Best wall time of `work` over the options' repeats.
+  double time(const std::function<void()>& work) const { return best_seconds(o.repeats, device, work); }
+
+  void add(const std::string& name, double seconds, double work, const std::string& unit, double floor,
+           const std::string& note) {
+    report_.rows.push_back({name, seconds, work > 0 ? work / seconds / 1e9 : 0.0, unit, floor, note});
+    spdlog::info("bench: {} {:.4f} s", name, seconds);
+  }
+
+  const BenchOptions& o;
+  const torch::Device device;
+  const double flop_rate, byte_rate;
+
+ private:
+  BenchReport& report_;
+};
+
+// The machine: matrix-product rate and copy bandwidth, the floors of every later row.
+void measure_machine(const BenchOptions& o, const torch::Device& device, BenchReport& report) {
+  const int64_t n = 4096;
+  const torch::Tensor a = torch::randn({n, n}, torch::TensorOptions().device(device)), b = torch::randn_like(a);
+  torch::Tensor c;
+  const double s = best_seconds(o.repeats, device, [&] { c = torch::matmul(a, b); });
+  report.matmul_gflops = 2.0 * n * n * n / s / 1e9;
+  const torch::Tensor big = torch::randn({int64_t{1} << 26}, torch::TensorOptions().device(device));  // 256 MiB
+  torch::Tensor copy = torch::empty_like(big);
+  const double sc = best_seconds(o.repeats, device, [&] { copy.copy_(big); });
+  report.copy_gbytes = 2.0 * static_cast<double>(big.numel()) * 4 / sc / 1e9;
+}
+
+// Random unit descriptors of both traversals and their window starts, shared by the matrix rows.
+struct MatrixInputs {
+  torch::Tensor ref, qry, ref_starts, qry_starts;
+  double product_flops = 0;  // of the N x M x D frame product
+  double matrix_bytes = 0;   // of one N x M float matrix
+};
+
+MatrixInputs random_matrix_inputs(const BenchOptions& o, const torch::Device& device) {
+  MatrixInputs in;
+  in.ref = unit_rows(o.n_ref, o.dim, device);
+  in.qry = unit_rows(o.n_query, o.dim, device);
+  in.ref_starts = window_starts(single_sequence_bounds(o.n_ref), o.seq_len);
+  in.qry_starts = window_starts(single_sequence_bounds(o.n_query), o.seq_len);
+  in.product_flops = 2.0 * o.n_ref * o.n_query * o.dim;
+  in.matrix_bytes = 4.0 * o.n_ref * o.n_query;
+  return in;
+}
+
+torch::Tensor bench_frame_distance(Bench& bench, const MatrixInputs& in) {
+  const BenchOptions& o = bench.o;
+  torch::Tensor frames;
+  bench.add("single-frame distance matrix", bench.time([&] { frames = frame_distance_matrix(in.ref, in.qry); }),
+            in.product_flops, "GFLOP/s", in.product_flops / bench.flop_rate,
+            fmt::format("[{}, {}] x D={}", o.n_ref, o.n_query, o.dim));
+  return frames;
+}
+
+// Both aggregations of the frame matrix into sequence distances, border windows included.
+void bench_sequence_aggregation(Bench& bench, const MatrixInputs& in, const torch::Tensor& frames) {
+  const BenchOptions& o = bench.o;
+  torch::Tensor aggregated;
+  for (const auto& [label, aggregation] : {std::pair{"conv2d", Aggregation::kConv2d},
+                                           std::pair{"shifted diagonal sum", Aggregation::kShiftedDiagonal}}) {
+    bench.add(fmt::format("sequence aggregation, {} + borders", label),
+              bench.time([&, aggregation = aggregation] {
+                const torch::Tensor valid = aggregation == Aggregation::kConv2d
+                                                ? conv2d_identity_aggregate(frames, o.seq_len)
+                                                : shifted_diagonal_aggregate(frames, o.seq_len);
+                aggregated = valid.index_select(0, in.ref_starts.to(bench.device))
+                                 .index_select(1, in.qry_starts.to(bench.device));
+              }),
+              2 * in.matrix_bytes, "GB/s", 2 * in.matrix_bytes / bench.byte_rate, fmt::format("L={}", o.seq_len));
+  }
+}
+
+// The blocked product + aggregation, with its peak tensor memory (on the CPU) beyond the inputs.
+torch::Tensor bench_sequence_distance(Bench& bench, const MatrixInputs& in, BenchReport& report) {
+  const BenchOptions& o = bench.o;
+  torch::Tensor sequences;
+  const size_t bytes_before = tensor_bytes_now();
+  reset_tensor_peak();
+  const double seconds = bench.time([&] {
+    sequences = torch::Tensor();  // so that a repeat does not hold the previous result
+    sequences = sequence_distance_matrix(in.ref, in.qry, in.ref_starts, in.qry_starts, o.seq_len);
+  });
+  const bool cpu = bench.device.is_cpu();
+  const double peak_over_output = cpu ? static_cast<double>(tensor_bytes_peak() - bytes_before) / in.matrix_bytes : 0;
+  bench.add("sequence distance matrix (total)", seconds, in.product_flops, "GFLOP/s",
+            in.product_flops / bench.flop_rate,
+            cpu ? fmt::format("product + aggregation, blocked; peak tensor memory {:.2f}x the output", peak_over_output)
+                : "product + aggregation, blocked");
+  report.sequence_peak_over_output = peak_over_output;
+  return sequences;
+}
+
+void bench_top_k(Bench& bench, const MatrixInputs& in, const torch::Tensor& sequences) {
+  const int64_t k = bench.o.top_k;
+  bench.add("top-K retrieval", bench.time([&] { retrieve_top_k(sequences, k); }), in.matrix_bytes, "GB/s",
+            in.matrix_bytes / bench.byte_rate, fmt::format("K={}", k));
+}
+
+// Random traversals with release-default training options, for the mining and step rows.
+struct TrainingFixture {
+  TrainingFixture(const BenchOptions& o, const torch::Device& device)
+      : ref(random_traversal(o.n_ref, o.dim)), qry(random_traversal(o.n_query, o.dim)), train(with_seq_len(o.seq_len)),
+        set(make_training_set(ref, qry, train.seq_len, 2.0, 10.0)), model(make_transform(TransformOptions{}, o.dim)) {
+    model->to(device);
+  }
+  static TrainOptions with_seq_len(int64_t seq_len) {
+    TrainOptions t;
+    t.seq_len = seq_len;
+    return t;
+  }
+  const Traversal ref, qry;
+  const TrainOptions train;
+  const TrainingSet set;
+  SeqMatchTransform model;
+};
+
+// Mining for one cache refresh; returns the mined triplets for the training-step row.
+std::vector<Triplet> bench_mining_refresh(Bench& bench, TrainingFixture& f) {
+  const BenchOptions& o = bench.o;
+  NegativeMiner miner(f.set, f.train);
+  std::vector<int64_t> chunk(std::min<size_t>(f.set.queries.size(), static_cast<size_t>(f.train.cache_refresh)));
+  std::iota(chunk.begin(), chunk.end(), 0);
+  std::mt19937_64 rng(1);
+  std::vector<Triplet> triplets;
+  bench.add("mining, one cache refresh",
+            bench.time([&] { triplets = miner.mine(chunk, miner.refresh(f.model, chunk, bench.device), rng, nullptr); }),
+            0, "", 2.0 * (o.n_ref + std::min<double>(o.n_query, chunk.size() * o.seq_len)) * o.dim * o.dim / bench.flop_rate,
+            fmt::format("{} queries; floor: transforming the reference frames and the chunk's query frames", chunk.size()));
+  return triplets;
+}
+
+// Frames one batch actually transforms: the distinct frames of its windows (they overlap).
+int64_t distinct_frames(const std::vector<Triplet>& batch, int64_t seq_len) {
+  std::set<int64_t> query_frames, reference_frames;
+  for (const Triplet& b : batch) {
+    for (int64_t t = 0; t < seq_len; ++t) {
+      query_frames.insert(b.query - seq_len / 2 + t);
+      reference_frames.insert(b.positive - seq_len / 2 + t);
+      for (int64_t n : b.negatives) reference_frames.insert(n - seq_len / 2 + t);
+    }
+  }
+  return static_cast<int64_t>(query_frames.size() + reference_frames.size());
+}
+
+// One SGD step on the first batch of mined triplets (no row when too few were mined).
+void bench_training_step(Bench& bench, TrainingFixture& f, const std::vector<Triplet>& triplets) {
+  const TrainOptions& t = f.train;
+  if (triplets.size() < static_cast<size_t>(t.batch_size)) return;
+  const std::vector<Triplet> batch(triplets.begin(), triplets.begin() + t.batch_size);
+  torch::optim::SGD sgd(f.model->parameters(), torch::optim::SGDOptions(t.lr).momentum(t.momentum));
+  const int64_t frames_in_batch = distinct_frames(batch, bench.o.seq_len);
+  // Forward and the weight gradient; the inputs are data, so no input gradient is computed.
+  const double step_flops = 2.0 * 2.0 * frames_in_batch * bench.o.dim * bench.o.dim;
+  bench.add("one training step",
+            bench.time([&] {
+              torch::AutoGradMode grad(true);
+              sgd.zero_grad();
+              batch_loss(f.model, f.set, batch, t.loss, t.hinge_margin(), bench.device).backward();
+              sgd.step();
+            }),
+            step_flops, "GFLOP/s", step_flops / bench.flop_rate,
+            fmt::format("{} queries, {} distinct frames", t.batch_size, frames_in_batch));
+}
+
+// One whole training epoch on a simulated route, timed once (an epoch is long enough).
+void bench_training_epoch(Bench& bench) {
+  const BenchOptions& o = bench.o;
+  DataOptions data_options;
+  data_options.synthetic.reference_frames = o.epoch_frames;
+  data_options.synthetic.dim = o.dim;
+  data_options.radius.eval = 4;
+  data_options.radius.train_positive = 4;
+  data_options.radius.train_negative = 20;
+  const Dataset data = load_dataset(data_options);
+  TrainerInputs in;
+  in.data = &data;
+  in.train.seq_len = o.seq_len;
+  in.train.epochs = 1;
+  in.device = bench.device;
+  in.run_dir = (std::filesystem::temp_directory_path() / ("seqmatchnet_bench_" + std::to_string(::getpid()))).string();
+  const auto start = std::chrono::steady_clock::now();
+  {
+    torch::AutoGradMode grad(true);
+    train_model(in);
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::filesystem::remove_all(in.run_dir);
+  bench.add("one training epoch (simulated route)", s, 0, "", 0,
+            fmt::format("{} frames per traversal, D={}, release defaults", o.epoch_frames, o.dim));
+}
+
+// Online localisation (the paper's test-time mode): one new query frame through the model and
+// matched against the map, measured against one matrix-vector product over the map.
+void bench_online_localisation(Bench& bench) {
+  const BenchOptions& o = bench.o;
+  const torch::Device& device = bench.device;
+  const int64_t n = o.online_map_frames;
+  const torch::Tensor map = unit_rows(n, o.dim, device);
+  const double map_bytes = 4.0 * n * o.dim;
+  const torch::Tensor frame = unit_rows(1, o.dim, device)[0];
+  torch::Tensor dots;
+  const int64_t repeats = std::max<int64_t>(o.repeats, 5);
+  const double matvec = best_seconds(repeats, device, [&] { dots = torch::mv(map, frame); });
+  bench.add("matrix-vector product over the map", matvec, map_bytes, "GB/s", map_bytes / bench.byte_rate,
+            fmt::format("[{}, {}]", n, o.dim));
+  OnlineLocalizer localizer(map, single_sequence_bounds(n), o.seq_len);
+  SeqMatchTransform model = make_transform(TransformOptions{}, o.dim);
+  model->to(device);
+  const torch::Tensor raw = torch::randn({1, o.dim}, torch::TensorOptions().device(device));
+  for (int64_t i = 0; i < o.seq_len; ++i) localizer.localize(frame, 1);  // a full window from here on
+  bench.add("online localisation of one query frame",
+            best_seconds(repeats, device, [&] { localizer.localize(model->forward(raw)[0], 1); }), map_bytes, "GB/s",
+            matvec, fmt::format("map of {} frames, L={}, transform + match; floor: the matrix-vector product", n, o.seq_len));
+}
+
 }  // namespace
 
 BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
@@ -90,160 +316,25 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
   BenchReport report;
   report.threads = torch::get_num_threads();
   report.device = device.str();
-
-  // The machine: matrix-product rate and copy bandwidth.
-  {
-    const int64_t n = 4096;
-    const torch::Tensor a = torch::randn({n, n}, torch::TensorOptions().device(device)), b = torch::randn_like(a);
-    torch::Tensor c;
-    const double s = best_seconds(o.repeats, device, [&] { c = torch::matmul(a, b); });
-    report.matmul_gflops = 2.0 * n * n * n / s / 1e9;
-    const torch::Tensor big = torch::randn({int64_t{1} << 26}, torch::TensorOptions().device(device));  // 256 MiB
-    torch::Tensor copy = torch::empty_like(big);
-    const double sc = best_seconds(o.repeats, device, [&] { copy.copy_(big); });
-    report.copy_gbytes = 2.0 * static_cast<double>(big.numel()) * 4 / sc / 1e9;
-  }
-  const double flop_rate = report.matmul_gflops * 1e9, byte_rate = report.copy_gbytes * 1e9;
-  const double product_flops = 2.0 * o.n_ref * o.n_query * o.dim;
-  const double matrix_bytes = 4.0 * o.n_ref * o.n_query;
-  const auto add = [&](const std::string& name, double seconds, double work, const std::string& unit, double floor,
-                       const std::string& note) {
-    report.rows.push_back({name, seconds, work > 0 ? work / seconds / 1e9 : 0.0, unit, floor, note});
-    spdlog::info("bench: {} {:.4f} s", name, seconds);
-  };
+  measure_machine(o, device, report);
+  Bench bench(o, device, report);
 
   track_tensor_memory();
-  const torch::Tensor ref = unit_rows(o.n_ref, o.dim, device), qry = unit_rows(o.n_query, o.dim, device);
-  const torch::Tensor ref_starts = window_starts(single_sequence_bounds(o.n_ref), o.seq_len);
-  const torch::Tensor qry_starts = window_starts(single_sequence_bounds(o.n_query), o.seq_len);
-
-  torch::Tensor frames;
-  add("single-frame distance matrix", best_seconds(o.repeats, device, [&] { frames = frame_distance_matrix(ref, qry); }),
-      product_flops, "GFLOP/s", product_flops / flop_rate, fmt::format("[{}, {}] x D={}", o.n_ref, o.n_query, o.dim));
-  torch::Tensor aggregated;
-  for (const auto& [label, aggregation] : {std::pair{"conv2d", Aggregation::kConv2d},
-                                           std::pair{"shifted diagonal sum", Aggregation::kShiftedDiagonal}}) {
-    add(fmt::format("sequence aggregation, {} + borders", label),
-        best_seconds(o.repeats, device,
-                     [&, aggregation = aggregation] {
-                       const torch::Tensor valid = aggregation == Aggregation::kConv2d
-                                                       ? conv2d_identity_aggregate(frames, o.seq_len)
-                                                       : shifted_diagonal_aggregate(frames, o.seq_len);
-                       aggregated = valid.index_select(0, ref_starts.to(device)).index_select(1, qry_starts.to(device));
-                     }),
-        2 * matrix_bytes, "GB/s", 2 * matrix_bytes / byte_rate, fmt::format("L={}", o.seq_len));
-  }
-  torch::Tensor sequences;
-  const size_t bytes_before = tensor_bytes_now();
-  reset_tensor_peak();
-  const double sequence_seconds = best_seconds(o.repeats, device, [&] {
-    sequences = torch::Tensor();  // so that a repeat does not hold the previous result
-    sequences = sequence_distance_matrix(ref, qry, ref_starts, qry_starts, o.seq_len);
-  });
-  const double peak_over_output = device.is_cpu() ? static_cast<double>(tensor_bytes_peak() - bytes_before) / matrix_bytes : 0;
-  add("sequence distance matrix (total)", sequence_seconds, product_flops, "GFLOP/s", product_flops / flop_rate,
-      device.is_cpu() ? fmt::format("product + aggregation, blocked; peak tensor memory {:.2f}x the output", peak_over_output)
-                      : "product + aggregation, blocked");
-  report.sequence_peak_over_output = peak_over_output;
+  const MatrixInputs in = random_matrix_inputs(o, device);
+  torch::Tensor frames = bench_frame_distance(bench, in);
+  bench_sequence_aggregation(bench, in, frames);
+  torch::Tensor sequences = bench_sequence_distance(bench, in, report);
   frames = torch::Tensor();
-  aggregated = torch::Tensor();
-  add("top-K retrieval", best_seconds(o.repeats, device, [&] { retrieve_top_k(sequences, o.top_k); }), matrix_bytes,
-      "GB/s", matrix_bytes / byte_rate, fmt::format("K={}", o.top_k));
+  bench_top_k(bench, in, sequences);
   sequences = torch::Tensor();
 
-  // Mining for one cache refresh and one training step, release defaults, on random frames.
   {
-    const Traversal r = random_traversal(o.n_ref, o.dim), q = random_traversal(o.n_query, o.dim);
-    TrainOptions t;
-    t.seq_len = o.seq_len;
-    const TrainingSet set = make_training_set(r, q, t.seq_len, 2.0, 10.0);
-    NegativeMiner miner(set, t);
-    std::vector<int64_t> chunk(std::min<size_t>(set.queries.size(), static_cast<size_t>(t.cache_refresh)));
-    std::iota(chunk.begin(), chunk.end(), 0);
-    SeqMatchTransform model = make_transform(TransformOptions{}, o.dim);
-    model->to(device);
-    std::mt19937_64 rng(1);
-    std::vector<Triplet> triplets;
-    add("mining, one cache refresh",
-        best_seconds(o.repeats, device,
-                     [&] { triplets = miner.mine(chunk, miner.refresh(model, chunk, device), rng, nullptr); }),
-        0, "", 2.0 * (o.n_ref + std::min<double>(o.n_query, chunk.size() * o.seq_len)) * o.dim * o.dim / flop_rate,
-        fmt::format("{} queries; floor: transforming the reference frames and the chunk's query frames", chunk.size()));
-    if (triplets.size() >= static_cast<size_t>(t.batch_size)) {
-      const std::vector<Triplet> batch(triplets.begin(), triplets.begin() + t.batch_size);
-      torch::optim::SGD sgd(model->parameters(), torch::optim::SGDOptions(t.lr).momentum(t.momentum));
-      // Frames actually transformed: the distinct frames of the batch's windows (they overlap).
-      std::set<int64_t> query_frames, reference_frames;
-      for (const Triplet& b : batch) {
-        for (int64_t t = 0; t < o.seq_len; ++t) {
-          query_frames.insert(b.query - o.seq_len / 2 + t);
-          reference_frames.insert(b.positive - o.seq_len / 2 + t);
-          for (int64_t n : b.negatives) reference_frames.insert(n - o.seq_len / 2 + t);
-        }
-      }
-      const auto frames_in_batch = static_cast<int64_t>(query_frames.size() + reference_frames.size());
-      // Forward and the weight gradient; the inputs are data, so no input gradient is computed.
-      const double step_flops = 2.0 * 2.0 * frames_in_batch * o.dim * o.dim;
-      add("one training step",
-          best_seconds(o.repeats, device,
-                       [&] {
-                         torch::AutoGradMode grad(true);
-                         sgd.zero_grad();
-                         batch_loss(model, set, batch, t.loss, t.hinge_margin(), device).backward();
-                         sgd.step();
-                       }),
-          step_flops, "GFLOP/s", step_flops / flop_rate,
-          fmt::format("{} queries, {} distinct frames", t.batch_size, frames_in_batch));
-    }
+    TrainingFixture fixture(o, device);
+    const std::vector<Triplet> triplets = bench_mining_refresh(bench, fixture);
+    bench_training_step(bench, fixture, triplets);
   }
-
-  if (o.epoch_frames > 0) {
-    DataOptions data_options;
-    data_options.synthetic.reference_frames = o.epoch_frames;
-    data_options.synthetic.dim = o.dim;
-    data_options.radius.eval = 4;
-    data_options.radius.train_positive = 4;
-    data_options.radius.train_negative = 20;
-    const Dataset data = load_dataset(data_options);
-    TrainerInputs in;
-    in.data = &data;
-    in.train.seq_len = o.seq_len;
-    in.train.epochs = 1;
-    in.device = device;
-    in.run_dir = (std::filesystem::temp_directory_path() / ("seqmatchnet_bench_" + std::to_string(::getpid()))).string();
-    const auto start = std::chrono::steady_clock::now();
-    {
-      torch::AutoGradMode grad(true);
-      train_model(in);  // one run: an epoch is long enough to time once
-    }
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::filesystem::remove_all(in.run_dir);
-    add("one training epoch (simulated route)", s, 0, "", 0,
-        fmt::format("{} frames per traversal, D={}, release defaults", o.epoch_frames, o.dim));
-  }
-  // Online localisation (the paper's test-time mode): one new query frame through the model and
-  // matched against the map, measured against one matrix-vector product over the map.
-  if (o.online_map_frames > 0) {
-    const int64_t n = o.online_map_frames;
-    const torch::Tensor map = unit_rows(n, o.dim, device);
-    const double map_bytes = 4.0 * n * o.dim;
-    const torch::Tensor frame = unit_rows(1, o.dim, device)[0];
-    torch::Tensor dots;
-    const int64_t repeats = std::max<int64_t>(o.repeats, 5);
-    const double matvec = best_seconds(repeats, device, [&] { dots = torch::mv(map, frame); });
-    add("matrix-vector product over the map", matvec, map_bytes, "GB/s", map_bytes / byte_rate,
-        fmt::format("[{}, {}]", n, o.dim));
-    OnlineLocalizer localizer(map, single_sequence_bounds(n), o.seq_len);
-    SeqMatchTransform model = make_transform(TransformOptions{}, o.dim);
-    model->to(device);
-    const torch::Tensor raw = torch::randn({1, o.dim}, torch::TensorOptions().device(device));
-    for (int64_t i = 0; i < o.seq_len; ++i) localizer.localize(frame, 1);  // a full window from here on
-    add("online localisation of one query frame", best_seconds(repeats, device, [&] {
-          localizer.localize(model->forward(raw)[0], 1);
-        }),
-        map_bytes, "GB/s", matvec,
-        fmt::format("map of {} frames, L={}, transform + match; floor: the matrix-vector product", n, o.seq_len));
-  }
+  if (o.epoch_frames > 0) bench_training_epoch(bench);
+  if (o.online_map_frames > 0) bench_online_localisation(bench);
   report.peak_rss_mib = peak_rss_mib();
   return report;
 }
