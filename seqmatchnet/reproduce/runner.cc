@@ -176,83 +176,137 @@ DatasetSource resolve_dataset_source(const Suite& suite, const std::string& key,
   return src;
 }
 
+namespace {
+
+// Every dataset the suite's cells test or train on, resolved once.
+using DatasetSources = std::map<std::string, DatasetSource>;
+
+// Resolving every source before anything is written means a bad suite or stand-in leaves no
+// output folder behind.
+DatasetSources resolve_all_sources(const Suite& suite, const ReproduceOptions& options) {
+  DatasetSources sources;
+  const auto resolve = [&](const std::string& key) {
+    if (!sources.count(key)) sources.emplace(key, resolve_dataset_source(suite, key, options));
+  };
+  for (const SuiteRow& row : suite.rows) {
+    for (const SuiteColumn& column : suite.columns) {
+      resolve(column.test);
+      if (!row.train_dataset(column.test).empty()) resolve(row.train_dataset(column.test));
+    }
+  }
+  return sources;
+}
+
+// One cell of the grid with what it needs to run.
+struct SuiteCell {
+  const SuiteRow& row;
+  const SuiteColumn& column;
+  const DatasetSource& test;
+  const DatasetSource* train;  // nullptr = raw descriptors
+  std::string train_key;
+  fs::path file;     // cells/<row>__<column>.json
+  std::string what;  // names the cell in messages
+
+  std::string label() const { return row.name + " / " + column.name; }
+};
+
+SuiteCell make_cell(const Suite& suite, const SuiteRow& row, const SuiteColumn& column, const DatasetSources& sources,
+               const fs::path& out) {
+  const std::string train_key = row.train_dataset(column.test);
+  return SuiteCell{row,
+              column,
+              sources.at(column.test),
+              train_key.empty() ? nullptr : &sources.at(train_key),
+              train_key,
+              out / "cells" / (slug(row.name) + "__" + slug(column.name) + ".json"),
+              suite.file + ": cell '" + row.name + "' / '" + column.name + "'"};
+}
+
+CellResult read_cell_file(const fs::path& file) {
+  std::ifstream in(file);
+  return CellResult::from_json(nlohmann::json::parse(in));
+}
+
+// Why the cell cannot run ("" when its data is available).
+std::string unavailable_reason(const SuiteCell& cell) {
+  if (!cell.test.available) return cell.test.reason;
+  if (cell.train && !cell.train->available) return cell.train->reason;
+  return "";
+}
+
+// Trains the cell's setup (shared by every cell with the same assignments, so trained once);
+// returns its best checkpoint.
+std::string train_for_cell(const Suite& suite, const SuiteCell& cell, const ReproduceOptions& options, const fs::path& out,
+                           CellResult& result) {
+  result.train_data = cell.train->description;
+  const std::vector<std::string> setup =
+      concat({&suite.base, &cell.train->assignments, &cell.row.set, &cell.column.set, &options.overrides});
+  std::string joined;
+  for (const auto& a : setup) joined += a + "\n";
+  const fs::path dir = out / "train" / (cell.train_key + "-" + stable_hash(joined));
+  std::vector<std::string> named = setup;
+  named.push_back("name=" + suite.name + "-" + dir.filename().string());
+  result.train_seconds = train_cell(named, dir.string(), cell.what);
+  return (dir / "checkpoints" / "best.pt").string();
+}
+
+// Evaluates `checkpoint` (empty = raw descriptors) on the cell's test dataset, Recall@1..100.
+void evaluate_cell(const Suite& suite, const SuiteCell& cell, const ReproduceOptions& options, const std::string& checkpoint,
+                   CellResult& result) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<std::string> full_recall = recall_at_1_to_100();
+  const ExperimentOptions o = experiment_from_assignments(
+      concat({&suite.base, &cell.test.assignments, &cell.row.set, &cell.column.set, &options.overrides, &full_recall}),
+      cell.what);
+  const torch::Device device = resolve_device(o.device);
+  const Dataset& data = cached_dataset(o.data);
+  const SeqMatchTransform model = load_model_for(checkpoint, device, result.test_data, data.reference.dim());
+  const SplitData split = *select_split(data, SplitName::kTest, /*whole_if_unset=*/true, o.eval.seq_len);
+  const RecallReport r = evaluate(model, split, o.eval, data.options.radius.eval, device, o.match);
+  result.done = true;
+  result.recall = r.recall;
+  result.radius = r.radius;
+  result.num_queries = r.num_queries;
+  result.eval_seconds = seconds_since(start);
+}
+
+}  // namespace
+
 ReproduceReport run_suite(const Suite& suite, const ReproduceOptions& options) {
   if (options.out.empty()) throw UserError("--out: expected the suite's output folder");
   const auto start = std::chrono::steady_clock::now();
-  ReproduceReport report;
-  std::map<std::string, DatasetSource> sources;
-  const auto source = [&](const std::string& key) -> const DatasetSource& {
-    auto it = sources.find(key);
-    if (it == sources.end()) it = sources.emplace(key, resolve_dataset_source(suite, key, options)).first;
-    return it->second;
-  };
-  // Every dataset's source first, so that a bad suite or stand-in leaves no output folder behind.
-  for (const SuiteRow& row : suite.rows) {
-    for (const SuiteColumn& column : suite.columns) {
-      source(column.test);
-      if (!row.train_dataset(column.test).empty()) source(row.train_dataset(column.test));
-    }
-  }
+  const DatasetSources sources = resolve_all_sources(suite, options);
   const fs::path out(options.out);
   fs::create_directories(out / "cells");
-  const int64_t total = static_cast<int64_t>(suite.rows.size() * suite.columns.size());
-  Progress progress("reproduce " + suite.name, total, "cells");
-  const std::vector<std::string> full_recall = recall_at_1_to_100();
+  ReproduceReport report;
+  Progress progress("reproduce " + suite.name, static_cast<int64_t>(suite.rows.size() * suite.columns.size()), "cells");
   for (const SuiteRow& row : suite.rows) {
     for (const SuiteColumn& column : suite.columns) {
-      CellResult cell;
-      cell.row = row.name;
-      cell.column = column.name;
-      const fs::path cell_file = out / "cells" / (slug(row.name) + "__" + slug(column.name) + ".json");
-      const std::string what = suite.file + ": cell '" + row.name + "' / '" + column.name + "'";
-      if (fs::exists(cell_file)) {
-        std::ifstream in(cell_file);
-        report.cells.push_back(CellResult::from_json(nlohmann::json::parse(in)));
-        progress.advance(1, row.name + " / " + column.name + " (done before)");
+      const SuiteCell cell = make_cell(suite, row, column, sources, out);
+      if (fs::exists(cell.file)) {
+        report.cells.push_back(read_cell_file(cell.file));
+        progress.advance(1, cell.label() + " (done before)");
         continue;
       }
-      const std::string train_key = row.train_dataset(column.test);
-      const DatasetSource& test = source(column.test);
-      const DatasetSource* train = train_key.empty() ? nullptr : &source(train_key);
-      cell.test_data = test.description;
-      cell.stand_in = test.stand_in;
-      if (!test.available || (train && !train->available)) {
-        cell.reason = !test.available ? test.reason : train->reason;
-        report.cells.push_back(cell);
-        progress.advance(1, row.name + " / " + column.name + ": skipped");
+      CellResult result;
+      result.row = row.name;
+      result.column = column.name;
+      result.test_data = cell.test.description;
+      result.stand_in = cell.test.stand_in;
+      result.reason = unavailable_reason(cell);
+      if (!result.reason.empty()) {
+        report.cells.push_back(result);
+        progress.advance(1, cell.label() + ": skipped");
         continue;
       }
-      spdlog::info("cell {} / {}: {}{}", row.name, column.name,
-                   train ? "train on " + train->description + ", " : "raw descriptors, ", "test on " + test.description);
-      std::string checkpoint;
-      if (train) {
-        cell.train_data = train->description;
-        const std::vector<std::string> setup = concat({&suite.base, &train->assignments, &row.set, &column.set, &options.overrides});
-        std::string joined;
-        for (const auto& a : setup) joined += a + "\n";
-        const fs::path dir = out / "train" / (train_key + "-" + stable_hash(joined));
-        std::vector<std::string> named = setup;
-        named.push_back("name=" + suite.name + "-" + dir.filename().string());
-        cell.train_seconds = train_cell(named, dir.string(), what);
-        checkpoint = (dir / "checkpoints" / "best.pt").string();
-      }
-      const auto eval_start = std::chrono::steady_clock::now();
-      ExperimentOptions o = experiment_from_assignments(
-          concat({&suite.base, &test.assignments, &row.set, &column.set, &options.overrides, &full_recall}), what);
-      const torch::Device device = resolve_device(o.device);
-      const Dataset& data = cached_dataset(o.data);
-      const SeqMatchTransform model = load_model_for(checkpoint, device, cell.test_data, data.reference.dim());
-      const SplitData split = *select_split(data, SplitName::kTest, /*whole_if_unset=*/true, o.eval.seq_len);
-      const RecallReport r = evaluate(model, split, o.eval, data.options.radius.eval, device, o.match);
-      cell.done = true;
-      cell.recall = r.recall;
-      cell.radius = r.radius;
-      cell.num_queries = r.num_queries;
-      cell.eval_seconds = seconds_since(eval_start);
-      write_text_file(cell_file.string(), cell.to_json().dump(2) + "\n");
-      report.cells.push_back(cell);
+      spdlog::info("cell {}: {}{}", cell.label(), cell.train ? "train on " + cell.train->description + ", " : "raw descriptors, ",
+                   "test on " + cell.test.description);
+      const std::string checkpoint = cell.train ? train_for_cell(suite, cell, options, out, result) : "";
+      evaluate_cell(suite, cell, options, checkpoint, result);
+      write_text_file(cell.file.string(), result.to_json().dump(2) + "\n");
+      report.cells.push_back(result);
       ++report.cells_run;
-      progress.advance(1, fmt::format("{} / {}: R@1 {:.3f}", row.name, column.name, cell.at(1)));
+      progress.advance(1, fmt::format("{}: R@1 {:.3f}", cell.label(), result.at(1)));
     }
   }
   progress.finish();
