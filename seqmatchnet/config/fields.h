@@ -7,12 +7,16 @@
 //     v("num_frames", num_frames);      // one call per YAML key, in the order they are written
 //     v("frame_spacing", frame_spacing);
 //     v.section("reference", reference);  // a nested Options struct (its own visit_fields)
+//     v.sections("rows", rows);           // std::vector<Row>: a list of mappings, "rows[i].<key>"
+//     v.sections("datasets", datasets);   // std::map<std::string, Dataset>: "datasets.<name>.<key>"
 //   }
 //   void check(const std::string& prefix) const;  // throws UserError("<prefix>.<key>: expected ...")
 //
 // Field types a visitor understands: bool, int64_t, double, std::string (YAML null <-> ""),
-// std::vector<int64_t>, std::vector<double>, std::vector<std::string>, and typed choices (enums
-// declaring choices(), see config/choice.h).
+// std::vector<int64_t>, std::vector<double>, std::vector<std::string>, std::map<std::string,
+// std::string> (a mapping of names to strings), YAML::Node (a free-form mapping, kept as written
+// for its owner to interpret, e.g. config key assignments), and typed choices (enums declaring
+// choices(), see config/choice.h).
 // The YAML reader (config/yaml_reader.h) uses visit_fields to fill the struct, rejecting unknown
 // keys and wrong types; the writer uses it to dump the fully resolved config. Defaults therefore
 // live in exactly one place: the struct's member initialisers.

@@ -124,6 +124,17 @@ void convert(const YAML::Node& node, const std::string& key, std::vector<std::st
   convert_list(node, key, out, "strings");
 }
 
+void convert(const YAML::Node& node, const std::string& key, std::map<std::string, std::string>* out) {
+  std::map<std::string, std::string> values;
+  for (const std::string& name : mapping_names(node, key)) convert(node[name], config_key(key, name), &values[name]);
+  *out = std::move(values);
+}
+
+void convert(const YAML::Node& node, const std::string& key, YAML::Node* out) {
+  mapping_names(node, key);  // a mapping (its contents are the owner's to read), or null
+  *out = node.IsNull() ? YAML::Node(YAML::NodeType::Map) : YAML::Clone(node);
+}
+
 YAML::Node to_node(bool v) { return YAML::Node(v); }
 YAML::Node to_node(int64_t v) { return YAML::Node(static_cast<long long>(v)); }
 YAML::Node to_node(double v) { return YAML::Node(v); }
@@ -140,6 +151,30 @@ static YAML::Node list_node(const std::vector<T>& v) {
 YAML::Node to_node(const std::vector<int64_t>& v) { return list_node(v); }
 YAML::Node to_node(const std::vector<double>& v) { return list_node(v); }
 YAML::Node to_node(const std::vector<std::string>& v) { return list_node(v); }
+YAML::Node to_node(const std::map<std::string, std::string>& v) {
+  YAML::Node n(YAML::NodeType::Map);
+  for (const auto& [name, value] : v) n[name] = to_node(value);
+  return n;
+}
+YAML::Node to_node(const YAML::Node& v) { return YAML::Clone(v); }
+
+void require_list(const YAML::Node& node, const std::string& key) {
+  if (node && !node.IsNull() && !node.IsSequence()) wrong_type(node, key, "a list of mappings");
+}
+
+std::vector<std::string> mapping_names(const YAML::Node& node, const std::string& key) {
+  std::vector<std::string> names;
+  if (!node || node.IsNull()) return names;
+  if (!node.IsMap()) wrong_type(node, key, "a mapping");
+  for (const auto& entry : node) {
+    const std::string name = entry.first.as<std::string>();
+    if (std::find(names.begin(), names.end(), name) != names.end()) {
+      throw UserError(config_key(key, name) + ": given twice, expected each key once");
+    }
+    names.push_back(name);
+  }
+  return names;
+}
 
 void reject_unknown_keys(const YAML::Node& node, const std::string& prefix, const std::vector<std::string>& known) {
   std::vector<std::string> seen;

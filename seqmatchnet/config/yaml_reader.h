@@ -6,6 +6,7 @@
 // struct's default, so the resolved config written back is complete.
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,8 @@ void convert(const YAML::Node& node, const std::string& key, std::string* out);
 void convert(const YAML::Node& node, const std::string& key, std::vector<int64_t>* out);
 void convert(const YAML::Node& node, const std::string& key, std::vector<double>* out);
 void convert(const YAML::Node& node, const std::string& key, std::vector<std::string>* out);
+void convert(const YAML::Node& node, const std::string& key, std::map<std::string, std::string>* out);
+void convert(const YAML::Node& node, const std::string& key, YAML::Node* out);
 YAML::Node to_node(bool v);
 YAML::Node to_node(int64_t v);
 YAML::Node to_node(double v);
@@ -33,6 +36,8 @@ YAML::Node to_node(const std::string& v);
 YAML::Node to_node(const std::vector<int64_t>& v);
 YAML::Node to_node(const std::vector<double>& v);
 YAML::Node to_node(const std::vector<std::string>& v);
+YAML::Node to_node(const std::map<std::string, std::string>& v);
+YAML::Node to_node(const YAML::Node& v);
 // A typed choice (config/choice.h): the spelling as a string, anything else is an error listing
 // the allowed spellings.
 template <typename E, std::enable_if_t<is_choice_v<E>, int> = 0>
@@ -46,6 +51,11 @@ YAML::Node to_node(E v) {
 }
 // Throws UserError naming the first key of `node` not in `known`.
 void reject_unknown_keys(const YAML::Node& node, const std::string& prefix, const std::vector<std::string>& known);
+// Throws UserError unless `node` is absent, null or a list; names the key.
+void require_list(const YAML::Node& node, const std::string& key);
+// Throws UserError unless `node` is absent, null or a mapping; names the key. Returns its names
+// in file order, rejecting one given twice.
+std::vector<std::string> mapping_names(const YAML::Node& node, const std::string& key);
 }  // namespace yaml_detail
 
 // Reads the mapping `node` (at config path `prefix`) into `options`.
@@ -74,6 +84,34 @@ class YamlReader {
     read(child, config_key(prefix_, key), options);
   }
 
+  // A list of mappings, each read strictly as an Options at "<key>[i]". Absent keeps `list`.
+  template <typename Options>
+  void sections(const char* key, std::vector<Options>& list) {
+    known_.emplace_back(key);
+    if (!node_ || !node_.IsMap() || !node_[key]) return;
+    const YAML::Node items = node_[key];
+    const std::string path = config_key(prefix_, key);
+    yaml_detail::require_list(items, path);
+    list.clear();
+    for (size_t i = 0; i < items.size(); ++i) {
+      list.emplace_back();
+      read(items[i], path + "[" + std::to_string(i) + "]", list.back());
+    }
+  }
+
+  // A mapping of names to mappings, each read strictly as an Options at "<key>.<name>".
+  template <typename Options>
+  void sections(const char* key, std::map<std::string, Options>& named) {
+    known_.emplace_back(key);
+    if (!node_ || !node_.IsMap() || !node_[key]) return;
+    const YAML::Node items = node_[key];
+    const std::string path = config_key(prefix_, key);
+    named.clear();
+    for (const std::string& name : yaml_detail::mapping_names(items, path)) {
+      read(items[name], config_key(path, name), named[name]);
+    }
+  }
+
   // Reads `options` from `node` and rejects unknown keys.
   template <typename Options>
   static void read(const YAML::Node& node, const std::string& prefix, Options& options) {
@@ -99,6 +137,20 @@ class YamlWriter {
   template <typename Options>
   void section(const char* key, Options& options) {
     node_[key] = write(options);
+  }
+
+  template <typename Options>
+  void sections(const char* key, std::vector<Options>& list) {
+    YAML::Node items(YAML::NodeType::Sequence);
+    for (const Options& item : list) items.push_back(write(item));
+    node_[key] = items;
+  }
+
+  template <typename Options>
+  void sections(const char* key, std::map<std::string, Options>& named) {
+    YAML::Node items(YAML::NodeType::Map);
+    for (const auto& [name, item] : named) items[name] = write(item);
+    node_[key] = items;
   }
 
   template <typename Options>

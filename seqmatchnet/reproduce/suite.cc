@@ -1,43 +1,13 @@
 #include "seqmatchnet/reproduce/suite.h"
 
+#include <algorithm>
 #include <filesystem>
-#include <set>
 #include <sstream>
 
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/config/yaml_reader.h"
 
 namespace seqmatchnet {
-
-namespace {
-
-void require_keys(const YAML::Node& node, const std::string& where, const std::set<std::string>& allowed) {
-  if (!node.IsMap()) throw UserError(where + ": expected a mapping");
-  for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
-    if (!allowed.count(key)) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw UserError(where + "." + key + ": unknown key (expected one of " + list + ")");
-    }
-  }
-}
-
-std::string required_string(const YAML::Node& node, const std::string& key, const std::string& where) {
-  if (!node[key] || !node[key].IsScalar() || node[key].as<std::string>().empty())
-    throw UserError(where + "." + key + ": expected a non-empty string");
-  return node[key].as<std::string>();
-}
-
-std::vector<std::string> string_list(const YAML::Node& node, const std::string& where) {
-  std::vector<std::string> out;
-  if (!node) return out;
-  if (!node.IsSequence()) throw UserError(where + ": expected a list");
-  for (const auto& item : node) out.push_back(item.as<std::string>());
-  return out;
-}
-
-}  // namespace
 
 std::string SuiteRow::train_dataset(const std::string& test) const {
   const auto it = train_for.find(test);
@@ -80,84 +50,164 @@ std::optional<PublishedRecall> parse_published(const std::string& text) {
   return r;
 }
 
+namespace {
+
+// The suite file as written, read strictly (unknown keys, wrong types) through the same
+// reflection as experiment files. What the reflection cannot check -- required values, names
+// that must refer to the suite's datasets or columns, the published "a/b/c" texts -- is checked
+// while resolving it into a Suite below. `set:` and `base:` stay free-form mappings here: their
+// keys are experiment keys, checked when each cell's experiment is built from them.
+struct DatasetEntry {
+  std::string label;  // empty = the dataset's key
+  std::string release;
+  std::vector<std::string> stand_ins;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("label", label);
+    v("release", release);
+    v("stand_ins", stand_ins);
+  }
+};
+
+struct ColumnEntry {
+  std::string name, test;
+  YAML::Node set;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("name", name);
+    v("test", test);
+    v("set", set);
+  }
+};
+
+struct RowEntry {
+  std::string name;
+  std::string train = SuiteRow{}.train;
+  std::map<std::string, std::string> train_for;
+  YAML::Node set;
+  std::map<std::string, std::string> published;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("name", name);
+    v("train", train);
+    v("train_for", train_for);
+    v("set", set);
+    v("published", published);
+  }
+};
+
+struct NotImplementedEntry {
+  std::string name, reason;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("name", name);
+    v("reason", reason);
+  }
+};
+
+struct SuiteFile {
+  std::string title;
+  std::string release_root = Suite{}.release_root;
+  YAML::Node base;
+  std::map<std::string, DatasetEntry> datasets;
+  std::vector<ColumnEntry> columns;
+  std::vector<RowEntry> rows;
+  std::vector<NotImplementedEntry> not_implemented;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("title", title);
+    v("release_root", release_root);
+    v("base", base);
+    v.sections("datasets", datasets);
+    v.sections("columns", columns);
+    v.sections("rows", rows);
+    v.sections("not_implemented", not_implemented);
+  }
+};
+
+std::string list_item(const std::string& list, size_t i) { return list + "[" + std::to_string(i) + "]"; }
+
+void require_name(const std::string& value, const std::string& prefix, const std::string& key) {
+  require(!value.empty(), prefix, key, "a non-empty string");
+}
+
+void require_dataset(const Suite& s, const std::string& key, const std::string& where) {
+  if (!s.datasets.count(key)) throw UserError(where + ": '" + key + "' is not one of the suite's datasets");
+}
+
+SuiteRow resolve_row(const Suite& s, const RowEntry& r, const std::string& where) {
+  SuiteRow row;
+  require_name(r.name, where, "name");
+  row.name = r.name;
+  row.train = r.train;
+  if (row.train != "same" && row.train != "none") require_dataset(s, row.train, where + ".train");
+  for (const auto& [test, train] : r.train_for) {
+    require_dataset(s, test, where + ".train_for");
+    require_dataset(s, train, where + ".train_for." + test);
+  }
+  row.train_for = r.train_for;
+  row.set = flatten_assignments(r.set);
+  for (const auto& [column, text] : r.published) {
+    const std::string key = where + ".published." + column;
+    const bool found = std::any_of(s.columns.begin(), s.columns.end(), [&](const SuiteColumn& c) { return c.name == column; });
+    if (!found) throw UserError(key + ": not a column name of the suite");
+    const auto value = parse_published(text);
+    if (!value) throw UserError(key + ": expected Recall@1/@5/@20 as \"0.76/0.89/0.97\", got '" + text + "'");
+    row.published[column] = *value;
+  }
+  return row;
+}
+
+// Checks the file's values and resolves them into the Suite the runner and tables use.
+void resolve_suite(const SuiteFile& file, Suite& s) {
+  require_name(file.title, "", "title");
+  s.title = file.title;
+  s.release_root = file.release_root;
+  s.base = flatten_assignments(file.base);
+  require(!file.datasets.empty(), "", "datasets", "a mapping of datasets");
+  for (const auto& [key, d] : file.datasets) {
+    require(!d.stand_ins.empty(), "datasets." + key, "stand_ins", "at least one stand-in");
+    s.datasets[key] = SuiteDataset{key, d.label.empty() ? key : d.label, d.release, d.stand_ins};
+  }
+  require(!file.columns.empty(), "", "columns", "a non-empty list");
+  for (size_t i = 0; i < file.columns.size(); ++i) {
+    const ColumnEntry& c = file.columns[i];
+    const std::string where = list_item("columns", i);
+    require_name(c.name, where, "name");
+    require_name(c.test, where, "test");
+    require_dataset(s, c.test, where + ".test");
+    s.columns.push_back(SuiteColumn{c.name, c.test, flatten_assignments(c.set)});
+  }
+  require(!file.rows.empty(), "", "rows", "a non-empty list");
+  for (size_t i = 0; i < file.rows.size(); ++i) s.rows.push_back(resolve_row(s, file.rows[i], list_item("rows", i)));
+  for (size_t i = 0; i < file.not_implemented.size(); ++i) {
+    const NotImplementedEntry& n = file.not_implemented[i];
+    require_name(n.name, list_item("not_implemented", i), "name");
+    require_name(n.reason, list_item("not_implemented", i), "reason");
+    s.not_implemented.emplace_back(n.name, n.reason);
+  }
+}
+
+}  // namespace
+
 Suite load_suite(const std::string& path) {
-  const YAML::Node root = load_yaml_file(path);
+  const YAML::Node root = load_yaml_file(path);  // its errors name the file already
   Suite s;
   s.file = path;
   s.name = std::filesystem::path(path).stem().string();
-  const std::string& f = path;
   try {
-    require_keys(root, f + ": suite", {"title", "release_root", "base", "datasets", "columns", "rows", "not_implemented"});
-    s.title = required_string(root, "title", f + ": suite");
-    if (root["release_root"]) s.release_root = root["release_root"].as<std::string>();
-    s.base = flatten_assignments(root["base"]);
-    if (!root["datasets"] || !root["datasets"].IsMap()) throw UserError(f + ": datasets: expected a mapping of datasets");
-    for (const auto& kv : root["datasets"]) {
-      SuiteDataset d;
-      d.key = kv.first.as<std::string>();
-      const std::string where = f + ": datasets." + d.key;
-      require_keys(kv.second, where, {"label", "release", "stand_ins"});
-      d.label = kv.second["label"] ? kv.second["label"].as<std::string>() : d.key;
-      if (kv.second["release"] && !kv.second["release"].IsNull()) d.release = kv.second["release"].as<std::string>();
-      d.stand_ins = string_list(kv.second["stand_ins"], where + ".stand_ins");
-      if (d.stand_ins.empty()) throw UserError(where + ".stand_ins: expected at least one stand-in");
-      s.datasets[d.key] = d;
-    }
-    const auto known = [&](const std::string& key, const std::string& where) {
-      if (!s.datasets.count(key)) throw UserError(where + ": '" + key + "' is not one of the suite's datasets");
-    };
-    if (!root["columns"] || !root["columns"].IsSequence() || root["columns"].size() == 0)
-      throw UserError(f + ": columns: expected a non-empty list");
-    for (size_t i = 0; i < root["columns"].size(); ++i) {
-      const YAML::Node c = root["columns"][i];
-      const std::string where = f + ": columns[" + std::to_string(i) + "]";
-      require_keys(c, where, {"name", "test", "set"});
-      SuiteColumn col{required_string(c, "name", where), required_string(c, "test", where), flatten_assignments(c["set"])};
-      known(col.test, where + ".test");
-      s.columns.push_back(col);
-    }
-    if (!root["rows"] || !root["rows"].IsSequence() || root["rows"].size() == 0)
-      throw UserError(f + ": rows: expected a non-empty list");
-    for (size_t i = 0; i < root["rows"].size(); ++i) {
-      const YAML::Node r = root["rows"][i];
-      const std::string where = f + ": rows[" + std::to_string(i) + "]";
-      require_keys(r, where, {"name", "train", "train_for", "set", "published"});
-      SuiteRow row;
-      row.name = required_string(r, "name", where);
-      if (r["train"]) row.train = r["train"].as<std::string>();
-      if (row.train != "same" && row.train != "none") known(row.train, where + ".train");
-      if (r["train_for"]) {
-        for (const auto& kv : r["train_for"]) {
-          known(kv.first.as<std::string>(), where + ".train_for");
-          known(kv.second.as<std::string>(), where + ".train_for." + kv.first.as<std::string>());
-          row.train_for[kv.first.as<std::string>()] = kv.second.as<std::string>();
-        }
-      }
-      row.set = flatten_assignments(r["set"]);
-      if (r["published"]) {
-        for (const auto& kv : r["published"]) {
-          const std::string column = kv.first.as<std::string>();
-          bool found = false;
-          for (const auto& c : s.columns) found = found || c.name == column;
-          if (!found) throw UserError(where + ".published." + column + ": not a column name of the suite");
-          const auto value = parse_published(kv.second.as<std::string>());
-          if (!value)
-            throw UserError(where + ".published." + column + ": expected Recall@1/@5/@20 as \"0.76/0.89/0.97\", got '" +
-                            kv.second.as<std::string>() + "'");
-          row.published[column] = *value;
-        }
-      }
-      s.rows.push_back(row);
-    }
-    if (root["not_implemented"]) {
-      for (const auto& n : root["not_implemented"]) {
-        require_keys(n, f + ": not_implemented", {"name", "reason"});
-        s.not_implemented.emplace_back(required_string(n, "name", f + ": not_implemented"),
-                                       required_string(n, "reason", f + ": not_implemented"));
-      }
-    }
+    SuiteFile file;
+    YamlReader::read(root, "", file);
+    resolve_suite(file, s);
+  } catch (const UserError& e) {
+    throw UserError(path + ": " + e.what());
   } catch (const YAML::Exception& e) {
-    throw UserError(f + ": " + e.msg);
+    throw UserError(path + ": " + e.msg);
   }
   return s;
 }

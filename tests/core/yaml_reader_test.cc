@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <initializer_list>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -517,6 +518,85 @@ TEST_F(LoadYamlFileTest, AFolderIsNotAConfigFile) {
   const std::string message = load_error(dir().string());
   ASSERT_FALSE(message.empty()) << "a folder was accepted as an empty config";
   EXPECT_EQ(message.rfind(dir().string() + ":", 0), 0u) << message;
+}
+
+// ---- Lists and maps of sections, string maps, free-form mappings ----------------------------
+
+struct CollectionOptions {
+  std::vector<InnerOptions> items;
+  std::map<std::string, DeepOptions> named;
+  std::map<std::string, std::string> labels;
+  YAML::Node extra;
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v.sections("items", items);
+    v.sections("named", named);
+    v("labels", labels);
+    v("extra", extra);
+  }
+};
+
+CollectionOptions read_collections(const std::string& yaml) {
+  CollectionOptions options;
+  YamlReader::read(YAML::Load(yaml), "", options);
+  return options;
+}
+
+TEST(YamlReaderTest, ReadsListsAndMapsOfSectionsStringMapsAndFreeFormMappings) {
+  const CollectionOptions o = read_collections(
+      "items: [{count: 5}, {label: second, deep: {level: 2}}]\n"
+      "named: {b: {level: 4}, a: {}}\n"
+      "labels: {x: one, y: 2}\n"
+      "extra: {train: {epochs: 3}, eval.seq_len: 5}\n");
+  ASSERT_EQ(o.items.size(), 2u);
+  EXPECT_EQ(o.items[0].count, 5);
+  EXPECT_EQ(o.items[0].label, "inner");  // each item starts from the struct's defaults
+  EXPECT_EQ(o.items[1].label, "second");
+  EXPECT_EQ(o.items[1].deep.level, 2);
+  ASSERT_EQ(o.named.size(), 2u);
+  EXPECT_EQ(o.named.at("a").level, 1);
+  EXPECT_EQ(o.named.at("b").level, 4);
+  EXPECT_EQ(o.labels, (std::map<std::string, std::string>{{"x", "one"}, {"y", "2"}}));
+  EXPECT_EQ(o.extra["train"]["epochs"].as<int>(), 3);
+  EXPECT_EQ(o.extra["eval.seq_len"].as<int>(), 5);
+
+  const CollectionOptions empty = read_collections("items: []\nnamed:\nextra:\n");
+  EXPECT_TRUE(empty.items.empty());
+  EXPECT_TRUE(empty.named.empty());
+  EXPECT_TRUE(empty.extra.IsMap());
+  EXPECT_EQ(empty.extra.size(), 0u);
+}
+
+TEST(YamlReaderTest, CollectionErrorsNameTheItemAndKey) {
+  const auto error = [](const std::string& yaml) {
+    return test::user_error_message([&] { read_collections(yaml); });
+  };
+  EXPECT_EQ(error("items: [{}, {cuont: 1}]").rfind("items[1].cuont: unknown config key (known keys of items[1]: count,", 0),
+            0u);
+  EXPECT_EQ(error("named: {a: {lvl: 1}}"), "named.a.lvl: unknown config key (known keys of named.a: level)");
+  EXPECT_EQ(error("items: [{}, 3]"), "items[1]: expected a mapping of keys, found '3'");
+  EXPECT_EQ(error("items: {count: 1}"), "items: expected a list of mappings, found a mapping");
+  EXPECT_EQ(error("named: [a]"), "named: expected a mapping, found a list");
+  EXPECT_EQ(error("named: {a: {}, a: {}}"), "named.a: given twice, expected each key once");
+  EXPECT_EQ(error("labels: {x: [1]}"), "labels.x: expected a string, found a list");
+  EXPECT_EQ(error("labels: {x: 1, x: 2}"), "labels.x: given twice, expected each key once");
+  EXPECT_EQ(error("extra: 3"), "extra: expected a mapping, found '3'");
+}
+
+TEST(YamlWriterTest, RoundTripOfCollections) {
+  CollectionOptions o;
+  o.items.resize(2);
+  o.items[1].count = 9;
+  o.named["k"].level = 6;
+  o.labels = {{"x", "one"}};
+  o.extra = YAML::Load("{a: {b: 1}}");
+  const CollectionOptions back = read_collections(emit(YamlWriter::write(o)));
+  ASSERT_EQ(back.items.size(), 2u);
+  EXPECT_EQ(back.items[1].count, 9);
+  EXPECT_EQ(back.named.at("k").level, 6);
+  EXPECT_EQ(back.labels, o.labels);
+  EXPECT_EQ(back.extra["a"]["b"].as<int>(), 1);
 }
 
 }  // namespace yaml_reader_test

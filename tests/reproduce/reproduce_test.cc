@@ -84,7 +84,7 @@ TEST(Suite, PublishedValuesAndAssignments) {
 TEST_F(Reproduce, BadSuitesNameTheKey) {
   const std::string base = "title: t\ndatasets: {a: {stand_ins: [x]}}\ncolumns: [{name: A, test: a}]\n";
   EXPECT_TRUE(contains(error_of([&] { load_suite(write_file("s1.yaml", base + "rows: [{name: r, trian: none}]\n")); }),
-                       "rows[0].trian: unknown key"));
+                       "s1.yaml: rows[0].trian: unknown config key (known keys of rows[0]: name, train"));
   EXPECT_TRUE(contains(error_of([&] { load_suite(write_file("s2.yaml", base + "rows: [{name: r, train: c}]\n")); }),
                        "'c' is not one of the suite's datasets"));
   EXPECT_TRUE(contains(
@@ -93,6 +93,10 @@ TEST_F(Reproduce, BadSuitesNameTheKey) {
   EXPECT_TRUE(contains(
       error_of([&] { load_suite(write_file("s4.yaml", base + "rows: [{name: r, published: {Z: 0.1/0.2/0.3}}]\n")); }),
       "published.Z: not a column name"));
+  EXPECT_EQ(error_of([&] { load_suite(write_file("s5.yaml", "title: t\ndatasets: {a: {stand_ins: [x]}}\ncolumns: A\n")); }),
+            path("s5.yaml") + ": columns: expected a list of mappings, found 'A'");
+  EXPECT_EQ(error_of([&] { load_suite(write_file("s6.yaml", base + "rows: [{name: r}]\nnot_implemented: [{name: x}]\n")); }),
+            path("s6.yaml") + ": not_implemented[0].reason: expected a non-empty string");
   EXPECT_TRUE(contains(error_of([&] { load_suite(path("missing.yaml")); }), "missing.yaml"));
 }
 
