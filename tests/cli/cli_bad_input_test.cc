@@ -633,7 +633,7 @@ TEST_F(CliBadInputTest, ReproduceMissingSuiteAndUnknownSuiteKey) {
   expect_user_error(run("reproduce '" + path("nope.yaml") + "' --out '" + path("r") + "'"), {"nope.yaml"});
   write_file("suite.yaml", "title: t\ndatasets: {a: {stand_ins: [x]}}\ncolumns: [{name: A, test: a}]\n"
                            "rows: [{name: r}]\ncolums: []\n");
-  expect_user_error(run("reproduce '" + path("suite.yaml") + "' --out '" + path("r") + "'"), {"suite.yaml", "colums", "unknown key"});
+  expect_user_error(run("reproduce '" + path("suite.yaml") + "' --out '" + path("r") + "'"), {"suite.yaml", "colums", "unknown config key"});
   EXPECT_FALSE(fs::exists(path("r")));
 }
 
