@@ -16,6 +16,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(OpenSSL REQUIRED)  # libcrypto's SHA-256 for checksums and input hashes (libssl-dev)
+find_package(ZLIB REQUIRED)     # CRC-32 of the zip entries of .pt files before LibTorch parses them
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)  # faiss's exported target names OpenMP::OpenMP_CXX
 find_package(faiss REQUIRED)   # shortlist mode (libfaiss-dev)

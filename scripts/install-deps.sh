@@ -10,6 +10,8 @@ packages=(
   libmatio-dev                       # the authors' .db struct files (MATLAB 5 MAT-files)
   libplplot-dev plplot-driver-cairo  # figures (PNG and SVG through the cairo driver)
   libfaiss-dev                       # shortlist mode: top-K candidates from single-frame descriptors
+  libssl-dev                         # libcrypto's SHA-256: checkpoint checksums, input file hashes
+  zlib1g-dev                         # CRC-32 of the zip entries of checkpoints and exports
   python3-torch python3-numpy        # only for the test that loads an export with torch.jit.load
 )
 

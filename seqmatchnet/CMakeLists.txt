@@ -1,5 +1,6 @@
 # Two libraries, so that code without LibTorch compiles in seconds:
-#  - seqmatchnet_core: file formats, the route simulator, YAML reading, run folders (no LibTorch);
+#  - seqmatchnet_core: file formats, the route simulator, YAML reading, run folders, file hashes
+#                      and build/host provenance (no LibTorch);
 #  - seqmatchnet_lib:  everything on tensors (windows, matching, model, training, evaluation).
 file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc
@@ -10,16 +11,31 @@ file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/data/matrix_io.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/release/*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cc)
+  ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/provenance/build_info.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/provenance/file_hasher.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/provenance/host_info.cc)
 file(GLOB_RECURSE SEQMATCHNET_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 set(SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_ALL_SOURCES})
 list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES})
 
+# The version and git commit baked into every binary (provenance/build_info.h). Re-stamped at
+# every build; the header changes, and build_info.cc recompiles, only when the commit or the
+# tree's state does.
+set(SEQMATCHNET_STAMP ${CMAKE_CURRENT_BINARY_DIR}/generated/seqmatchnet/provenance/build_stamp.h)
+add_custom_target(seqmatchnet_build_stamp ALL
+  BYPRODUCTS ${SEQMATCHNET_STAMP}
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${SEQMATCHNET_STAMP}
+          -DVERSION=${PROJECT_VERSION} -DBUILD_TYPE=${CMAKE_BUILD_TYPE} -P ${PROJECT_SOURCE_DIR}/cmake/build_stamp.cmake
+  COMMENT "Stamping the git commit into build_stamp.h" VERBATIM)
+
 add_library(seqmatchnet_core STATIC ${SEQMATCHNET_CORE_SOURCES})
+add_dependencies(seqmatchnet_core seqmatchnet_build_stamp)
 target_include_directories(seqmatchnet_core PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})
+target_include_directories(seqmatchnet_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(seqmatchnet_core
   PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads ${HDF5_C_LIBRARIES}
-         PkgConfig::MATIO PkgConfig::PLPLOT)
+         PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB)
 
 add_library(seqmatchnet_lib STATIC ${SEQMATCHNET_TORCH_SOURCES})
 target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss)

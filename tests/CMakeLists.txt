@@ -7,7 +7,8 @@ file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*
 add_executable(seqmatchnet_core_tests ${CORE_TEST_SOURCES})
 target_link_libraries(seqmatchnet_core_tests PRIVATE seqmatchnet_core GTest::gtest GTest::gtest_main)
 # Tests of the authors' data release read ../shared beside the checkout (and skip without it).
-target_compile_definitions(seqmatchnet_core_tests PRIVATE SEQMATCHNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(seqmatchnet_core_tests PRIVATE SEQMATCHNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SEQMATCHNET_PROJECT_VERSION="${PROJECT_VERSION}")
 gtest_discover_tests(seqmatchnet_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Everything on tensors, and the command line end to end.
@@ -20,6 +21,7 @@ target_precompile_headers(seqmatchnet_tests REUSE_FROM seqmatchnet_lib)
 set_target_properties(seqmatchnet_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 target_compile_definitions(seqmatchnet_tests PRIVATE
   SEQMATCHNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SEQMATCHNET_PROJECT_VERSION="${PROJECT_VERSION}"
   SEQMATCHNET_BINARY="$<TARGET_FILE:seqmatchnet>")
 add_dependencies(seqmatchnet_tests seqmatchnet)
 gtest_discover_tests(seqmatchnet_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
