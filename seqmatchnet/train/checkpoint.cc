@@ -1,15 +1,28 @@
 #include "seqmatchnet/train/checkpoint.h"
 
 #include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/common/sha256.h"
+#include "seqmatchnet/common/zip_check.h"
+#include "seqmatchnet/train/archive_digest.h"
 
 namespace seqmatchnet {
 
 namespace {
 
-constexpr int64_t kFormatVersion = 1;
+constexpr int64_t kFormatVersion = 2;     // 2: checksums, provenance and results entries
+constexpr const char* kMagic = "seqmatchnet_checkpoint";
+constexpr const char* kChecksums = "checksums";
+constexpr const char* kChecksumsDigest = "checksums_sha256";
+
+using torch::serialize::InputArchive;
+using torch::serialize::OutputArchive;
 
 torch::Tensor string_tensor(const std::string& s) {
   torch::Tensor t = torch::empty({static_cast<int64_t>(s.size())}, torch::kUInt8);
@@ -18,30 +31,138 @@ torch::Tensor string_tensor(const std::string& s) {
 }
 
 std::string tensor_string(const torch::Tensor& t) {
-  const torch::Tensor c = t.contiguous();
+  const torch::Tensor c = t.to(torch::kUInt8).contiguous();
   return std::string(reinterpret_cast<const char*>(c.data_ptr<uint8_t>()), static_cast<size_t>(c.numel()));
 }
 
-torch::Tensor read(torch::serialize::InputArchive& archive, const char* key) {
+torch::Tensor read(InputArchive& archive, const char* key) {
   torch::Tensor t;
   archive.read(key, t);
   return t;
 }
 
-}  // namespace
+// An entry that format 1 lacks reads as "".
+std::string read_optional_string(InputArchive& archive, const char* key) {
+  torch::Tensor t;
+  return archive.try_read(key, t) ? tensor_string(t) : std::string();
+}
 
-void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::optim::Optimizer* optimizer,
-                     const CheckpointState& state) {
-  torch::serialize::OutputArchive archive;
-  archive.write("seqmatchnet_checkpoint", torch::tensor(kFormatVersion));
-  torch::serialize::OutputArchive model_archive;
-  model->save(model_archive);
-  archive.write("model", model_archive);
-  if (optimizer) {
-    torch::serialize::OutputArchive optimizer_archive;
-    optimizer->save(optimizer_archive);
-    archive.write("optimizer", optimizer_archive);
+// The first line of an error, shortened: LibTorch's messages go on with backtraces or
+// TorchScript source, which say nothing to a user holding a damaged file.
+std::string first_line_of(const std::string& what) {
+  std::string line = what.substr(0, what.find('\n'));
+  if (line.size() > 160) line = line.substr(0, 157) + "...";
+  return line;
+}
+
+std::string checkpoint_error_reason(const std::exception& e) {
+  if (const auto* c10 = dynamic_cast<const c10::Error*>(&e)) return first_line_of(c10->what_without_backtrace());
+  return first_line_of(e.what());
+}
+
+bool archive_has_key(InputArchive& archive, const std::string& key) {
+  for (const std::string& k : archive.keys()) {
+    if (k == key) return true;
   }
+  return false;
+}
+
+// "a, b, c" of at most three names, "a, b, c and 4 more" beyond.
+std::string list_entry_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size() && i < 3; ++i) out += (i ? ", " : "") + names[i];
+  if (names.size() > 3) out += " and " + std::to_string(names.size() - 3) + " more";
+  return out;
+}
+
+// Compares the archive with its checksum table; UserError naming what differs.
+int64_t verify_checksums(const std::string& path, InputArchive& archive) {
+  const std::string table = read_optional_string(archive, kChecksums);
+  if (read_optional_string(archive, kChecksumsDigest) != sha256_hex(table)) {
+    throw UserError(path + ": damaged: checksum mismatch in the checksum table");
+  }
+  const nlohmann::json expected = nlohmann::json::parse(table).at("entries");
+  const std::map<std::string, std::string> actual = archive_digests(archive, {kChecksums, kChecksumsDigest});
+  std::vector<std::string> mismatched, missing, unexpected;
+  for (const auto& [name, digest] : expected.items()) {
+    const auto it = actual.find(name);
+    if (it == actual.end()) {
+      missing.push_back(name);
+    } else if (it->second != digest.get<std::string>()) {
+      mismatched.push_back(name);
+    }
+  }
+  for (const auto& [name, digest] : actual) {
+    if (!expected.contains(name)) unexpected.push_back(name);
+  }
+  if (!mismatched.empty()) throw UserError(path + ": damaged: checksum mismatch in " + list_entry_names(mismatched));
+  if (!missing.empty()) throw UserError(path + ": damaged: missing " + list_entry_names(missing));
+  if (!unexpected.empty()) throw UserError(path + ": damaged: entries without a checksum: " + list_entry_names(unexpected));
+  return static_cast<int64_t>(expected.size());
+}
+
+// Opens `path` as a checkpoint archive, identifies it and verifies its checksums.
+CheckpointIntegrity open_checkpoint(const std::string& path, InputArchive& archive) {
+  if (!std::filesystem::is_regular_file(path)) throw UserError(path + ": checkpoint not found");
+  // Before LibTorch parses anything: a damaged object graph can crash its parser.
+  const std::vector<std::string> damaged_tensors = require_sound_zip(path, "a seqmatchnet checkpoint");
+  try {
+    archive.load_from(path);
+  } catch (const std::exception& e) {  // c10::Error, and torch::jit::ErrorReport for damaged code/
+    throw UserError(path + ": not a seqmatchnet checkpoint, or damaged (LibTorch cannot read it: " + checkpoint_error_reason(e) + ")");
+  }
+  CheckpointIntegrity integrity;
+  try {
+    if (!archive_has_key(archive, kMagic)) {
+      if (archive_has_key(archive, "seq_len") && archive_has_key(archive, "weight")) {
+        throw UserError(path + ": a TorchScript export (seqmatchnet export), not a training checkpoint "
+                               "(use checkpoints/best.pt of the train run)");
+      }
+      throw UserError(path + ": not a seqmatchnet checkpoint (a LibTorch archive without seqmatchnet's entries; "
+                             "expected a file written by `seqmatchnet train`)");
+    }
+    if (archive_has_key(archive, kChecksums)) integrity.entries = verify_checksums(path, archive);
+    integrity.verified = integrity.entries > 0;
+    integrity.format_version = read(archive, kMagic).item<int64_t>();
+  } catch (const UserError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw UserError(path + ": damaged: " + checkpoint_error_reason(e));
+  }
+  if (integrity.format_version < 1 || integrity.format_version > kFormatVersion) {
+    throw UserError(path + ": checkpoint format " + std::to_string(integrity.format_version) +
+                    " is not one this seqmatchnet reads (1.." + std::to_string(kFormatVersion) +
+                    "): damaged, or written by a newer seqmatchnet");
+  }
+  if (integrity.format_version >= 2 && !integrity.verified) {
+    throw UserError(path + ": damaged: the checksum table is missing");
+  }
+  // Without checksums (format 1) the zip's CRC-32 is all there is; with them, a tensor whose
+  // bytes match its SHA-256 under a damaged CRC field is intact.
+  if (!integrity.verified && !damaged_tensors.empty()) {
+    throw UserError(path + ": damaged: " + damaged_tensors.front() + " fails its CRC-32 check");
+  }
+  if (!integrity.verified) {
+    spdlog::warn("{}: checkpoint format 1 has no checksums: its weights cannot be verified (re-train or re-save "
+                 "with this version to get them)",
+                 path);
+  }
+  return integrity;
+}
+
+// The miner's flat cache [q, count, negatives..., q, count, ...] is walked by count: an
+// inconsistent one (format 1 files have no checksum) would read past its end.
+void check_negative_cache(const std::string& path, const torch::Tensor& cache) {
+  const torch::Tensor c = cache.to(torch::kInt64).contiguous();
+  const int64_t* v = c.data_ptr<int64_t>();
+  for (int64_t i = 0; i + 1 < c.numel();) {
+    if (v[i + 1] < 0 || v[i + 1] > c.numel() - i - 2) throw UserError(path + ": damaged: negative_cache is inconsistent");
+    i += 2 + v[i + 1];
+  }
+}
+
+void write_state(OutputArchive& archive, const CheckpointState& state) {
+  archive.write(kMagic, torch::tensor(kFormatVersion));
   const torch::Tensor dims = torch::tensor({state.in_dim, state.out_dim, state.seq_len, state.epoch, state.best_epoch,
                                             state.stale_epochs});
   archive.write("dims", dims);
@@ -50,49 +171,117 @@ void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::op
   archive.write("history_json", string_tensor(state.history_json));
   archive.write("optimizer_name", string_tensor(state.optimizer));
   archive.write("negative_cache", state.negative_cache.defined() ? state.negative_cache : torch::empty({0}, torch::kInt64));
+  archive.write("provenance_json", string_tensor(state.provenance_json));
+  archive.write("results_json", string_tensor(state.results_json));
+}
+
+// Adds the checksum table of everything `archive` holds, then writes it to `path` atomically.
+// The digests are taken from the archive read back from memory, exactly as a later load walks
+// the file.
+void save_with_checksums(const std::string& path, OutputArchive& archive) {
+  std::stringstream image;
+  archive.save_to(image);
+  InputArchive reread;
+  reread.load_from(image);
+  nlohmann::json table = {{"algorithm", "sha256"}, {"entries", archive_digests(reread)}};
+  const std::string text = table.dump();
+  archive.write(kChecksums, string_tensor(text));
+  archive.write(kChecksumsDigest, string_tensor(sha256_hex(text)));
   write_atomically(path, [&](const std::string& temporary) { archive.save_to(temporary); });
 }
 
-LoadedCheckpoint load_checkpoint(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw UserError(path + ": checkpoint not found");
-  try {
-    torch::serialize::InputArchive archive;
-    archive.load_from(path);
-    read(archive, "seqmatchnet_checkpoint");
-    const torch::Tensor dims = read(archive, "dims");
-    LoadedCheckpoint out;
-    CheckpointState& s = out.state;
-    s.in_dim = dims[0].item<int64_t>();
-    s.out_dim = dims[1].item<int64_t>();
-    s.seq_len = dims[2].item<int64_t>();
-    s.epoch = dims[3].item<int64_t>();
-    s.best_epoch = dims[4].item<int64_t>();
-    s.stale_epochs = dims[5].item<int64_t>();
-    s.best_score = read(archive, "best_score").item<double>();
-    s.rng_state = tensor_string(read(archive, "rng_state"));
-    s.history_json = tensor_string(read(archive, "history_json"));
-    s.optimizer = tensor_string(read(archive, "optimizer_name"));
-    s.negative_cache = read(archive, "negative_cache");
-    out.model = SeqMatchTransform(s.in_dim, s.out_dim);
-    torch::serialize::InputArchive model_archive;
-    archive.read("model", model_archive);
-    out.model->load(model_archive);
-    return out;
-  } catch (const c10::Error& e) {
-    throw UserError(path + ": not a seqmatchnet checkpoint (expected a file written by `seqmatchnet train`)");
+CheckpointState read_state(const std::string& path, InputArchive& archive) {
+  CheckpointState s;
+  const torch::Tensor dims = read(archive, "dims").to(torch::kInt64);
+  if (dims.numel() != 6) throw UserError(path + ": damaged: dims holds " + std::to_string(dims.numel()) + " values, expected 6");
+  s.in_dim = dims[0].item<int64_t>();
+  s.out_dim = dims[1].item<int64_t>();
+  s.seq_len = dims[2].item<int64_t>();
+  s.epoch = dims[3].item<int64_t>();
+  s.best_epoch = dims[4].item<int64_t>();
+  s.stale_epochs = dims[5].item<int64_t>();
+  if (s.in_dim <= 0 || s.out_dim <= 0 || s.seq_len <= 0) throw UserError(path + ": damaged: impossible dimensions in dims");
+  s.best_score = read(archive, "best_score").item<double>();
+  s.rng_state = tensor_string(read(archive, "rng_state"));
+  s.history_json = tensor_string(read(archive, "history_json"));
+  s.optimizer = tensor_string(read(archive, "optimizer_name"));
+  s.negative_cache = read(archive, "negative_cache");
+  check_negative_cache(path, s.negative_cache);
+  s.provenance_json = read_optional_string(archive, "provenance_json");
+  s.results_json = read_optional_string(archive, "results_json");
+  return s;
+}
+
+SeqMatchTransform read_model(const std::string& path, InputArchive& archive, const CheckpointState& s) {
+  SeqMatchTransform model(s.in_dim, s.out_dim);
+  InputArchive model_archive;
+  archive.read("model", model_archive);
+  model->load(model_archive);
+  // Module::load replaces parameters whatever their shape: a weight of another shape than
+  // dims says is damage, not a model.
+  if (model->linear()->weight.sizes() != torch::IntArrayRef{s.out_dim, s.in_dim} ||
+      model->linear()->bias.sizes() != torch::IntArrayRef{s.out_dim}) {
+    throw UserError(path + ": damaged: the stored weight's shape disagrees with dims");
   }
+  return model;
+}
+
+}  // namespace
+
+void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::optim::Optimizer* optimizer,
+                     const CheckpointState& state) {
+  OutputArchive archive;
+  OutputArchive model_archive;
+  model->save(model_archive);
+  archive.write("model", model_archive);
+  if (optimizer) {
+    OutputArchive optimizer_archive;
+    optimizer->save(optimizer_archive);
+    archive.write("optimizer", optimizer_archive);
+  }
+  write_state(archive, state);
+  save_with_checksums(path, archive);
+}
+
+LoadedCheckpoint load_checkpoint(const std::string& path) {
+  InputArchive archive;
+  LoadedCheckpoint out;
+  out.integrity = open_checkpoint(path, archive);
+  try {
+    out.state = read_state(path, archive);
+    out.model = read_model(path, archive, out.state);
+  } catch (const UserError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw UserError(path + ": damaged or incomplete checkpoint: " + checkpoint_error_reason(e));
+  }
+  return out;
 }
 
 void load_optimizer_state(const std::string& path, torch::optim::Optimizer& optimizer) {
+  InputArchive archive;
+  open_checkpoint(path, archive);
   try {
-    torch::serialize::InputArchive archive;
-    archive.load_from(path);
-    torch::serialize::InputArchive optimizer_archive;
+    InputArchive optimizer_archive;
     archive.read("optimizer", optimizer_archive);
     optimizer.load(optimizer_archive);
-  } catch (const c10::Error& e) {
-    throw UserError(path + ": checkpoint holds no usable optimiser state (cannot resume from it)");
+  } catch (const std::exception& e) {
+    throw UserError(path + ": checkpoint holds no usable optimiser state (cannot resume from it: " + checkpoint_error_reason(e) + ")");
   }
+}
+
+void record_checkpoint_results(const std::string& path, const std::string& results_json) {
+  InputArchive archive;
+  open_checkpoint(path, archive);
+  OutputArchive updated;
+  try {
+    copy_archive(archive, updated, {kMagic, "results_json", kChecksums, kChecksumsDigest});
+  } catch (const std::exception& e) {
+    throw UserError(path + ": damaged or incomplete checkpoint: " + checkpoint_error_reason(e));
+  }
+  updated.write(kMagic, torch::tensor(kFormatVersion));
+  updated.write("results_json", string_tensor(results_json));
+  save_with_checksums(path, updated);
 }
 
 }  // namespace seqmatchnet

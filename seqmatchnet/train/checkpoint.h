@@ -1,9 +1,21 @@
 #pragma once
-// Training checkpoints: the model, the optimiser, and everything needed to resume exactly.
+// Training checkpoints: the model, the optimiser, everything needed to resume exactly, and
+// where the model came from.
 //
 // A checkpoint is a LibTorch archive (torch::serialize) holding the transform's parameters
 // ("model/..."), the optimiser's state ("optimizer/..."), and metadata tensors. It is written to
 // a temporary name and renamed, so a kill never leaves a broken file.
+//
+// Integrity (format 2): the archive also holds "checksums", a JSON table of one SHA-256 per
+// entry (train/archive_digest.h: every tensor, every optimiser value, every metadata entry),
+// and "checksums_sha256", the digest of that table. LibTorch's loader checks none of the zip's
+// CRCs, so a flipped byte in a stored weight would otherwise load silently; every load here
+// verifies the table and throws UserError("<file>: damaged: checksum mismatch in
+// model.linear.weight") on any difference. eval, match, export, figures, --resume and
+// reproduce all load through load_checkpoint, so all of them refuse a damaged file.
+// Format 1 checkpoints (written before checksums) still load, with a warning that they cannot
+// be verified: refusing them would strand every earlier run, and a robot loads exports, which
+// are verified the same way (model/export.h).
 
 #include <optional>
 #include <string>
@@ -26,23 +38,41 @@ struct CheckpointState {
   std::string history_json;      // per-epoch history so far (JSON array)
   std::string optimizer;         // sgd | adam: which optimiser state is stored
   torch::Tensor negative_cache;  // the miner's per-query negatives (NegativeMiner::export_cache)
+  std::string provenance_json;   // the training run's provenance with its config_yaml
+                                 // (provenance/run_provenance.h); "" = not recorded (format 1)
+  std::string results_json;      // final Recall@N of this model, {"val": {...}, "test": {...}}
+                                 // (RecallReport::to_json); "" = not evaluated yet
 };
 
-// Writes `model`, `optimizer` (may be null) and `state` to `path` atomically.
+// Writes `model`, `optimizer` (may be null) and `state` to `path` atomically, with checksums.
 void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::optim::Optimizer* optimizer,
                      const CheckpointState& state);
+
+// What load_checkpoint found out about the file itself.
+struct CheckpointIntegrity {
+  int64_t format_version = 0;  // 1: no checksums; 2: checksummed
+  bool verified = false;       // every entry matched its checksum
+  int64_t entries = 0;         // entries the checksums cover
+};
 
 struct LoadedCheckpoint {
   SeqMatchTransform model{nullptr};
   CheckpointState state;
+  CheckpointIntegrity integrity;
 };
 
-// Reads a checkpoint written by save_checkpoint (model on the CPU). UserError naming the file
-// when it is missing or not a seqmatchnet checkpoint.
+// Reads and verifies a checkpoint written by save_checkpoint (model on the CPU). One-line
+// UserError naming the file when it is missing, damaged (checksum mismatch, truncated, zip
+// garbage), a TorchScript export, or another program's .pt.
 LoadedCheckpoint load_checkpoint(const std::string& path);
 
 // Restores the optimiser state stored in `path` into `optimizer` (built over the loaded model's
-// parameters, of the kind state.optimizer names).
+// parameters, of the kind state.optimizer names). Verifies the file again; one-line UserError
+// when it is damaged or holds no usable optimiser state.
 void load_optimizer_state(const std::string& path, torch::optim::Optimizer& optimizer);
+
+// Re-saves the checkpoint at `path` with state.results_json = `results_json`, every other entry
+// kept as it is (the file is verified first, and written atomically with fresh checksums).
+void record_checkpoint_results(const std::string& path, const std::string& results_json);
 
 }  // namespace seqmatchnet
