@@ -4,8 +4,15 @@
 
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/common/sha256.h"
+#include "seqmatchnet/common/zip_check.h"
+#include "seqmatchnet/provenance/build_info.h"
+#include "seqmatchnet/provenance/host_info.h"
 
 namespace seqmatchnet {
 
@@ -35,19 +42,115 @@ def match(self, reference: Tensor, query: Tensor) -> Tensor:
     rows = self.window_starts(n).to(single.device)
     cols = self.window_starts(m).to(single.device)
     return valid.index_select(0, rows).index_select(1, cols)
+
+def tensor_checksum(self, name: str, t: Tensor) -> str:
+    # Each float32 value as an exact integer w_i: frexp's mantissa times 2^24 (exact: 24
+    # significant bits) and its exponent, side by side. Then s1 = sum w_i * i and
+    # s2 = sum w_i * i^2 (i from 1) modulo the prime p = 2^31 - 1. A flipped bit changes w_i by
+    # a power of two, or negates the mantissa, never by a multiple of p: both sums change.
+    # (TorchScript compiled from C++ has no view(dtype), which would give the raw bits.)
+    # In chunks, so that the int64 temporaries stay small. dtypes as c10::ScalarType numbers.
+    int64 = 4
+    p = 2147483647
+    flat = t.detach().cpu().contiguous().reshape(-1)
+    n = flat.numel()
+    s1 = 0
+    s2 = 0
+    chunk = 1048576
+    for start in range(0, n, chunk):
+        stop = min(start + chunk, n)
+        mantissa, exponent = torch.frexp(flat[start:stop])
+        w = ((mantissa * 16777216.0).to(int64) + 16777216) * 1024 + (exponent.to(int64) + 512)
+        x = w % p
+        i = (torch.arange(start, stop, dtype=int64) + 1) % p
+        s1 = (s1 + int(((x * i) % p).sum())) % p
+        s2 = (s2 + int(((x * ((i * i) % p)) % p).sum())) % p
+    return name + ":" + str(n) + ":" + str(s1) + ":" + str(s2) + ";"
+
+def compute_checksum(self) -> str:
+    shape = "shape:" + str(self.in_dim) + ":" + str(self.out_dim) + ":" + str(self.seq_len) + ";"
+    return self.tensor_checksum("weight", self.weight) + self.tensor_checksum("bias", self.bias) + shape
+
+def verify(self) -> bool:
+    return self.compute_checksum() == self.checksum
 )JIT";
+
+std::string tensor_sha256(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().to(torch::kCPU).contiguous();
+  Sha256 h;
+  h.update(c.data_ptr(), static_cast<size_t>(c.numel()) * c.element_size());
+  return h.hex_digest();
+}
+
+c10::Dict<std::string, std::string> string_dict(const std::map<std::string, std::string>& m) {
+  c10::Dict<std::string, std::string> d;
+  for (const auto& [k, v] : m) d.insert(k, v);
+  return d;
+}
+
+c10::Dict<int64_t, double> recall_dict(const std::map<int64_t, double>& m) {
+  c10::Dict<int64_t, double> d;
+  for (const auto& [k, v] : m) d.insert(k, v);
+  return d;
+}
+
+nlohmann::json recall_json(const std::map<int64_t, double>& m) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [n, r] : m) j[std::to_string(n)] = r;
+  return j;
+}
+
+// Everything the attributes say, in one JSON text that metadata_sha256 covers.
+std::string provenance_text(const ExportProvenance& p, int64_t seq_len) {
+  const BuildInfo& b = build_info();
+  nlohmann::json j;
+  j["export"] = {{"exported_at", now_utc()},
+                 {"seq_len", seq_len},
+                 {"seqmatchnet", {{"version", b.version}, {"git_commit", b.git_commit}, {"git_tree", b.git_tree}}}};
+  j["training_config"] = p.training_config;
+  j["training_data"] = p.training_data;
+  j["val_recall"] = recall_json(p.val_recall);
+  j["test_recall"] = recall_json(p.test_recall);
+  j["best_epoch"] = p.best_epoch;
+  j["training"] = p.provenance_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(p.provenance_json);
+  return j.dump();
+}
+
+void register_string(torch::jit::Module& m, const char* name, const std::string& value) {
+  m.register_attribute(name, c10::StringType::get(), value);
+}
 
 }  // namespace
 
-void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::string& path) {
+void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::string& path,
+                        const ExportProvenance& provenance) {
   model->to(torch::kCPU);
   torch::jit::Module module("SeqMatchNetTransform");
-  module.register_parameter("weight", model->linear()->weight.detach().clone(), /*is_buffer=*/false);
-  module.register_parameter("bias", model->linear()->bias.detach().clone(), /*is_buffer=*/false);
+  const torch::Tensor weight = model->linear()->weight.detach().clone().contiguous();
+  const torch::Tensor bias = model->linear()->bias.detach().clone().contiguous();
+  module.register_parameter("weight", weight, /*is_buffer=*/false);
+  module.register_parameter("bias", bias, /*is_buffer=*/false);
   module.register_attribute("seq_len", c10::IntType::get(), seq_len);
   module.register_attribute("in_dim", c10::IntType::get(), model->in_dim());
   module.register_attribute("out_dim", c10::IntType::get(), model->out_dim());
+  register_string(module, "checksum", "");  // computed below by the module's own code
+  module.register_attribute("parameter_sha256", c10::DictType::create(c10::StringType::get(), c10::StringType::get()),
+                            string_dict({{"weight", tensor_sha256(weight)}, {"bias", tensor_sha256(bias)}}));
+  register_string(module, "seqmatchnet_version", build_info().version);
+  register_string(module, "git_commit", build_info().git_commit);
+  register_string(module, "training_config", provenance.training_config);
+  module.register_attribute("training_data", c10::DictType::create(c10::StringType::get(), c10::StringType::get()),
+                            string_dict(provenance.training_data));
+  const auto recall_type = c10::DictType::create(c10::IntType::get(), c10::FloatType::get());
+  module.register_attribute("val_recall", recall_type, recall_dict(provenance.val_recall));
+  module.register_attribute("test_recall", recall_type, recall_dict(provenance.test_recall));
+  module.register_attribute("best_epoch", c10::IntType::get(), provenance.best_epoch);
+  const std::string text = provenance_text(provenance, seq_len);
+  register_string(module, "provenance", text);
+  register_string(module, "metadata_sha256", sha256_hex(text));
   module.define(kModuleSource);
+  // The checksum by the very code verify() runs, so the two can never disagree on an intact file.
+  module.setattr("checksum", module.run_method("compute_checksum"));
   module.eval();
   write_atomically(path, [&](const std::string& temporary) { module.save(temporary); });
 }
@@ -56,22 +159,108 @@ void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::str
 
 namespace seqmatchnet {
 
+namespace {
+
+std::string export_error_line(const std::exception& e) {
+  const auto* c10 = dynamic_cast<const c10::Error*>(&e);
+  std::string what = c10 ? c10->what_without_backtrace() : e.what();
+  what = what.substr(0, what.find('\n'));
+  return what.size() > 160 ? what.substr(0, 157) + "..." : what;
+}
+
+std::string string_attr(const torch::jit::Module& m, const char* name) {
+  return m.hasattr(name) ? m.attr(name).toStringRef() : std::string();
+}
+
+std::map<std::string, std::string> string_map_attr(const torch::jit::Module& m, const char* name) {
+  std::map<std::string, std::string> out;
+  if (!m.hasattr(name)) return out;
+  for (const auto& entry : m.attr(name).toGenericDict()) out[entry.key().toStringRef()] = entry.value().toStringRef();
+  return out;
+}
+
+std::map<int64_t, double> recall_attr(const torch::jit::Module& m, const char* name) {
+  std::map<int64_t, double> out;
+  if (!m.hasattr(name)) return out;
+  for (const auto& entry : m.attr(name).toGenericDict()) out[entry.key().toInt()] = entry.value().toDouble();
+  return out;
+}
+
+ExportMetadata read_metadata(const torch::jit::Module& m) {
+  ExportMetadata md;
+  md.seq_len = m.attr("seq_len").toInt();
+  md.in_dim = m.attr("in_dim").toInt();
+  md.out_dim = m.hasattr("out_dim") ? m.attr("out_dim").toInt() : 0;
+  md.checksum = string_attr(m, "checksum");
+  md.seqmatchnet_version = string_attr(m, "seqmatchnet_version");
+  md.git_commit = string_attr(m, "git_commit");
+  md.provenance.training_config = string_attr(m, "training_config");
+  md.provenance.training_data = string_map_attr(m, "training_data");
+  md.provenance.val_recall = recall_attr(m, "val_recall");
+  md.provenance.test_recall = recall_attr(m, "test_recall");
+  md.provenance.best_epoch = m.hasattr("best_epoch") ? m.attr("best_epoch").toInt() : -1;
+  md.provenance.provenance_json = string_attr(m, "provenance");
+  return md;
+}
+
+// Checks every parameter against its SHA-256 (which names the damaged one), then the module's
+// own verify(), then the provenance text. UserError naming the file and what differs.
+void verify_export(const std::string& path, torch::jit::Module& m, ExportMetadata& md) {
+  if (!m.hasattr("parameter_sha256") || !m.find_method("verify")) {
+    spdlog::warn("{}: export without checksums (written before seqmatchnet had them): its weights cannot be verified",
+                 path);
+    return;
+  }
+  const std::map<std::string, std::string> expected = string_map_attr(m, "parameter_sha256");
+  for (const auto& p : m.named_parameters(/*recurse=*/false)) {
+    const auto it = expected.find(p.name);
+    if (it == expected.end()) throw UserError(path + ": damaged: parameter " + p.name + " has no checksum");
+    if (tensor_sha256(p.value) != it->second) throw UserError(path + ": damaged: checksum mismatch in " + p.name);
+  }
+  if (!m.run_method("verify").toBool()) throw UserError(path + ": damaged: checksum mismatch (verify() is false)");
+  if (sha256_hex(md.provenance.provenance_json) != string_attr(m, "metadata_sha256")) {
+    throw UserError(path + ": damaged: checksum mismatch in provenance");
+  }
+  md.verified = true;
+}
+
+}  // namespace
+
 struct TorchScriptTransform::Impl {
   mutable torch::jit::Module module;
-  int64_t seq_len = 0;
-  int64_t in_dim = 0;
+  ExportMetadata metadata;
 };
 
 TorchScriptTransform::TorchScriptTransform(const std::string& path) : impl_(std::make_unique<Impl>()) {
   if (!std::filesystem::is_regular_file(path)) throw UserError(path + ": TorchScript model not found");
+  // Before LibTorch parses anything: damaged TorchScript source or pickles can crash its parser.
+  const std::vector<std::string> damaged_tensors = require_sound_zip(path, "a seqmatchnet TorchScript export");
   try {
     impl_->module = torch::jit::load(path, torch::kCPU);
-    impl_->seq_len = impl_->module.attr("seq_len").toInt();
-    impl_->in_dim = impl_->module.attr("in_dim").toInt();
-  } catch (const c10::Error&) {
+  } catch (const std::exception& e) {  // c10::Error, and torch::jit::ErrorReport for damaged code/
+    throw UserError(path + ": not a seqmatchnet TorchScript export, or damaged (LibTorch cannot read it: " +
+                    export_error_line(e) + ")");
+  }
+  torch::jit::Module& m = impl_->module;
+  if (m.hasattr("seqmatchnet_checkpoint")) {
+    throw UserError(path + ": a training checkpoint, not a TorchScript export (make one with `seqmatchnet export`, "
+                           "or pass it as --checkpoint)");
+  }
+  if (!m.hasattr("seq_len") || !m.hasattr("in_dim") || !m.find_method("match")) {
     throw UserError(path + ": not a seqmatchnet TorchScript export (expected a file written by `seqmatchnet export`)");
   }
-  impl_->module.eval();
+  try {
+    impl_->metadata = read_metadata(m);
+    verify_export(path, m, impl_->metadata);
+    if (!impl_->metadata.verified && !damaged_tensors.empty()) {
+      throw UserError(path + ": damaged: " + damaged_tensors.front() + " fails its CRC-32 check");
+    }
+  } catch (const UserError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw UserError(path + ": damaged: " + export_error_line(e));
+  }
+  m.eval();
 }
 
 TorchScriptTransform::~TorchScriptTransform() = default;
@@ -87,7 +276,8 @@ torch::Tensor TorchScriptTransform::match(const torch::Tensor& reference, const 
   return impl_->module.get_method("match")({reference, query}).toTensor();
 }
 
-int64_t TorchScriptTransform::seq_len() const { return impl_->seq_len; }
-int64_t TorchScriptTransform::in_dim() const { return impl_->in_dim; }
+int64_t TorchScriptTransform::seq_len() const { return impl_->metadata.seq_len; }
+int64_t TorchScriptTransform::in_dim() const { return impl_->metadata.in_dim; }
+const ExportMetadata& TorchScriptTransform::metadata() const { return impl_->metadata; }
 
 }  // namespace seqmatchnet

@@ -7,8 +7,27 @@
 //   match(reference: Tensor[N_ref, D], query: Tensor[N_query, D]) -> Tensor[N_ref, N_query]
 //       the Eq. 4 sequence distance matrix of the transformed descriptors, with the release's
 //       borders (windows shifted inward at the ends); raises if either has fewer than seq_len rows
-//   attributes seq_len (int), in_dim (int), out_dim (int), and parameters weight, bias.
+//   verify() -> bool       recomputes `checksum` from the parameters (and seq_len, in_dim,
+//                          out_dim) and compares: False means the file was damaged. Call it
+//                          after torch.jit.load; the zip's CRCs are not checked by the loader.
+//   compute_checksum() -> str   what verify() compares with `checksum`
+//   attributes seq_len (int), in_dim (int), out_dim (int), parameters weight, bias, and
+//     checksum (str)             "<name>:<numel>:<s1>:<s2>;" per parameter, two position-weighted
+//                                sums of its values (as exact integers) modulo 2^31-1: any
+//                                flipped bit changes them (a check against damage, not against
+//                                deliberate edits)
+//     parameter_sha256 (Dict[str, str])  SHA-256 of each parameter's raw float32 bytes, as
+//                                hashlib.sha256(m.weight.detach().numpy().tobytes()).hexdigest()
+//     seqmatchnet_version, git_commit (str)  of the seqmatchnet that exported it
+//     training_config (str)      the resolved training config, YAML ("" when unknown)
+//     training_data (Dict[str, str])  every data file that trained it -> its SHA-256
+//     val_recall, test_recall (Dict[int, float])  N -> Recall@N of the model ({} when unknown)
+//     best_epoch (int)           -1 when unknown
+//     provenance (str)           JSON: all of the above and the training run's provenance
+//     metadata_sha256 (str)      SHA-256 of the provenance text
 
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -16,18 +35,41 @@
 
 namespace seqmatchnet {
 
+// Where an exported model came from (the attributes above).
+struct ExportProvenance {
+  std::string training_config;                       // YAML text; "" = unknown
+  std::map<std::string, std::string> training_data;  // data file -> SHA-256
+  std::map<int64_t, double> val_recall;              // N -> Recall@N on the val split
+  std::map<int64_t, double> test_recall;             // N -> Recall@N on the test split
+  int64_t best_epoch = -1;
+  std::string provenance_json;                       // JSON object text; "" = {}
+};
+
 // Writes the TorchScript module for `model` (moved to the CPU) with sequence length `seq_len`
 // to `path`, atomically.
-void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::string& path);
+void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::string& path,
+                        const ExportProvenance& provenance = {});
 
 }  // namespace seqmatchnet
 
 namespace seqmatchnet {
 
-// A transform loaded back from an exported TorchScript file.
+// What an export says about itself (the attributes above; defaults for an export written
+// before they existed).
+struct ExportMetadata {
+  int64_t seq_len = 0, in_dim = 0, out_dim = 0;
+  bool verified = false;  // false: an export without checksums (loaded with a warning)
+  std::string checksum;
+  std::string seqmatchnet_version, git_commit;
+  ExportProvenance provenance;
+};
+
+// A transform loaded back from an exported TorchScript file, verified: every parameter against
+// its SHA-256 and verify(), the provenance against metadata_sha256.
 class TorchScriptTransform {
  public:
-  // UserError naming the file when it is missing or not a seqmatchnet export.
+  // One-line UserError naming the file when it is missing, damaged ("<file>: damaged: checksum
+  // mismatch in weight"), a training checkpoint, or not a seqmatchnet export.
   explicit TorchScriptTransform(const std::string& path);
   ~TorchScriptTransform();
   TorchScriptTransform(TorchScriptTransform&&) noexcept;
@@ -39,6 +81,7 @@ class TorchScriptTransform {
 
   int64_t seq_len() const;
   int64_t in_dim() const;
+  const ExportMetadata& metadata() const;
 
  private:
   struct Impl;
