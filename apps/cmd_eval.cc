@@ -8,6 +8,8 @@
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
 #include "seqmatchnet/eval/evaluate.h"
+#include "seqmatchnet/provenance/model_provenance.h"
+#include "seqmatchnet/provenance/run_provenance.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet::cli {
@@ -29,12 +31,21 @@ int run_eval(const EvalArgs& args) {
   const SeqMatchTransform& model = in.model;
   const SplitData& split = in.split;
   open_run_folder(setup, args.out, "eval-" + args.split);
+  std::vector<InputFile> inputs = {{"config", args.config}};
+  if (model) inputs.push_back({"checkpoint", args.checkpoint});
+  const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), ""});
   const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device);
   nlohmann::json metrics = report.to_json();
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
+  if (model) metrics["model"] = model_origin_json(args.checkpoint, in.model_provenance, provenance);
   setup.run->write_metrics(metrics);
   std::cout << fmt::format("{} ({} split, L={}, {} queries, radius {}): {}\n", model ? "trained" : "raw descriptors",
                            args.split, o.eval.seq_len, report.num_queries, report.radius, report.summary());
+  if (model) {
+    std::cout << fmt::format("model trained on {} ({})\n", metrics["model"]["trained_on"].get<std::string>(),
+                             metrics["model"]["same_data_as_this_run"].get<bool>() ? "the data of this eval"
+                                                                                    : "not the data of this eval");
+  }
   return 0;
 }
 

@@ -4,6 +4,7 @@
 
 #include "apps/commands.h"
 #include "seqmatchnet/model/export.h"
+#include "seqmatchnet/provenance/model_provenance.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet::cli {
@@ -19,7 +20,7 @@ struct ExportArgs {
 int run_export(const ExportArgs& a) {
   LoadedCheckpoint loaded = load_checkpoint(a.checkpoint);
   const int64_t seq_len = a.seq_len > 0 ? a.seq_len : loaded.state.seq_len;
-  export_torchscript(loaded.model, seq_len, a.out);
+  export_torchscript(loaded.model, seq_len, a.out, export_provenance(loaded, a.checkpoint));
   spdlog::info("wrote {} ({} -> {} dims, seq_len {}): torch.jit.load(\"{}\") in Python, torch::jit::load in C++",
                a.out, loaded.state.in_dim, loaded.state.out_dim, seq_len, a.out);
   return 0;

@@ -18,6 +18,8 @@
 #include "seqmatchnet/figures/distance_profile.h"
 #include "seqmatchnet/figures/matrix_figure.h"
 #include "seqmatchnet/figures/recall_curves.h"
+#include "seqmatchnet/provenance/model_provenance.h"
+#include "seqmatchnet/provenance/run_provenance.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet::cli {
@@ -76,6 +78,9 @@ int run_figures(const FiguresArgs& args) {
   }
 
   open_run_folder(setup, args.out, "figures");
+  std::vector<InputFile> inputs = {{"config", args.config}};
+  if (model) inputs.push_back({"checkpoint", args.checkpoint});
+  const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), ""});
   const auto file = [&](const std::string& name) { return setup.run->file(name + "." + args.format); };
   write_distance_profile(file("distance_profile"), profile, who);
   write_matrix_figure(file("distance_matrix"), matrix, who);
@@ -83,6 +88,7 @@ int run_figures(const FiguresArgs& args) {
 
   nlohmann::json metrics;
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
+  if (model) metrics["model"] = model_origin_json(args.checkpoint, in.model_provenance, provenance);
   metrics["split"] = args.split;
   metrics["seq_len"] = L;
   metrics["distance_profile"] = {{"t", profile.offsets},

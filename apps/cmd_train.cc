@@ -8,6 +8,8 @@
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/provenance/model_provenance.h"
+#include "seqmatchnet/provenance/run_provenance.h"
 #include "seqmatchnet/train/trainer.h"
 
 namespace seqmatchnet::cli {
@@ -33,7 +35,12 @@ int run_train(const TrainArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   const Dataset data = load_dataset(setup.options.data);
   open_run_folder(setup, resume ? args.resume : args.out, "train");
-  const TrainReport report = train_model(trainer_inputs(setup.options, data, setup.device, setup.run->dir(), resume));
+  const nlohmann::json provenance =
+      record_run_provenance(*setup.run, {&setup.options.data, {{"config", args.config}}, setup.device.str(), ""});
+  TrainerInputs inputs = trainer_inputs(setup.options, data, setup.device, setup.run->dir(), resume);
+  inputs.provenance_json = training_provenance_json(provenance, resolved_config_yaml(setup.options));
+  const TrainReport report = train_model(inputs);
+  record_training_results(setup.run->dir(), report);
   setup.run->write_metrics(report.to_json());
   const std::string table = format_comparison_table(report, {1, 5, 20});
   if (!table.empty()) std::cout << "\n" << table << std::flush;

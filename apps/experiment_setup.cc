@@ -19,7 +19,9 @@ EvalInputs load_eval_inputs(ExperimentSetup& setup, const std::string& checkpoin
   ExperimentOptions& o = setup.options;
   EvalInputs in;
   if (!checkpoint.empty()) {
-    in.model = load_checkpoint(checkpoint).model;
+    LoadedCheckpoint loaded = load_checkpoint(checkpoint);
+    in.model = loaded.model;
+    in.model_provenance = loaded.state.provenance_json;
     in.model->to(setup.device);
     in.model->eval();
   }

@@ -28,6 +28,7 @@ ExperimentSetup load_experiment_setup(const std::string& config, const std::vect
 // Loading the dataset may resolve setup.options.data (a release's splits and radii).
 struct EvalInputs {
   SeqMatchTransform model{nullptr};
+  std::string model_provenance;  // the checkpoint's training provenance (CheckpointState::provenance_json)
   Dataset data;
   SplitData split;
 };

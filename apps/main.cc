@@ -11,10 +11,12 @@
 #include "seqmatchnet/common/allocator.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/run_folder.h"
+#include "seqmatchnet/provenance/host_info.h"
 
 int main(int argc, char** argv) {
   using namespace seqmatchnet;
   keep_freed_memory_for_reuse();
+  set_command_line(argc, argv);  // for every run folder's provenance.json
   CLI::App app{"seqmatchnet: sequence-matching-aware descriptor transforms for visual place recognition "
                "(SeqMatchNet, Garg et al., CoRL 2021)"};
   app.require_subcommand(1);
@@ -29,6 +31,7 @@ int main(int argc, char** argv) {
   cli::add_bench_command(app, &selected);
   cli::add_reproduce_command(app, &selected);
   cli::add_figures_command(app, &selected);
+  cli::add_info_command(app, &selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -41,7 +44,7 @@ int main(int argc, char** argv) {
       for (int i = 1; i < argc; ++i) {
         if (argv[i][0] == '-') continue;
         std::fprintf(stderr,
-                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, synth, bench, figures or reproduce; "
+                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, synth, bench, figures, reproduce or info; "
                      "see seqmatchnet --help)\n",
                      argv[i]);
         return kUserErrorExitCode;

@@ -43,7 +43,9 @@ std::string RunFolder::file(const std::string& name) const { return (std::filesy
 void RunFolder::write_config(const std::string& yaml) const { write_text_file(file("config.yaml"), yaml); }
 
 void RunFolder::write_metrics(const nlohmann::json& metrics) const {
-  write_text_file(file("metrics.json"), metrics.dump(2) + "\n");
+  nlohmann::json out = metrics;
+  if (!provenance_.is_null()) out["provenance"] = provenance_;
+  write_text_file(file("metrics.json"), out.dump(2) + "\n");
 }
 
 }  // namespace seqmatchnet

@@ -1,5 +1,6 @@
 #pragma once
-// A run's output folder: config.yaml (fully resolved), metrics.json, log.txt, checkpoints/.
+// A run's output folder: config.yaml (fully resolved), metrics.json, log.txt, checkpoints/,
+// provenance.json (provenance/run_provenance.h).
 
 #include <string>
 
@@ -20,8 +21,12 @@ class RunFolder {
   void write_config(const std::string& yaml) const;          // config.yaml, atomically
   void write_metrics(const nlohmann::json& metrics) const;   // metrics.json, atomically
 
+  // Every later metrics.json carries `provenance` under "provenance" (where its numbers came from).
+  void attach_provenance(nlohmann::json provenance) { provenance_ = std::move(provenance); }
+
  private:
   std::string dir_;
+  nlohmann::json provenance_;  // null until attached
 };
 
 // Console logging for the command line: "[time] [level] message" on stderr.

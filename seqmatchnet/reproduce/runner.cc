@@ -19,6 +19,8 @@
 #include "seqmatchnet/data/release_dataset.h"
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/figures/distance_profile.h"
+#include "seqmatchnet/provenance/model_provenance.h"
+#include "seqmatchnet/provenance/run_provenance.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "seqmatchnet/train/trainer.h"
 
@@ -97,7 +99,13 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   o.data = loaded.options;
   RunFolder run(dir);
   run.write_config(resolved_config_yaml(o));
-  const TrainReport report = train_model(trainer_inputs(o, loaded.data, device, dir, resume));
+  // One hash cache for the suite (out/.hash-cache.json): its runs share datasets.
+  const std::string suite_cache = (fs::path(dir).parent_path().parent_path() / ".hash-cache.json").string();
+  const nlohmann::json provenance = record_run_provenance(run, {&o.data, {}, device.str(), suite_cache});
+  TrainerInputs inputs = trainer_inputs(o, loaded.data, device, dir, resume);
+  inputs.provenance_json = training_provenance_json(provenance, resolved_config_yaml(o));
+  const TrainReport report = train_model(inputs);
+  record_training_results(dir, report);
   nlohmann::json metrics = report.to_json();
   metrics["seconds"] = seconds_since(start);
   // The paper's Figure 2 for this run: query-negative distance profiles of single-frame and
@@ -204,6 +212,7 @@ ReproduceReport run_suite(const Suite& suite, const ReproduceOptions& options) {
   }
   const fs::path out(options.out);
   fs::create_directories(out / "cells");
+  record_provenance(out.string(), {nullptr, {{"suite", suite.file}}, "cpu", ""});  // train/*/ record their own data
   const int64_t total = static_cast<int64_t>(suite.rows.size() * suite.columns.size());
   Progress progress("reproduce " + suite.name, total, "cells");
   const std::vector<std::string> full_recall = recall_at_1_to_100();

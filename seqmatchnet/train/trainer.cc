@@ -152,6 +152,7 @@ TrainReport train_model(const TrainerInputs& in) {
     state.seq_len = o.seq_len;
     state.optimizer = o.optimizer;
   }
+  if (!in.provenance_json.empty()) state.provenance_json = in.provenance_json;  // a resumed run records its resumption
   model->to(in.device);
   auto optimizer = make_optimizer(o, model);
   if (in.resume) load_optimizer_state(last_path, *optimizer);

@@ -26,6 +26,7 @@ struct TrainerInputs {
   uint64_t seed = 123;
   std::string run_dir;  // checkpoints/ is written here
   bool resume = false;  // continue from run_dir/checkpoints/last.pt
+  std::string provenance_json;  // stored in every checkpoint (provenance/run_provenance.h); "" = none
 };
 
 // The inputs of a run of the experiment `options` on `data` (already loaded with

@@ -585,7 +585,8 @@ TEST_F(CliBadInputTest, AllZeroDescriptorRowsAreAcceptedWithAWarning) {
   ASSERT_TRUE(fs::exists(path("run/metrics.json"))) << r.output;
   const std::string text = slurp(path("run/metrics.json"));
   EXPECT_EQ(text.find("NaN"), std::string::npos) << text;
-  EXPECT_EQ(text.find("nan"), std::string::npos) << text;
+  EXPECT_EQ(text.find(": nan"), std::string::npos) << text;  // a value; "provenance" holds the letters
+  EXPECT_EQ(text.find("-nan"), std::string::npos) << text;
   const nlohmann::json metrics = nlohmann::json::parse(text);
   ASSERT_TRUE(metrics.is_object());
   EXPECT_FALSE(metrics.empty());

@@ -13,6 +13,7 @@
 #include "seqmatchnet/reproduce/runner.h"
 #include "seqmatchnet/reproduce/suite.h"
 #include "seqmatchnet/reproduce/table.h"
+#include "seqmatchnet/train/checkpoint.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -114,7 +115,15 @@ TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir() / "out" / "train"), fs::directory_iterator()), 2);
   for (const auto& run : fs::directory_iterator(dir() / "out" / "train")) {
     EXPECT_TRUE(fs::exists(run.path() / "distance_profile.png")) << run.path();  // Figure 2 of each trained model
+    // Each trained model knows its data (simulated: no files) and its final test recall.
+    std::ifstream metrics(run.path() / "metrics.json");
+    EXPECT_EQ(nlohmann::json::parse(metrics)["provenance"]["data"]["source"], "synthetic") << run.path();
+    EXPECT_TRUE(fs::exists(run.path() / "provenance.json")) << run.path();
+    const LoadedCheckpoint best = load_checkpoint((run.path() / "checkpoints" / "best.pt").string());
+    EXPECT_TRUE(best.integrity.verified);
+    EXPECT_TRUE(contains(best.state.results_json, "\"test\"")) << best.state.results_json;
   }
+  EXPECT_TRUE(fs::exists(dir() / "out" / "provenance.json"));  // the suite's: its file and the software
   EXPECT_TRUE(first.cells[2].train_data.find("tiny simulated b-sim") != std::string::npos);  // trained on b, tested on a
   // The trained transform beats the raw descriptors on the simulated route.
   EXPECT_GT(first.cells[2].at(1), first.cells[0].at(1));
