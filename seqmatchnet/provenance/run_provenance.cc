@@ -159,7 +159,7 @@ std::map<std::string, std::string> data_hashes(const nlohmann::json& provenance)
 }
 
 std::string trained_on_line(const std::string& training_provenance) {
-  if (training_provenance.empty()) return "unknown (the checkpoint records no provenance: format 1)";
+  if (training_provenance.empty()) return "unknown (the checkpoint records no training provenance)";
   const nlohmann::json p = nlohmann::json::parse(training_provenance, nullptr, /*allow_exceptions=*/false);
   if (!p.is_object() || !p.contains("data")) return "unknown (no data recorded)";
   const nlohmann::json& d = p["data"];

@@ -160,7 +160,7 @@ TEST_F(CliWorkflow, SynthTrainEvalExportMatch) {
 }
 
 TEST_F(CliWorkflow, HelpOnEveryCommand) {
-  for (const char* cmd : {"", "train ", "eval ", "match ", "export ", "synth "}) {
+  for (const char* cmd : {"", "train ", "eval ", "match ", "export ", "synth ", "info "}) {
     std::string log;
     EXPECT_EQ(run(std::string(cmd) + "--help", &log), 0) << cmd;
     EXPECT_NE(log.find("Usage"), std::string::npos) << cmd << log;

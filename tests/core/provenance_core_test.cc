@@ -100,7 +100,9 @@ TEST(BuildInfo, VersionAndCommit) {
   EXPECT_EQ(b.version, SEQMATCHNET_PROJECT_VERSION);
   EXPECT_TRUE(b.git_commit == "unknown" || std::regex_match(b.git_commit, std::regex("[0-9a-f]{40}"))) << b.git_commit;
   EXPECT_TRUE(b.git_tree == "clean" || b.git_tree == "dirty" || b.git_tree == "unknown") << b.git_tree;
-  if (fs::exists(fs::path(SEQMATCHNET_SOURCE_DIR) / ".git")) EXPECT_NE(b.git_commit, "unknown");
+  if (fs::exists(fs::path(SEQMATCHNET_SOURCE_DIR) / ".git")) {
+    EXPECT_NE(b.git_commit, "unknown");
+  }
   EXPECT_FALSE(b.compiler.empty());
   EXPECT_EQ(version_line().rfind(b.version + " (git ", 0), 0u) << version_line();
 }

@@ -276,6 +276,12 @@ TEST_F(FiguresCommand, WritesTheThreeFigures) {
   EXPECT_EQ(metrics["distance_matrix"]["query"], nlohmann::json({50, 150}));
   EXPECT_EQ(metrics["recall_at_n"].size(), 3u);
   EXPECT_TRUE(contains(log, "single-frame mining"));
+  // Where the figures came from: the config and checkpoint with their digests; the model's own
+  // training is unknown (this checkpoint was saved without provenance).
+  EXPECT_TRUE(fs::exists(path("figs/provenance.json")));
+  EXPECT_EQ(metrics["provenance"]["inputs"][1]["role"], "checkpoint");
+  EXPECT_EQ(metrics["provenance"]["inputs"][1]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_TRUE(contains(metrics["model"]["trained_on"], "unknown"));
 
   ASSERT_EQ(run("figures route.yaml --out svg --format svg", &log), 0) << log;  // raw descriptors only
   for (const char* name : {"distance_profile.svg", "distance_matrix.svg", "recall_at_n.svg"}) {
