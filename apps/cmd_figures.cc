@@ -21,6 +21,8 @@
 #include "seqmatchnet/figures/matrix_figure.h"
 #include "seqmatchnet/figures/pr_curves.h"
 #include "seqmatchnet/figures/recall_curves.h"
+#include "seqmatchnet/experiment/model_provenance.h"
+#include "seqmatchnet/provenance/run_provenance.h"
 
 namespace seqmatchnet::cli {
 
@@ -80,6 +82,9 @@ int run_figures(const FiguresArgs& args) {
   if (model) add_curves(fmt::format("trained, sequence matching (L = {})", L), model, L);
 
   open_run_folder(setup, args.out, "figures", RunFolderUse::kResults);
+  std::vector<InputFile> inputs = {{"config", args.config}};
+  if (model) inputs.push_back({"checkpoint", args.checkpoint});
+  const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), ""});
   const auto file = [&](const std::string& name) { return setup.run->file(name + "." + args.format); };
   write_distance_profile(file("distance_profile"), profile, who);
   write_matrix_figure(file("distance_matrix"), matrix, who);
@@ -88,6 +93,7 @@ int run_figures(const FiguresArgs& args) {
 
   nlohmann::json metrics;
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
+  if (model) metrics["model"] = model_origin_json(args.checkpoint, in.model_provenance, provenance);
   metrics["split"] = args.split;
   metrics["seq_len"] = L;
   metrics["distance_profile"] = {{"t", profile.offsets},

@@ -10,6 +10,8 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/experiment/trainer_inputs.h"
+#include "seqmatchnet/experiment/model_provenance.h"
+#include "seqmatchnet/provenance/run_provenance.h"
 
 namespace seqmatchnet::cli {
 
@@ -40,14 +42,19 @@ int run_train(const TrainArgs& args) {
   const Dataset data = load_dataset(setup.options.data);
   setup.options.data = data.options;  // config.yaml shows a release's splits and radii
   open_run_folder(setup, out, "train", use);
+  const nlohmann::json provenance =
+      record_run_provenance(*setup.run, {&setup.options.data, {{"config", args.config}}, setup.device.str(), ""});
+  TrainerInputs inputs = trainer_inputs(setup.options, data, setup.device, setup.run->dir(), resume);
+  inputs.provenance_json = training_provenance_json(provenance, resolved_config_yaml(setup.options));
   install_stop_handlers();  // SIGTERM / Ctrl-C: finish the step, save last.pt, exit
-  const TrainReport report = train_model(trainer_inputs(setup.options, data, setup.device, setup.run->dir(), resume));
+  const TrainReport report = train_model(inputs);
   if (report.interrupted) {
     spdlog::warn("stopped at {}; {}/checkpoints/last.pt holds the position: continue with `seqmatchnet train {} "
                  "--resume {}`",
                  report.interrupted_at, setup.run->dir(), args.config, setup.run->dir());
     return kInterruptedExitCode;
   }
+  record_training_results(setup.run->dir(), report);
   setup.run->write_metrics(report.to_json());
   const std::string table = format_comparison_table(report, {1, 5, 20});
   if (!table.empty()) std::cout << "\n" << table << std::flush;

@@ -17,6 +17,7 @@ LAYERS = [
     ["common"],
     ["config", "plot", "runtime"],
     ["data"],
+    ["provenance"],
     ["model"],
     ["match"],
     ["eval"],

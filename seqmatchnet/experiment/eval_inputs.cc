@@ -16,7 +16,11 @@ EvalInputs load_eval_inputs(const ExperimentOptions& options, const torch::Devic
                             SplitName split, const std::string& data_name) {
   EvalInputs in;
   // The model first: a bad checkpoint should fail before minutes of loading data.
-  if (!checkpoint.empty()) in.model = load_model(checkpoint, device).model;
+  if (!checkpoint.empty()) {
+    const LoadedCheckpoint loaded = load_model(checkpoint, device);
+    in.model = loaded.model;
+    in.model_provenance = loaded.state.provenance_json;
+  }
   in.data = load_dataset(options.data);
   if (in.model) require_input_dim(checkpoint, in.model->in_dim(), data_name, in.data.reference.dim());
   in.split = *select_split(in.data, split, /*whole_if_unset=*/true, options.eval.seq_len);

@@ -14,6 +14,7 @@ namespace seqmatchnet {
 
 struct EvalInputs {
   SeqMatchTransform model{nullptr};  // on the device, in eval mode; empty = raw descriptors
+  std::string model_provenance;      // the checkpoint's training provenance (CheckpointState::provenance_json)
   Dataset data;                      // data.options: the resolved data section
   SplitData split;                   // windows of eval.seq_len fit
 };

@@ -22,6 +22,8 @@
 #include "seqmatchnet/experiment/trainer_inputs.h"
 #include "seqmatchnet/figures/distance_profile.h"
 #include "seqmatchnet/runtime/device.h"
+#include "seqmatchnet/experiment/model_provenance.h"
+#include "seqmatchnet/provenance/run_provenance.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet {
@@ -89,8 +91,14 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   o.data = data.options;
   RunFolder run(dir, RunFolderUse::kResume);  // finished runs were skipped above; a partial one resumes
   run.write_config(resolved_config_yaml(o));
-  const TrainReport report = train_model(trainer_inputs(o, data, device, dir, resume));
+  // One hash cache for the suite (out/.hash-cache.json): its runs share datasets.
+  const std::string suite_cache = (fs::path(dir).parent_path().parent_path() / ".hash-cache.json").string();
+  const nlohmann::json provenance = record_run_provenance(run, {&o.data, {}, device.str(), suite_cache});
+  TrainerInputs inputs = trainer_inputs(o, data, device, dir, resume);
+  inputs.provenance_json = training_provenance_json(provenance, resolved_config_yaml(o));
+  const TrainReport report = train_model(inputs);
   if (report.interrupted) throw Interrupted(report.interrupted_at, dir);
+  record_training_results(dir, report);
   nlohmann::json metrics = report.to_json();
   metrics["seconds"] = seconds_since(start);
   // The paper's Figure 2 for this run: query-negative distance profiles of single-frame and
@@ -279,6 +287,7 @@ ReproduceReport run_suite(const Suite& suite, const ReproduceOptions& options) {
   const fs::path out(options.out);
   fs::create_directories(out / "cells");
   ReproduceReport report;
+  record_provenance(out.string(), {nullptr, {{"suite", suite.file}}, "cpu", ""});  // train/*/ record their own data
   Progress progress("reproduce " + suite.name, static_cast<int64_t>(suite.rows.size() * suite.columns.size()), "cells");
   for (const SuiteRow& row : suite.rows) {
     for (const SuiteColumn& column : suite.columns) {

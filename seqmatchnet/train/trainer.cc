@@ -178,6 +178,7 @@ class TrainingRun {
       state_.seq_len = o_.seq_len;
       state_.optimizer = choice_name(o_.optimizer);
     }
+    if (!in.provenance_json.empty()) state_.provenance_json = in.provenance_json;  // a resumed run records its resumption
     model_->to(in.device);
     optimizer_ = make_optimizer(o_, model_);
     if (in.resume) load_optimizer_state(last_path_, *optimizer_);
