@@ -413,9 +413,15 @@ TrainReport train_model(const TrainerInputs& in) {
   return report;
 }
 
-std::string format_comparison_table(const TrainReport& report, const std::vector<int64_t>& columns) {
+std::string format_comparison_table(const TrainReport& report, const std::vector<int64_t>& wanted) {
   const RecallReport* trained = report.test ? &*report.test : report.val ? &*report.val : nullptr;
   if (!trained || !report.raw_single_test || !report.raw_sequence_test) return "";
+  // Only the N that eval.recall_at computed (all three reports share it); its first three otherwise.
+  std::vector<int64_t> columns;
+  for (int64_t n : wanted) {
+    if (std::find(trained->recall_at.begin(), trained->recall_at.end(), n) != trained->recall_at.end()) columns.push_back(n);
+  }
+  if (columns.empty()) columns.assign(trained->recall_at.begin(), trained->recall_at.begin() + std::min<size_t>(3, trained->recall_at.size()));
   std::ostringstream s;
   s << fmt::format("{:<32}", fmt::format("{} split, radius {}", trained->split, trained->radius));
   for (int64_t n : columns) s << fmt::format("  R@{:<4}", n);

@@ -59,7 +59,8 @@ struct TrainReport {
 // too few frames for seq_len, ...).
 TrainReport train_model(const TrainerInputs& inputs);
 
-// Human-readable comparison of raw and trained recall (the demo's table).
+// Human-readable comparison of raw and trained recall (the demo's table), at those of `columns`
+// that eval.recall_at computed (its first three when none is).
 std::string format_comparison_table(const TrainReport& report, const std::vector<int64_t>& columns);
 
 }  // namespace seqmatchnet

@@ -647,3 +647,21 @@ TEST_F(CliBadInputTest, ReproduceWithAMissingStandIn) {
 
 }  // namespace cli_bad_input_test
 }  // namespace seqmatchnet
+
+namespace seqmatchnet {
+namespace cli_bad_input_test {
+
+// eval.recall_at without 20: train's closing table shows the N it computed instead of failing
+// with "internal error: Recall@20 was not computed".
+TEST_F(CliBadInputTest, TrainTableUsesTheRecallAtItComputed) {
+  const RunResult r = run("train '" + synthetic_config() +
+                          "' --set train.epochs=1 --set 'data.splits.train={reference: [0, 150], query: [0, 150]}' "
+                          "--set 'data.splits.test={reference: [150, 200], query: [150, 195]}' --out run");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("R@5"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("R@20"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+}
+
+}  // namespace cli_bad_input_test
+}  // namespace seqmatchnet
