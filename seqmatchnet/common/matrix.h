@@ -4,6 +4,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace seqmatchnet {
@@ -22,6 +24,25 @@ struct Matrix {
   T* row(int64_t r) { return values.data() + r * cols; }
   const T* row(int64_t r) const { return values.data() + r * cols; }
   bool empty() const { return rows == 0 || cols == 0; }
+};
+
+// Read-only rows x cols values, row-major, owned by someone else (a Matrix, a tensor's memory),
+// so that writers can take a 256 MB distance matrix straight from the tensor that holds it
+// instead of from a copy. A Matrix converts to its view implicitly.
+template <typename T>
+struct MatrixView {
+  int64_t rows = 0;
+  int64_t cols = 0;
+  const T* values = nullptr;  // rows * cols; element (r, c) is values[r * cols + c]
+
+  MatrixView(int64_t r, int64_t c, const T* v) : rows(r), cols(c), values(v) {}
+  MatrixView(const Matrix<T>& m) : rows(m.rows), cols(m.cols), values(m.values.data()) {  // NOLINT: implicit
+    if (static_cast<int64_t>(m.values.size()) != m.rows * m.cols) {
+      throw std::logic_error("matrix holds " + std::to_string(m.values.size()) + " values for [" +
+                             std::to_string(m.rows) + ", " + std::to_string(m.cols) + "]");
+    }
+  }
+  int64_t size() const { return rows * cols; }
 };
 
 }  // namespace seqmatchnet

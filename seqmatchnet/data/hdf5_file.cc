@@ -277,7 +277,7 @@ void check_uint64_range(const OpenDataset& d, const Matrix<int64_t>& m) {
 
 // Writes the whole HDF5 file at `path` (the temporary that write_atomically renames).
 template <typename T>
-void write_file(const std::string& path, const std::string& where, const std::string& name, const Matrix<T>& m,
+void write_file(const std::string& path, const std::string& where, const std::string& name, MatrixView<T> m,
                 hid_t file_type, hid_t memory_type) {
   Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) fail(where, "cannot create the file (permission denied?)");
@@ -289,7 +289,7 @@ void write_file(const std::string& path, const std::string& where, const std::st
       H5Dcreate2(file.get(), name.c_str(), file_type, space.get(), link_options.get(), H5P_DEFAULT, H5P_DEFAULT),
       H5Dclose);
   if (!dataset.valid()) fail(where, "cannot create dataset '" + name + "' (expected a name like /group/desc)");
-  if (!m.values.empty() && H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.values.data()) < 0) {
+  if (m.size() > 0 && H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.values) < 0) {
     fail(where, "write failed (disk full?)");
   }
   // Everything must be closed before the file, or H5Fclose only defers the flush.
@@ -301,11 +301,7 @@ void write_file(const std::string& path, const std::string& where, const std::st
 }
 
 template <typename T>
-void write_as(const Hdf5Spec& spec, const Matrix<T>& m, hid_t file_type, hid_t memory_type) {
-  if (static_cast<int64_t>(m.values.size()) != m.rows * m.cols) {
-    throw std::logic_error("write_hdf5: matrix holds " + std::to_string(m.values.size()) + " values for [" +
-                           std::to_string(m.rows) + ", " + std::to_string(m.cols) + "]");
-  }
+void write_as(const Hdf5Spec& spec, MatrixView<T> m, hid_t file_type, hid_t memory_type) {
   quiet_hdf5();
   const std::string where = hdf5_spec_text(spec);
   const std::string name = spec.dataset.empty() ? "/data" : spec.dataset;
@@ -366,13 +362,13 @@ Matrix<int64_t> read_hdf5_int64(const Hdf5Spec& spec, int* file_rank) {
   return read_as<int64_t>(d, H5T_NATIVE_INT64);
 }
 
-void write_hdf5(const Hdf5Spec& spec, const Matrix<float>& m) {
+void write_hdf5(const Hdf5Spec& spec, MatrixView<float> m) {
   write_as(spec, m, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT);
 }
-void write_hdf5(const Hdf5Spec& spec, const Matrix<double>& m) {
+void write_hdf5(const Hdf5Spec& spec, MatrixView<double> m) {
   write_as(spec, m, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
 }
-void write_hdf5(const Hdf5Spec& spec, const Matrix<int64_t>& m) {
+void write_hdf5(const Hdf5Spec& spec, MatrixView<int64_t> m) {
   write_as(spec, m, H5T_STD_I64LE, H5T_NATIVE_INT64);
 }
 

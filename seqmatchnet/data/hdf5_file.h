@@ -55,8 +55,8 @@ Matrix<int64_t> read_hdf5_int64(const Hdf5Spec& spec, int* file_rank = nullptr);
 // when empty; missing groups are created): IEEE float32 / float64 / int64, little-endian.
 // An existing file is replaced, atomically (write_atomically): on failure it is untouched and no
 // temporary is left. Throws UserError when the folder does not exist or HDF5 cannot write.
-void write_hdf5(const Hdf5Spec& spec, const Matrix<float>& m);
-void write_hdf5(const Hdf5Spec& spec, const Matrix<double>& m);
-void write_hdf5(const Hdf5Spec& spec, const Matrix<int64_t>& m);
+void write_hdf5(const Hdf5Spec& spec, MatrixView<float> m);
+void write_hdf5(const Hdf5Spec& spec, MatrixView<double> m);
+void write_hdf5(const Hdf5Spec& spec, MatrixView<int64_t> m);
 
 }  // namespace seqmatchnet

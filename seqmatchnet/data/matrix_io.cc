@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <sstream>
 
@@ -78,11 +79,23 @@ void require_finite(const std::string& spec, const Matrix<T>& m, const char* wha
   }
 }
 
-int64_t count_zero_rows(const Matrix<float>& m) {
+// One pass over the descriptors: the first row holding NaN or Inf is an error; all-zero rows
+// (-0.0 included) are counted. On the bits, without early exit, so that the compiler vectorises
+// it: at 8000 x 4096 this is tens of milliseconds, not the ~0.1 s of a std::isfinite loop.
+int64_t check_descriptor_rows(const std::string& spec, const float* values, int64_t rows, int64_t cols) {
+  constexpr uint32_t kExponent = 0x7f800000u, kMagnitude = 0x7fffffffu;
   int64_t zero_rows = 0;
-  for (int64_t r = 0; r < m.rows; ++r) {
-    const float* row = m.row(r);
-    if (std::all_of(row, row + m.cols, [](float v) { return v == 0.0f; })) ++zero_rows;
+  for (int64_t r = 0; r < rows; ++r) {
+    const float* row = values + r * cols;
+    uint32_t non_finite = 0, non_zero = 0;
+    for (int64_t c = 0; c < cols; ++c) {
+      uint32_t bits;
+      std::memcpy(&bits, row + c, sizeof bits);
+      non_finite |= static_cast<uint32_t>((bits & kExponent) == kExponent);
+      non_zero |= bits & kMagnitude;
+    }
+    if (non_finite) fail(spec, "row " + std::to_string(r) + " contains NaN or Inf (descriptors must be finite)");
+    if (non_zero == 0) ++zero_rows;
   }
   return zero_rows;
 }
@@ -140,7 +153,7 @@ Matrix<int64_t> read_int64(const std::string& spec, int* rank) {
 }
 
 template <typename T>
-void write_any(const std::string& spec, const Matrix<T>& m) {
+void write_any(const std::string& spec, MatrixView<T> m) {
   const Source source = classify(spec);
   if (source.format == Format::kNpy) return write_npy(spec, m);
   if (source.format == Format::kHdf5) return write_hdf5(source.hdf5, m);
@@ -149,18 +162,46 @@ void write_any(const std::string& spec, const Matrix<T>& m) {
 
 }  // namespace
 
-Matrix<float> read_descriptor_matrix(const std::string& spec, DescriptorStats* stats) {
-  return naming_spec(spec, [&] {
+void read_descriptor_matrix_into(const std::string& spec, const Destination<float>& destination,
+                                 DescriptorStats* stats) {
+  naming_spec(spec, [&] {
     int rank = 0;
-    Matrix<float> m = read_float32(spec, &rank);
-    if (rank != 2) fail(spec, "expected a 2-D [N, D] array, found " + shape_text(rank, m.rows, m.cols));
-    if (m.rows < 1 || m.cols < 1) {
-      fail(spec, "expected a 2-D [N, D] array with N >= 1 and D >= 1, found " + shape_text(rank, m.rows, m.cols));
+    int64_t rows = 0, cols = 0;
+    float* values = nullptr;
+    // The shape is refused before any memory is asked for or any data read.
+    const auto checked = [&](int64_t r, int64_t c) {
+      if (rank != 2) fail(spec, "expected a 2-D [N, D] array, found " + shape_text(rank, r, c));
+      if (r < 1 || c < 1) {
+        fail(spec, "expected a 2-D [N, D] array with N >= 1 and D >= 1, found " + shape_text(rank, r, c));
+      }
+      rows = r;
+      cols = c;
+      values = destination(r, c);
+      return values;
+    };
+    const Source source = classify(spec);
+    if (source.format == Format::kNpy) {
+      read_npy_float32_into(spec, checked, &rank);
+    } else {
+      const Matrix<float> m = read_float32(spec, &rank);
+      float* into = checked(m.rows, m.cols);
+      std::copy(m.values.begin(), m.values.end(), into);
     }
-    require_finite(spec, m, "descriptors");
-    if (stats) stats->zero_rows = count_zero_rows(m);
-    return m;
+    const int64_t zero_rows = check_descriptor_rows(spec, values, rows, cols);
+    if (stats) stats->zero_rows = zero_rows;
   });
+}
+
+Matrix<float> read_descriptor_matrix(const std::string& spec, DescriptorStats* stats) {
+  Matrix<float> m;
+  read_descriptor_matrix_into(
+      spec,
+      [&m](int64_t rows, int64_t cols) {
+        m = Matrix<float>(rows, cols);
+        return m.values.data();
+      },
+      stats);
+  return m;
 }
 
 Matrix<double> read_position_matrix(const std::string& spec) {
@@ -195,8 +236,8 @@ Matrix<int64_t> read_seq_bounds_matrix(const std::string& spec) {
   });
 }
 
-void write_matrix(const std::string& spec, const Matrix<float>& m) { naming_spec(spec, [&] { write_any(spec, m); }); }
-void write_matrix(const std::string& spec, const Matrix<double>& m) { naming_spec(spec, [&] { write_any(spec, m); }); }
-void write_matrix(const std::string& spec, const Matrix<int64_t>& m) { naming_spec(spec, [&] { write_any(spec, m); }); }
+void write_matrix(const std::string& spec, MatrixView<float> m) { naming_spec(spec, [&] { write_any(spec, m); }); }
+void write_matrix(const std::string& spec, MatrixView<double> m) { naming_spec(spec, [&] { write_any(spec, m); }); }
+void write_matrix(const std::string& spec, MatrixView<int64_t> m) { naming_spec(spec, [&] { write_any(spec, m); }); }
 
 }  // namespace seqmatchnet

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "seqmatchnet/common/matrix.h"
+#include "seqmatchnet/data/npy.h"
 
 namespace seqmatchnet {
 
@@ -29,6 +30,13 @@ struct DescriptorStats {
 // All-zero rows are accepted and counted into `stats` when given.
 Matrix<float> read_descriptor_matrix(const std::string& spec, DescriptorStats* stats = nullptr);
 
+// read_descriptor_matrix into memory `destination` provides (npy.h), for callers that keep the
+// descriptors in a tensor: the same checks and errors. The shape is checked before `destination`
+// is called. A .npy file is read straight into that memory; an HDF5 dataset is read into a
+// Matrix and copied.
+void read_descriptor_matrix_into(const std::string& spec, const Destination<float>& destination,
+                                 DescriptorStats* stats = nullptr);
+
 // Reads per-frame positions as [N, P] float64, P in 1..3 (a frame index, or UTM easting/northing
 // [/altitude] in metres), from .npy (float or integer), .csv/.txt, or HDF5. A 1-D array becomes
 // [N, 1]. Requires N >= 1 and finite values:
@@ -41,10 +49,10 @@ Matrix<double> read_position_matrix(const std::string& spec);
 // Whether frame i lies inside its row is left to the caller, which knows i.
 Matrix<int64_t> read_seq_bounds_matrix(const std::string& spec);
 
-// Writes `m` to a .npy file or an HDF5 dataset (float32 / float64 / int64), atomically.
-// Any other spec is an error naming the accepted forms.
-void write_matrix(const std::string& spec, const Matrix<float>& m);
-void write_matrix(const std::string& spec, const Matrix<double>& m);
-void write_matrix(const std::string& spec, const Matrix<int64_t>& m);
+// Writes `m` (a Matrix, or a view of a tensor's memory) to a .npy file or an HDF5 dataset
+// (float32 / float64 / int64), atomically. Any other spec is an error naming the accepted forms.
+void write_matrix(const std::string& spec, MatrixView<float> m);
+void write_matrix(const std::string& spec, MatrixView<double> m);
+void write_matrix(const std::string& spec, MatrixView<int64_t> m);
 
 }  // namespace seqmatchnet

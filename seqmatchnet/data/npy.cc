@@ -11,6 +11,7 @@
 #include <map>
 #include <new>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include "seqmatchnet/common/atomic_file.h"
@@ -373,47 +374,85 @@ std::string element_name(const Header& h, int64_t r, int64_t c) {
   return "element (" + std::to_string(r) + ", " + std::to_string(c) + ")";
 }
 
-// Streams the data in chunks, so that converting (say) float16 to float32 needs no second
-// full-size buffer. convert(bytes, r, c) returns the value of element (r, c).
+// Whether the file stores exactly T's bytes: then no element needs converting.
+template <typename T>
+bool stored_as(const Header& h) {
+  if (h.itemsize != static_cast<int>(sizeof(T))) return false;
+  if constexpr (std::is_floating_point_v<T>) return h.kind == 'f';
+  return h.kind == (std::is_signed_v<T> ? 'i' : 'u');
+}
+
+void read_bytes(const std::string& path, NpyFile& f, void* into, int64_t bytes) {
+  // libstdc++ passes a read larger than its buffer straight to read(2) into `into`.
+  f.in.read(static_cast<char*>(into), static_cast<std::streamsize>(bytes));
+  if (!f.in) fail(path, "read failed inside the data (file changed while reading?)");
+}
+
+// Fills out[0, rows * cols) row-major. The same layout as in memory is one read into `out`;
+// anything else is streamed in chunks, so that converting (say) float16 to float32 needs no
+// second full-size buffer. convert(bytes, r, c) returns the value of element (r, c).
 template <typename T, typename Convert>
-Matrix<T> read_data(const std::string& path, NpyFile& f, Convert convert) {
+void read_data(const std::string& path, NpyFile& f, T* out, Convert convert) {
   const Header& h = f.header;
   const int64_t rows = h.rows();
   const int64_t cols = h.cols();
-  Matrix<T> m(rows, cols);
   const int64_t count = rows * cols;
+  // Fortran order of a single row or column is C order too.
+  const bool c_layout = !h.fortran_order || rows <= 1 || cols <= 1;
+  if (stored_as<T>(h) && c_layout) {
+    if (count > 0) read_bytes(path, f, out, count * h.itemsize);
+    return;
+  }
   const int64_t per_chunk = std::max<int64_t>(1, (int64_t{1} << 20) / h.itemsize);
-  std::vector<unsigned char> buffer(static_cast<size_t>(std::min(per_chunk, count) * h.itemsize));
+  std::vector<unsigned char> buffer(static_cast<size_t>(std::min(per_chunk, std::max<int64_t>(count, 1)) * h.itemsize));
+  // (r, c) of the next element in file order, stepped rather than divided out of its index.
+  int64_t r = 0, c = 0;
   for (int64_t first = 0; first < count; first += per_chunk) {
     const int64_t n = std::min(per_chunk, count - first);
-    f.in.read(reinterpret_cast<char*>(buffer.data()), n * h.itemsize);
-    if (!f.in) fail(path, "read failed inside the data (file changed while reading?)");
+    read_bytes(path, f, buffer.data(), n * h.itemsize);
     for (int64_t k = 0; k < n; ++k) {
-      const int64_t i = first + k;
-      const int64_t r = h.fortran_order ? i % rows : i / cols;
-      const int64_t c = h.fortran_order ? i / rows : i % cols;
-      m(r, c) = convert(buffer.data() + k * h.itemsize, r, c);
+      out[r * cols + c] = convert(buffer.data() + k * h.itemsize, r, c);
+      if (h.fortran_order && ++r == rows) {
+        r = 0;
+        ++c;
+      } else if (!h.fortran_order && ++c == cols) {
+        c = 0;
+        ++r;
+      }
     }
   }
-  return m;
 }
 
-// Opens, checks dtype and layout, reads; turns an out-of-memory on an absurd but file-backed
-// shape into a UserError.
+// Opens, checks dtype and layout, asks `destination` for memory, reads; turns an out-of-memory on
+// an absurd but file-backed shape into a UserError.
 template <typename T, typename MakeConvert>
-Matrix<T> read_npy(const std::string& path, int* file_rank, const std::string& kinds, const std::string& expected,
-                   MakeConvert make_convert) {
+void read_npy(const std::string& path, int* file_rank, const std::string& kinds, const std::string& expected,
+              MakeConvert make_convert, const Destination<T>& destination) {
   NpyFile f = open_npy(path);
   require_kind(path, f.header, kinds, expected);
   check_layout(path, f);
   if (file_rank) *file_rank = f.header.rank();
+  T* out = nullptr;
   try {
-    return read_data<T>(path, f, make_convert(f.header));
+    out = destination(f.header.rows(), f.header.cols());
   } catch (const std::bad_alloc&) {
     fail(path, "not enough memory to load " + shape_text(f.header.shape) + " " + f.header.dtype_name());
   } catch (const std::length_error&) {
     fail(path, "not enough memory to load " + shape_text(f.header.shape) + " " + f.header.dtype_name());
   }
+  read_data<T>(path, f, out, make_convert(f.header));
+}
+
+// read_npy into a new Matrix.
+template <typename T, typename MakeConvert>
+Matrix<T> read_npy_matrix(const std::string& path, int* file_rank, const std::string& kinds, const std::string& expected,
+                          MakeConvert make_convert) {
+  Matrix<T> m;
+  read_npy<T>(path, file_rank, kinds, expected, make_convert, [&m](int64_t rows, int64_t cols) {
+    m = Matrix<T>(rows, cols);
+    return m.values.data();
+  });
+  return m;
 }
 
 // ---- Writing --------------------------------------------------------------------------------
@@ -425,11 +464,7 @@ std::string padded_header(const std::string& dict, size_t preamble) {
 }
 
 template <typename T>
-void write_npy_as(const std::string& path, const Matrix<T>& m, const char* descr) {
-  if (static_cast<int64_t>(m.values.size()) != m.rows * m.cols) {
-    throw std::logic_error("write_npy: matrix holds " + std::to_string(m.values.size()) + " values for [" +
-                           std::to_string(m.rows) + ", " + std::to_string(m.cols) + "]");
-  }
+void write_npy_as(const std::string& path, MatrixView<T> m, const char* descr) {
   const std::string dict = std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" +
                            std::to_string(m.rows) + ", " + std::to_string(m.cols) + "), }";
   int major = 1;
@@ -447,7 +482,8 @@ void write_npy_as(const std::string& path, const Matrix<T>& m, const char* descr
     const uint32_t length = static_cast<uint32_t>(header.size());
     for (int i = 0; i < (major == 1 ? 2 : 4); ++i) out.put(static_cast<char>((length >> (8 * i)) & 0xff));
     out << header;
-    out.write(reinterpret_cast<const char*>(m.values.data()), static_cast<std::streamsize>(m.values.size() * sizeof(T)));
+    // One write: libstdc++ hands a block larger than its buffer to the kernel as it is.
+    out.write(reinterpret_cast<const char*>(m.values), static_cast<std::streamsize>(m.size() * sizeof(T)));
     out.close();
     if (!out) fail(path, "write failed (disk full?)");
   });
@@ -455,8 +491,13 @@ void write_npy_as(const std::string& path, const Matrix<T>& m, const char* descr
 
 }  // namespace
 
-Matrix<float> read_npy_float32(const std::string& path, int* file_rank) {
-  return read_npy<float>(path, file_rank, "f", "a float16/float32/float64 array", [&](const Header& h) {
+namespace {
+
+const char kFloat32Kinds[] = "f";
+const char kFloat32Expected[] = "a float16/float32/float64 array";
+
+auto float32_converter(const std::string& path) {
+  return [&path](const Header& h) {
     return [&path, &h](const unsigned char* p, int64_t r, int64_t c) {
       const double v = decode_float(p, h.itemsize);
       const float narrowed = static_cast<float>(v);
@@ -465,11 +506,21 @@ Matrix<float> read_npy_float32(const std::string& path, int* file_rank) {
       }
       return narrowed;
     };
-  });
+  };
+}
+
+}  // namespace
+
+Matrix<float> read_npy_float32(const std::string& path, int* file_rank) {
+  return read_npy_matrix<float>(path, file_rank, kFloat32Kinds, kFloat32Expected, float32_converter(path));
+}
+
+void read_npy_float32_into(const std::string& path, const Destination<float>& destination, int* file_rank) {
+  read_npy<float>(path, file_rank, kFloat32Kinds, kFloat32Expected, float32_converter(path), destination);
 }
 
 Matrix<double> read_npy_float64(const std::string& path, int* file_rank) {
-  return read_npy<double>(path, file_rank, "fiu", "a float or integer array", [](const Header& h) {
+  return read_npy_matrix<double>(path, file_rank, "fiu", "a float or integer array", [](const Header& h) {
     return [&h](const unsigned char* p, int64_t, int64_t) {
       if (h.kind == 'f') return decode_float(p, h.itemsize);
       if (h.kind == 'i') return static_cast<double>(decode_signed(p, h.itemsize));
@@ -480,7 +531,7 @@ Matrix<double> read_npy_float64(const std::string& path, int* file_rank) {
 
 Matrix<int64_t> read_npy_int64(const std::string& path, int* file_rank) {
   const std::string expected = "an integer array (or floats with integral values)";
-  return read_npy<int64_t>(path, file_rank, "fiu", expected, [&](const Header& h) {
+  return read_npy_matrix<int64_t>(path, file_rank, "fiu", expected, [&](const Header& h) {
     return [&path, &h](const unsigned char* p, int64_t r, int64_t c) -> int64_t {
       if (h.kind == 'i') return decode_signed(p, h.itemsize);
       if (h.kind == 'u') {
@@ -500,8 +551,8 @@ Matrix<int64_t> read_npy_int64(const std::string& path, int* file_rank) {
   });
 }
 
-void write_npy(const std::string& path, const Matrix<float>& m) { write_npy_as(path, m, "<f4"); }
-void write_npy(const std::string& path, const Matrix<double>& m) { write_npy_as(path, m, "<f8"); }
-void write_npy(const std::string& path, const Matrix<int64_t>& m) { write_npy_as(path, m, "<i8"); }
+void write_npy(const std::string& path, MatrixView<float> m) { write_npy_as(path, m, "<f4"); }
+void write_npy(const std::string& path, MatrixView<double> m) { write_npy_as(path, m, "<f8"); }
+void write_npy(const std::string& path, MatrixView<int64_t> m) { write_npy_as(path, m, "<i8"); }
 
 }  // namespace seqmatchnet

@@ -14,8 +14,14 @@
 //   "q.npy: truncated: header says [1800, 2048] float32 (14745600 bytes of data), file has 1000
 //    bytes of data after its 128-byte header"
 // Bytes after the data are ignored, as numpy.load does.
+//
+// Data whose dtype is already the one asked for ('<f4' read as float32, '<f8' as float64, '<i8'
+// as int64) in C order (or 1-D) is read straight into the destination in one large read, with no
+// per-element work: a 131 MB descriptor file then costs about what the page cache takes to copy
+// it. Other dtypes and Fortran order are converted element by element in 1 MiB chunks.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "seqmatchnet/common/matrix.h"
@@ -29,6 +35,18 @@ namespace seqmatchnet {
 // need a true 2-D array can tell [N] from [N, 1].
 Matrix<float> read_npy_float32(const std::string& path, int* file_rank = nullptr);
 
+// Memory a reader fills, for callers that keep the values somewhere of their own (a tensor)
+// rather than in a Matrix. Called once, after the header has been checked (and `file_rank` set)
+// and before any data is read, with the array's [rows, cols]; returns room for rows * cols
+// values, row-major, that the reader overwrites completely, so it need not be zeroed. May throw
+// (std::bad_alloc becomes the reader's "not enough memory" error); nothing is read then.
+template <typename T>
+using Destination = std::function<T*(int64_t rows, int64_t cols)>;
+
+// read_npy_float32 into `destination`: the same values and errors, without a Matrix in between.
+void read_npy_float32_into(const std::string& path, const Destination<float>& destination,
+                           int* file_rank = nullptr);
+
 // Reads a float (f2/f4/f8) or integer (i1/i2/i4/i8/u1/u2/u4/u8) array as float64. Integers
 // beyond 2^53 are rounded to the nearest double.
 Matrix<double> read_npy_float64(const std::string& path, int* file_rank = nullptr);
@@ -39,11 +57,12 @@ Matrix<double> read_npy_float64(const std::string& path, int* file_rank = nullpt
 // uint64 values above 2^63 - 1 are errors too.
 Matrix<int64_t> read_npy_int64(const std::string& path, int* file_rank = nullptr);
 
-// Writes `m` as a 2-D [rows, cols] C-order array: '<f4', '<f8' or '<i8' respectively. The file
-// appears atomically (write_atomically): on failure `path` is untouched and no temporary is left.
+// Writes `m` as a 2-D [rows, cols] C-order array: '<f4', '<f8' or '<i8' respectively, the data
+// in one write straight from `m`'s memory. The file appears atomically (write_atomically): on
+// failure `path` is untouched and no temporary is left.
 // Throws UserError when the folder does not exist or the write fails.
-void write_npy(const std::string& path, const Matrix<float>& m);
-void write_npy(const std::string& path, const Matrix<double>& m);
-void write_npy(const std::string& path, const Matrix<int64_t>& m);
+void write_npy(const std::string& path, MatrixView<float> m);
+void write_npy(const std::string& path, MatrixView<double> m);
+void write_npy(const std::string& path, MatrixView<int64_t> m);
 
 }  // namespace seqmatchnet

@@ -152,6 +152,80 @@ TEST_F(MatrixIoTest, MissingHdf5DatasetListsWhatExists) {
   EXPECT_TRUE(contains(message, spec + ": no such dataset (the file holds: /a)"));
 }
 
+// read_descriptor_matrix_into into a vector, counting the calls of the destination.
+struct DescriptorsInto {
+  std::vector<float> values;
+  int calls = 0;
+  int64_t rows = 0, cols = 0;
+  DescriptorStats stats;
+
+  void read(const std::string& spec) {
+    read_descriptor_matrix_into(
+        spec,
+        [this](int64_t r, int64_t c) {
+          ++calls;
+          rows = r;
+          cols = c;
+          values.assign(static_cast<size_t>(r * c), -1.0f);
+          return values.data();
+        },
+        &stats);
+  }
+};
+
+TEST_F(MatrixIoTest, DescriptorsIntoDestinationFromNpyAndHdf5) {
+  // -0.0 is zero too: the row check looks at the bits, so it must not count the sign bit.
+  const auto m = matrix<float>(3, 2, {0, -0.0f, 1, 2, 0, 0});
+  for (const std::string& spec : {path("q.npy"), path("q.h5") + ":/desc"}) {
+    write_matrix(spec, m);
+    DescriptorsInto into;
+    into.read(spec);
+    EXPECT_EQ(into.calls, 1) << spec;
+    EXPECT_EQ(into.rows, 3) << spec;
+    EXPECT_EQ(into.cols, 2) << spec;
+    EXPECT_EQ(into.values, m.values) << spec;
+    EXPECT_EQ(into.stats.zero_rows, 2) << spec;
+  }
+}
+
+TEST_F(MatrixIoTest, DescriptorsIntoDestinationRefuseTheShapeBeforeAskingForMemory) {
+  write_raw_npy(path("v.npy"), "<f4", "(3,)", raw(std::vector<float>{1, 2, 3}));
+  DescriptorsInto into;
+  EXPECT_TRUE(contains(error_of([&] { into.read(path("v.npy")); }),
+                       path("v.npy") + ": expected a 2-D [N, D] array, found 1-D [3]"));
+  write_matrix(path("e.npy"), Matrix<float>(0, 8));
+  EXPECT_TRUE(contains(error_of([&] { into.read(path("e.npy")); }), "with N >= 1 and D >= 1, found [0, 8]"));
+  EXPECT_EQ(into.calls, 0);
+}
+
+TEST_F(MatrixIoTest, DescriptorsIntoDestinationNameTheFirstNonFiniteRow) {
+  for (const float bad : {std::nanf(""), std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()}) {
+    // The bad value sits at the end of a row longer than a vector register.
+    Matrix<float> m(5, 37, 0.5f);
+    m(3, 36) = bad;
+    m(4, 0) = bad;
+    write_matrix(path("q.npy"), m);
+    DescriptorsInto into;
+    const std::string message = error_of([&] { into.read(path("q.npy")); });
+    EXPECT_TRUE(contains(message, path("q.npy") + ": row 3 contains NaN or Inf (descriptors must be finite)")) << message;
+  }
+  // The largest finite float is finite.
+  write_matrix(path("max.npy"), Matrix<float>(1, 3, std::numeric_limits<float>::max()));
+  DescriptorsInto into;
+  into.read(path("max.npy"));
+  EXPECT_EQ(into.stats.zero_rows, 0);
+}
+
+TEST_F(MatrixIoTest, WriteMatrixFromAView) {
+  const std::vector<int64_t> values = {1, -2, 3, -4};
+  for (const std::string& spec : {path("v.npy"), path("v.h5")}) {
+    write_matrix(spec, MatrixView<int64_t>(2, 2, values.data()));
+    const Matrix<double> back = read_position_matrix(spec);
+    EXPECT_EQ(back.rows, 2) << spec;
+    EXPECT_EQ(back.values, (std::vector<double>{1, -2, 3, -4})) << spec;
+  }
+}
+
 // ---- Positions ------------------------------------------------------------------------------
 
 TEST_F(MatrixIoTest, PositionsFromEveryFormat) {

@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -346,6 +348,137 @@ TEST_F(NpyTest, ThreeDimensionalIsRejected) {
   EXPECT_TRUE(contains(message, "c.npy: expected a 1-D or 2-D array, found 3-D [2, 3, 4]"));
   write_bytes(path("s.npy"), npy_bytes(header_dict("<f4", false, "()"), std::string(4, '\0')));
   EXPECT_TRUE(contains(error_of([&] { read_npy_float32(path("s.npy")); }), "found 0-D []"));
+}
+
+// ---- Reading into caller memory (read_npy_float32_into) -------------------------------------
+
+// IEEE half bits of an integer |v| <= 2048, which float16 holds exactly.
+uint16_t half_of_integer(int v) {
+  if (v == 0) return 0;
+  const uint16_t sign = v < 0 ? 0x8000 : 0;
+  const int magnitude = std::abs(v);
+  int exponent = 0;
+  while ((magnitude >> (exponent + 1)) != 0) ++exponent;
+  const int mantissa = ((magnitude << 10) >> exponent) & 0x3ff;
+  return static_cast<uint16_t>(sign | ((exponent + 15) << 10) | mantissa);
+}
+
+// The value of element (r, c) in the files below: an integer that float16 holds exactly.
+float pattern(int64_t r, int64_t c) { return static_cast<float>((r * 37 + c * 11) % 2001 - 1000); }
+
+// A rows x cols array of pattern() as the bytes of `descr` ("<f2", "<f4" or "<f8"), in C or
+// Fortran order.
+std::string pattern_bytes(const std::string& descr, bool fortran, int64_t rows, int64_t cols) {
+  std::string out;
+  for (int64_t i = 0; i < rows * cols; ++i) {
+    const int64_t r = fortran ? i % rows : i / cols;
+    const int64_t c = fortran ? i / rows : i % cols;
+    const float v = pattern(r, c);
+    if (descr == "<f2") out += raw(std::vector<uint16_t>{half_of_integer(static_cast<int>(v))});
+    if (descr == "<f4") out += raw(std::vector<float>{v});
+    if (descr == "<f8") out += raw(std::vector<double>{v});
+  }
+  return out;
+}
+
+TEST_F(NpyTest, IntoDestinationMatchesTheMatrixReaderForEveryFloatWidthAndOrder) {
+  // 600 x 500 crosses the converting path's 1 MiB chunks for every width.
+  const int64_t rows = 600, cols = 500;
+  for (const std::string descr : {"<f2", "<f4", "<f8"}) {
+    for (const bool fortran : {false, true}) {
+      const std::string name = descr.substr(1) + (fortran ? "_f.npy" : "_c.npy");
+      const std::string shape = "(" + std::to_string(rows) + ", " + std::to_string(cols) + ")";
+      write_bytes(path(name), npy_bytes(header_dict(descr, fortran, shape), pattern_bytes(descr, fortran, rows, cols)));
+      std::vector<float> into;
+      int calls = 0, rank = 0;
+      read_npy_float32_into(
+          path(name),
+          [&](int64_t r, int64_t c) {
+            ++calls;
+            EXPECT_EQ(r, rows);
+            EXPECT_EQ(c, cols);
+            into.assign(static_cast<size_t>(r * c), std::numeric_limits<float>::quiet_NaN());
+            return into.data();
+          },
+          &rank);
+      EXPECT_EQ(calls, 1) << name;
+      EXPECT_EQ(rank, 2) << name;
+      const Matrix<float> m = read_npy_float32(path(name));
+      EXPECT_EQ(into, m.values) << name;
+      int64_t wrong = 0;
+      for (int64_t r = 0; r < rows; ++r) {
+        for (int64_t c = 0; c < cols; ++c) wrong += into[static_cast<size_t>(r * cols + c)] != pattern(r, c);
+      }
+      EXPECT_EQ(wrong, 0) << name;
+    }
+  }
+}
+
+TEST_F(NpyTest, IntoDestinationReadsOneDimensionalFortranArraysAsAColumn) {
+  write_bytes(path("v.npy"), npy_bytes(header_dict("<f4", true, "(3,)"), raw(std::vector<float>{1, 2, 3})));
+  std::vector<float> into;
+  int rank = 0;
+  read_npy_float32_into(
+      path("v.npy"),
+      [&](int64_t r, int64_t c) {
+        into.resize(static_cast<size_t>(r * c));
+        return into.data();
+      },
+      &rank);
+  EXPECT_EQ(rank, 1);
+  EXPECT_EQ(into, (std::vector<float>{1, 2, 3}));
+}
+
+TEST_F(NpyTest, FastPathsKeepTheExactBitsOfFloat64AndInt64) {
+  // Fortran-order 2-D data goes through the converting path, C-order through the one-read path:
+  // both must give the same exact values.
+  const std::vector<double> doubles = {0.1, -1e300, 5e-324, 3.0, -0.0, 1.0 / 3.0};
+  const std::vector<double> doubles_column_major = {0.1, 3.0, -1e300, -0.0, 5e-324, 1.0 / 3.0};
+  write_bytes(path("c.npy"), npy_bytes(header_dict("<f8", false, "(2, 3)"), raw(doubles)));
+  write_bytes(path("f.npy"), npy_bytes(header_dict("<f8", true, "(2, 3)"), raw(doubles_column_major)));
+  EXPECT_EQ(read_npy_float64(path("c.npy")).values, doubles);
+  EXPECT_EQ(read_npy_float64(path("f.npy")).values, doubles);
+  const std::vector<int64_t> ints = {std::numeric_limits<int64_t>::min(), -1, 0, (int64_t{1} << 53) + 1};
+  write_bytes(path("i.npy"), npy_bytes(header_dict("<i8", false, "(4,)"), raw(ints)));
+  EXPECT_EQ(read_npy_int64(path("i.npy")).values, ints);
+}
+
+TEST_F(NpyTest, IntoDestinationIsNotAskedForMemoryWhenTheFileIsBad) {
+  int calls = 0;
+  const Destination<float> count_calls = [&](int64_t, int64_t) -> float* {
+    ++calls;
+    return nullptr;
+  };
+  write_bytes(path("q.npy"), npy_bytes(header_dict("<f4", false, "(1800, 2048)"), std::string(1000, '\0')));
+  const std::string truncated = error_of([&] { read_npy_float32_into(path("q.npy"), count_calls); });
+  EXPECT_TRUE(contains(truncated, "q.npy: truncated: header says [1800, 2048] float32 (14745600 bytes of data)"));
+  EXPECT_EQ(truncated.find('\n'), std::string::npos) << truncated;
+
+  write_bytes(path("be.npy"), npy_bytes(header_dict(">f4", false, "(2, 2)"), std::string(16, '\0')));
+  const std::string big_endian = error_of([&] { read_npy_float32_into(path("be.npy"), count_calls); });
+  EXPECT_TRUE(contains(big_endian, "be.npy: big-endian dtype '>f4' is not supported"));
+
+  write_bytes(path("i.npy"), npy_bytes(header_dict("<i4", false, "(2,)"), std::string(8, '\0')));
+  EXPECT_TRUE(contains(error_of([&] { read_npy_float32_into(path("i.npy"), count_calls); }),
+                       "i.npy: expected a float16/float32/float64 array, found dtype '<i4'"));
+  EXPECT_EQ(calls, 0);
+}
+
+TEST_F(NpyTest, IntoDestinationOutOfMemoryIsAUserError) {
+  write_bytes(path("a.npy"), npy_bytes(header_dict("<f4", false, "(2, 3)"), std::string(24, '\0')));
+  const std::string message = error_of([&] {
+    read_npy_float32_into(path("a.npy"), [](int64_t, int64_t) -> float* { throw std::bad_alloc(); });
+  });
+  EXPECT_TRUE(contains(message, "a.npy: not enough memory to load [2, 3] float32"));
+}
+
+TEST_F(NpyTest, WritesFromAViewOfSomeoneElsesMemory) {
+  const std::vector<float> values = {1, 2, 3, 4, 5, 6};
+  write_npy(path("v.npy"), MatrixView<float>(3, 2, values.data()));
+  const Matrix<float> back = read_npy_float32(path("v.npy"));
+  EXPECT_EQ(back.rows, 3);
+  EXPECT_EQ(back.cols, 2);
+  EXPECT_EQ(back.values, values);
 }
 
 TEST_F(NpyTest, WriteIntoMissingFolderLeavesNothingBehind) {
