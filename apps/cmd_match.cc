@@ -10,9 +10,11 @@
 
 #include "apps/commands.h"
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/config/experiment.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/tensor_io.h"
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/online_localizer.h"
 #include "seqmatchnet/match/retrieval.h"
@@ -78,9 +80,16 @@ int run_match(const MatchArgs& a) {
   if (!a.checkpoint.empty() && !a.model.empty()) throw UserError("--checkpoint and --model: give one of them, not both");
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
+  // -v: where the time goes (issue 9 compares the whole run with one matrix product).
+  auto phase_start = std::chrono::steady_clock::now();
+  const auto phase_done = [&phase_start](const char* what) {
+    spdlog::debug("match: {} {:.3f} s", what, seconds_since(phase_start));
+    phase_start = std::chrono::steady_clock::now();
+  };
   const Traversal reference = load_traversal_files("reference", {a.reference, "", a.reference_bounds});
   const Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
   require_same_dim(reference, query, a.reference, a.query);
+  phase_done("load");
   int64_t seq_len = 5;
   torch::Tensor ref, qry;
   if (!a.model.empty()) {
@@ -102,6 +111,7 @@ int run_match(const MatchArgs& a) {
     ref = embed_frames(model, reference.descriptors, device);
     qry = embed_frames(model, query.descriptors, device);
   }
+  phase_done(a.checkpoint.empty() && a.model.empty() ? "L2 normalisation" : "transform");
   if (a.seq_len > 0) seq_len = a.seq_len;
   require_windows(reference, seq_len, a.reference, a.reference_bounds);
   require_windows(query, seq_len, a.query, a.query_bounds);
@@ -120,7 +130,9 @@ int run_match(const MatchArgs& a) {
   };
   if (a.top_k <= 0) {
     const torch::Tensor distances = exhaustive();
-    write_matrix(a.out, to_float_matrix(distances));
+    phase_done("sequence distances");
+    write_tensor(a.out, distances.to(torch::kFloat32));
+    phase_done("write");
     spdlog::info("wrote the [{}, {}] sequence distance matrix to {}", distances.size(0), distances.size(1), a.out);
     return 0;
   }

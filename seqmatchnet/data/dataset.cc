@@ -6,6 +6,7 @@
 #include "seqmatchnet/data/matrix_io.h"
 #include "seqmatchnet/data/release/release_presets.h"
 #include "seqmatchnet/data/release_dataset.h"
+#include "seqmatchnet/data/tensor_io.h"
 #include "seqmatchnet/data/windows.h"
 
 namespace seqmatchnet {
@@ -90,28 +91,29 @@ void require_windows(const Traversal& t, int64_t seq_len, const std::string& wha
 
 Traversal load_traversal_files(const std::string& name, const TraversalFilesOptions& files) {
   DescriptorStats stats;
-  const Matrix<float> descriptors = read_descriptor_matrix(files.descriptors, &stats);
+  torch::Tensor descriptors = read_descriptor_tensor(files.descriptors, &stats);
+  const int64_t frames = descriptors.size(0);
   if (stats.zero_rows > 0) {
     spdlog::warn("{}: {} all-zero descriptor rows (kept; their distance to every frame is sqrt(2))", files.descriptors,
                  stats.zero_rows);
   }
   Matrix<double> positions;
   if (files.positions.empty()) {
-    positions = Matrix<double>(descriptors.rows, 1);  // `match` needs no ground truth: frame index
+    positions = Matrix<double>(frames, 1);  // `match` needs no ground truth: frame index
     for (int64_t i = 0; i < positions.rows; ++i) positions(i, 0) = static_cast<double>(i);
   } else {
     positions = read_position_matrix(files.positions);
   }
   const Matrix<int64_t> bounds = files.seq_bounds.empty() ? Matrix<int64_t>() : read_seq_bounds_matrix(files.seq_bounds);
-  if (positions.rows != descriptors.rows) {
+  if (positions.rows != frames) {
     throw UserError(files.positions + ": " + std::to_string(positions.rows) + " positions, expected one per frame of " +
-                    files.descriptors + " (" + std::to_string(descriptors.rows) + ")");
+                    files.descriptors + " (" + std::to_string(frames) + ")");
   }
-  if (!bounds.empty() && bounds.rows != descriptors.rows) {
+  if (!bounds.empty() && bounds.rows != frames) {
     throw UserError(files.seq_bounds + ": " + std::to_string(bounds.rows) + " rows, expected one per frame of " +
-                    files.descriptors + " (" + std::to_string(descriptors.rows) + ")");
+                    files.descriptors + " (" + std::to_string(frames) + ")");
   }
-  return make_traversal(name, descriptors, positions, bounds);
+  return make_traversal(name, std::move(descriptors), positions, bounds);
 }
 
 Dataset load_dataset(DataOptions& options) {

@@ -54,29 +54,35 @@ Matrix<T> matrix_from(const torch::Tensor& t, torch::ScalarType type) {
 
 Traversal make_traversal(const std::string& name, const Matrix<float>& descriptors,
                          const Matrix<double>& positions, const Matrix<int64_t>& seq_bounds) {
-  if (positions.rows != descriptors.rows) {
+  return make_traversal(name, tensor_from(descriptors, torch::kFloat32), positions, seq_bounds);
+}
+
+Traversal make_traversal(const std::string& name, torch::Tensor descriptors, const Matrix<double>& positions,
+                         const Matrix<int64_t>& seq_bounds) {
+  const int64_t frames = descriptors.size(0);
+  if (positions.rows != frames) {
     throw UserError(name + ": positions have " + std::to_string(positions.rows) + " rows, descriptors " +
-                    std::to_string(descriptors.rows) + " (expected one position per frame)");
+                    std::to_string(frames) + " (expected one position per frame)");
   }
   Traversal t;
   t.name = name;
-  t.descriptors = tensor_from(descriptors, torch::kFloat32);
+  t.descriptors = std::move(descriptors);
   t.positions = tensor_from(positions, torch::kFloat64);
   if (seq_bounds.empty()) {
-    t.seq_bounds = single_sequence_bounds(descriptors.rows);
+    t.seq_bounds = single_sequence_bounds(frames);
     return t;
   }
-  if (seq_bounds.rows != descriptors.rows || seq_bounds.cols != 2) {
+  if (seq_bounds.rows != frames || seq_bounds.cols != 2) {
     throw UserError(name + ": sequence bounds are [" + std::to_string(seq_bounds.rows) + ", " +
-                    std::to_string(seq_bounds.cols) + "], expected [" + std::to_string(descriptors.rows) +
+                    std::to_string(seq_bounds.cols) + "], expected [" + std::to_string(frames) +
                     ", 2] (one [start, end) per frame)");
   }
   for (int64_t i = 0; i < seq_bounds.rows; ++i) {
     const int64_t start = seq_bounds(i, 0), end = seq_bounds(i, 1);
-    if (!(start <= i && i < end && end <= descriptors.rows)) {
+    if (!(start <= i && i < end && end <= frames)) {
       throw UserError(name + ": sequence bound of frame " + std::to_string(i) + " is [" + std::to_string(start) +
                       ", " + std::to_string(end) + "), expected start <= " + std::to_string(i) + " < end <= " +
-                      std::to_string(descriptors.rows));
+                      std::to_string(frames));
     }
   }
   t.seq_bounds = tensor_from(seq_bounds, torch::kInt64);

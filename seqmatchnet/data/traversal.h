@@ -38,6 +38,11 @@ struct Traversal {
 Traversal make_traversal(const std::string& name, const Matrix<float>& descriptors,
                          const Matrix<double>& positions, const Matrix<int64_t>& seq_bounds);
 
+// The same with descriptors already in an [N, D] float32 tensor, which the traversal keeps as
+// it is (no copy): how files read by data/tensor_io.h become a traversal.
+Traversal make_traversal(const std::string& name, torch::Tensor descriptors, const Matrix<double>& positions,
+                         const Matrix<int64_t>& seq_bounds);
+
 // Inverse of make_traversal for writing files: [N, D] float32 / [N, P] float64 / [N, 2] int64.
 Matrix<float> to_float_matrix(const torch::Tensor& t);
 Matrix<double> to_double_matrix(const torch::Tensor& t);
