@@ -86,8 +86,8 @@ int run_match(const MatchArgs& a) {
     spdlog::debug("match: {} {:.3f} s", what, seconds_since(phase_start));
     phase_start = std::chrono::steady_clock::now();
   };
-  const Traversal reference = load_traversal_files("reference", {a.reference, "", a.reference_bounds});
-  const Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
+  Traversal reference = load_traversal_files("reference", {a.reference, "", a.reference_bounds});
+  Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
   require_same_dim(reference, query, a.reference, a.query);
   phase_done("load");
   int64_t seq_len = 5;
@@ -108,8 +108,14 @@ int run_match(const MatchArgs& a) {
       model->to(device);
       model->eval();
     }
-    ref = embed_frames(model, reference.descriptors, device);
-    qry = embed_frames(model, query.descriptors, device);
+    if (!model && device.is_cpu()) {
+      // Raw descriptors, read only for this: normalised where they lie rather than copied.
+      ref = l2_normalise_(reference.descriptors);
+      qry = l2_normalise_(query.descriptors);
+    } else {
+      ref = embed_frames(model, reference.descriptors, device);
+      qry = embed_frames(model, query.descriptors, device);
+    }
   }
   phase_done(a.checkpoint.empty() && a.model.empty() ? "L2 normalisation" : "transform");
   if (a.seq_len > 0) seq_len = a.seq_len;

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <limits>
+#include <vector>
+
+#include <ATen/Parallel.h>
 
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/frame_distance.h"
@@ -39,6 +42,46 @@ torch::Tensor valid_and_clamped(const torch::Tensor& starts, torch::Tensor* clam
   return valid;
 }
 
+std::vector<int64_t> to_vector(const torch::Tensor& t) {
+  const torch::Tensor c = t.to(torch::kCPU, torch::kInt64).contiguous();
+  return std::vector<int64_t>(c.data_ptr<int64_t>(), c.data_ptr<int64_t>() + c.numel());
+}
+
+// shifted_diagonal_aggregate, the gather of each row's and column's window and the +inf of
+// frames without a window, in one pass over a block of frame distances, written straight into
+// `out` (a [N, width] view with unit column stride): the tensor-op form of the same thing makes
+// about a dozen passes over the block and two more block-sized temporaries.
+// out[i, k] = 1/L sum_t frames[row_start[i] + t, col_start[k] + t]; +inf where a start is -1.
+// Sums in the order of shifted_diagonal_aggregate (t = 0, 1, ..., then / L), so the numbers
+// are bitwise the same.
+void aggregate_windows_into(const torch::Tensor& frames, const std::vector<int64_t>& row_start,
+                            const std::vector<int64_t>& col_start, int64_t seq_len, torch::Tensor& out) {
+  const float* d = frames.data_ptr<float>();
+  const int64_t frame_cols = frames.size(1), window_cols = frame_cols - seq_len + 1;
+  const int64_t width = out.size(1), out_stride = out.stride(0);
+  float* o = out.data_ptr<float>();
+  const float length = static_cast<float>(seq_len);
+  const float inf = std::numeric_limits<float>::infinity();
+  at::parallel_for(0, out.size(0), 16, [&](int64_t begin, int64_t end) {
+    std::vector<float> sums(static_cast<size_t>(window_cols));  // one row of windows, kept in L1/L2
+    for (int64_t i = begin; i < end; ++i) {
+      float* row = o + i * out_stride;
+      if (row_start[i] < 0) {
+        std::fill(row, row + width, inf);
+        continue;
+      }
+      const float* first = d + row_start[i] * frame_cols;
+      std::copy(first, first + window_cols, sums.begin());
+      for (int64_t t = 1; t < seq_len; ++t) {
+        const float* shifted = first + t * frame_cols + t;
+        for (int64_t b = 0; b < window_cols; ++b) sums[b] += shifted[b];
+      }
+      for (int64_t b = 0; b < window_cols; ++b) sums[b] /= length;
+      for (int64_t k = 0; k < width; ++k) row[k] = col_start[k] < 0 ? inf : sums[col_start[k]];
+    }
+  });
+}
+
 }  // namespace
 
 torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
@@ -51,6 +94,15 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
   const torch::Tensor ref_valid = valid_and_clamped(reference_starts.to(device), &ref_starts);
   const torch::Tensor q_valid = valid_and_clamped(query_starts.to(torch::kCPU), &q_starts);
   torch::Tensor out = torch::empty({n, m}, reference.options());
+  // On the CPU the aggregation is one pass per block (aggregate_windows_into).
+  const bool fused = options.aggregation == Aggregation::kShiftedDiagonal && device.is_cpu() &&
+                     reference.scalar_type() == torch::kFloat32 && n >= seq_len && m >= seq_len;
+  std::vector<int64_t> row_start, col_start;
+  if (fused) {
+    row_start = to_vector(reference_starts);
+    for (int64_t& s : row_start) s = s < 0 ? -1 : std::min(s, n - seq_len);
+    col_start = to_vector(query_starts);
+  }
   // Columns per block: within max_block_elements, and at most an eighth of the output (but not
   // below 256 columns, where the products would get inefficient), so that the two block-sized
   // temporaries below add at most a quarter of the output's memory.
@@ -63,6 +115,14 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
     const auto cols = q_starts.slice(0, j0, j1);
     const int64_t f0 = cols.min().item<int64_t>();
     const int64_t f1 = std::min(m, cols.max().item<int64_t>() + seq_len);
+    if (fused) {  // one block-sized temporary: the frame distances
+      const torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1)).contiguous();
+      std::vector<int64_t> block_start(col_start.begin() + j0, col_start.begin() + j1);
+      for (int64_t& s : block_start) s = s < 0 ? -1 : std::min(s - f0, f1 - f0 - seq_len);
+      torch::Tensor block = out.slice(1, j0, j1);
+      aggregate_windows_into(frames, row_start, block_start, seq_len, block);
+      continue;
+    }
     // At most two block-sized temporaries live at once (frames and their aggregate, then the
     // aggregate and its gathered windows), so memory stays near the output's own size.
     const torch::Tensor valid = [&] {
@@ -74,6 +134,7 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
     const torch::Tensor col_index = (cols - f0).clamp_max(f1 - f0 - seq_len).to(device).unsqueeze(0);
     out.slice(1, j0, j1).copy_(valid.index({row_index, col_index}));
   }
+  if (fused) return out;  // +inf is written with the values
   const float inf = std::numeric_limits<float>::infinity();
   out.masked_fill_(~ref_valid.unsqueeze(1), inf);
   out.masked_fill_(~q_valid.to(device).unsqueeze(0), inf);

@@ -42,7 +42,9 @@ struct SequenceMatrixOptions {
 // Returns [N, M] float: out[i, j] = 1/L sum_t ||r_{s_i+t} - q_{s_j+t}||, i.e. Eq. 4 with the
 // release's border behaviour (rows/columns near a bound take the nearest window that fits);
 // +inf where either frame has no window. Computed in blocks of query columns (one batched
-// product and one aggregation per block), so memory beyond the output stays bounded.
+// product and one aggregation per block), so memory beyond the output stays bounded. On the
+// CPU the shifted diagonal sums, the window gather and the +inf are one pass per block straight
+// into the output (bitwise the same numbers as the tensor operations other devices use).
 torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
                                        const torch::Tensor& reference_starts, const torch::Tensor& query_starts,
                                        int64_t seq_len, const SequenceMatrixOptions& options = {});

@@ -40,12 +40,19 @@ torch::Tensor l2_normalise(const torch::Tensor& x) {
   return torch::nn::functional::normalize(x, torch::nn::functional::NormalizeFuncOptions().p(2).dim(-1).eps(1e-12));
 }
 
+torch::Tensor& l2_normalise_(torch::Tensor& x) {
+  const torch::NoGradGuard no_grad;
+  // As torch::nn::functional::normalize computes it: x / max(||x||, eps).
+  return x.div_(x.norm(2, -1, /*keepdim=*/true).clamp_min_(1e-12));
+}
+
 torch::Tensor map_row_chunks(const torch::Tensor& x, int64_t chunk,
                              const std::function<torch::Tensor(const torch::Tensor&)>& transform) {
   const torch::NoGradGuard no_grad;
   std::vector<torch::Tensor> parts;
   for (int64_t i = 0; i < x.size(0); i += chunk) parts.push_back(transform(x.slice(0, i, i + chunk)));
-  return torch::cat(parts, 0);
+  // cat always copies; one chunk (up to 8192 frames by default) is already the result.
+  return parts.size() == 1 ? parts[0] : torch::cat(parts, 0);
 }
 
 torch::Tensor embed_frames(SeqMatchTransform model, const torch::Tensor& descriptors, const torch::Device& device,

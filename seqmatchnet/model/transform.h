@@ -55,8 +55,13 @@ void require_input_dim(const std::string& model_file, int64_t model_dim, const s
 // L2-normalises rows of x [..., D] (the raw-descriptor baseline uses this without a transform).
 torch::Tensor l2_normalise(const torch::Tensor& x);
 
+// The same values in place, for descriptors nothing reads afterwards: saves the copy (131 MB for
+// 8000 x 4096 frames) and the first-touch page faults of its fresh memory. Returns x.
+torch::Tensor& l2_normalise_(torch::Tensor& x);
+
 // Applies `transform` to rows of x [N, D] in chunks of `chunk` rows, without gradients, and
-// concatenates the results: bounds the memory of intermediate activations for long traversals.
+// concatenates the results (one chunk's result is returned as it is, not copied): bounds the
+// memory of intermediate activations for long traversals.
 torch::Tensor map_row_chunks(const torch::Tensor& x, int64_t chunk,
                              const std::function<torch::Tensor(const torch::Tensor&)>& transform);
 

@@ -108,6 +108,43 @@ TEST(SequenceMatrix, BoundsKeepWindowsInsideTheirSequenceAndShortSequencesGetInf
   }
 }
 
+// The CPU computes the shifted diagonal sums, the gather and the +inf in one pass per block;
+// it must give exactly the numbers of the tensor operations it replaces (which other devices
+// still run), borders, bounds and frames without a window included. Exactly: on one block, where
+// both sum the same products (a product of another shape may round differently); several
+// blocks are compared within float rounding.
+TEST(SequenceMatrix, OnePassCpuAggregationIsBitwiseTheTensorOperations) {
+  const int64_t n = 31, m = 26, d = 12;
+  const torch::Tensor r = random_unit_rows(n, d, 7), q = random_unit_rows(m, d, 8);
+  // Reference: [0, 12), [12, 14) (too short for L >= 3), [14, 31). Query: [0, 9), [9, 26).
+  torch::Tensor rb = torch::empty({n, 2}, torch::kInt64), qb = torch::empty({m, 2}, torch::kInt64);
+  for (int64_t i = 0; i < n; ++i) {
+    rb[i][0] = i < 12 ? 0 : i < 14 ? 12 : 14;
+    rb[i][1] = i < 12 ? 12 : i < 14 ? 14 : 31;
+  }
+  for (int64_t j = 0; j < m; ++j) {
+    qb[j][0] = j < 9 ? 0 : 9;
+    qb[j][1] = j < 9 ? 9 : 26;
+  }
+  for (const int64_t L : {1, 3, 5}) {
+    const torch::Tensor rs = window_starts(rb, L), qs = window_starts(qb, L);
+    const torch::Tensor fast = sequence_distance_matrix(r, q, rs, qs, L);  // one block of 26 columns
+    SequenceMatrixOptions blocks;
+    blocks.max_block_elements = n * 9;  // several column blocks, one spanning the query bound
+    const torch::Tensor blocked = sequence_distance_matrix(r, q, rs, qs, L, blocks);
+    EXPECT_TRUE(torch::allclose(blocked, fast, 1e-6, 1e-6)) << "L=" << L;
+    EXPECT_TRUE(torch::equal(torch::isinf(blocked), torch::isinf(fast))) << "L=" << L;
+    // The tensor-operation form, on the whole matrix at once.
+    const torch::Tensor valid = shifted_diagonal_aggregate(frame_distance_matrix(r, q), L);
+    torch::Tensor expected = valid.index({rs.clamp(0, n - L).unsqueeze(1), qs.clamp(0, m - L).unsqueeze(0)});
+    expected.masked_fill_((rs < 0).unsqueeze(1), std::numeric_limits<float>::infinity());
+    expected.masked_fill_((qs < 0).unsqueeze(0), std::numeric_limits<float>::infinity());
+    EXPECT_TRUE(torch::equal(fast, expected)) << "L=" << L << ", largest difference "
+                                              << (fast - expected).abs().nan_to_num(0).max().item<float>();
+    EXPECT_EQ(torch::isinf(fast).sum().item<int64_t>(), torch::isinf(expected).sum().item<int64_t>()) << "L=" << L;
+  }
+}
+
 TEST(SequenceMatrix, ColumnSubsetEqualsFullMatrixColumns) {
   const int64_t L = 5, n = 40, m = 30;
   const torch::Tensor r = random_unit_rows(n, 16, 5), q = random_unit_rows(m, 16, 6);
