@@ -8,6 +8,13 @@
 // that spin-wait during training, and PASSIVE cut a Nordland-64x32 epoch from 10.5 s to 7.1 s.
 // This launcher links nothing heavy, so it costs about a millisecond. A policy the user has set
 // is left as it is.
+//
+// It also turns on glibc's transparent-huge-page support in malloc (the tunable
+// glibc.malloc.hugetlb=1, glibc >= 2.35; also read only at start-up). Large tensors then fault in
+// 2 MiB at a time instead of 4 KiB: `match` on 8000 x 8000 frames of 4096-D went from 172 000
+// page faults to 11 000, and on this project's VMs each fault is expensive (common/allocator.h).
+// Where THP is off, or glibc is older, the tunable does nothing. A hugetlb setting the user has
+// made in GLIBC_TUNABLES is left as it is.
 
 #include <unistd.h>
 
@@ -18,8 +25,21 @@
 #include <cstring>
 #include <string>
 
+namespace {
+
+void enable_malloc_huge_pages() {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string current = tunables ? tunables : "";
+  if (current.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  const std::string setting = "glibc.malloc.hugetlb=1";
+  setenv("GLIBC_TUNABLES", (current.empty() ? setting : current + ":" + setting).c_str(), /*overwrite=*/1);
+}
+
+}  // namespace
+
 int main(int /*argc*/, char** argv) {
   setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+  enable_malloc_huge_pages();
   char self[PATH_MAX];
   const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
   std::string engine = "seqmatchnet-engine";
