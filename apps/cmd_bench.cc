@@ -1,5 +1,6 @@
 // seqmatchnet bench [--n-ref N] [--n-query M] [--dim D] [--seq-len L] [--top-k K] ...
 // seqmatchnet bench --shortlist [--index flat|ivf|hnsw] [--k K] [--n-ref N] [--n-query M] ...
+// seqmatchnet bench --product [--n-ref N] [--n-query M] [--dim D] [--repeats R]
 
 #include <iostream>
 
@@ -21,7 +22,9 @@ struct BenchArgs {
 int run_bench(const BenchArgs& a) {
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
-  if (a.options.run_shortlist) {
+  if (a.options.run_product) {
+    std::cout << run_product_benchmark(a.options, device).format() << std::flush;
+  } else if (a.options.run_shortlist) {
     if (!device.is_cpu()) throw UserError("--shortlist: expected --device cpu (the FAISS index runs on the CPU)");
     std::cout << run_shortlist_benchmark(a.options).format() << std::flush;
   } else {
@@ -48,6 +51,9 @@ void add_bench_command(CLI::App& root, Action* selected) {
   cmd->add_option("--repeats", o.repeats, "Timed runs per step (best reported)")->capture_default_str();
   cmd->add_flag("--shortlist", o.run_shortlist,
                 "Instead: time the shortlist (FAISS top-K + sequence re-ranking) on a simulated route of --n-ref frames");
+  cmd->add_flag("--product", o.run_product,
+                "Instead: time one float32 matrix product [n-ref, dim] x [dim, n-query] (median of --repeats), the "
+                "floor of `match` on that many frames; scripts/bench-match.sh runs both");
   cmd->add_option("--index", o.shortlist.index, "--shortlist: FAISS index")
       ->check(CLI::IsMember({"flat", "ivf", "hnsw"}))
       ->capture_default_str();

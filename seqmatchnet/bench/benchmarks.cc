@@ -249,12 +249,42 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
   return report;
 }
 
+BenchReport run_product_benchmark(const BenchOptions& o, const torch::Device& device) {
+  o.check("bench");
+  torch::manual_seed(0);
+  const torch::NoGradGuard no_grad;
+  BenchReport report;
+  report.threads = torch::get_num_threads();
+  report.device = device.str();
+  const torch::Tensor ref = unit_rows(o.n_ref, o.dim, device), qry = unit_rows(o.n_query, o.dim, device);
+  torch::Tensor product = torch::mm(ref, qry.t());  // warm-up: faults the output's memory in
+  synchronise(device);
+  std::vector<double> seconds;
+  for (int64_t r = 0; r < o.repeats; ++r) {
+    product = torch::Tensor();  // so that the next product reuses this one's memory
+    const auto start = std::chrono::steady_clock::now();
+    product = torch::mm(ref, qry.t());
+    synchronise(device);
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(seconds.begin(), seconds.end());
+  const double median = seconds[seconds.size() / 2];
+  const double flops = 2.0 * o.n_ref * o.n_query * o.dim;
+  report.matmul_gflops = flops / median / 1e9;
+  report.rows.push_back({fmt::format("matrix product [{}, {}] x [{}, {}]", o.n_ref, o.dim, o.dim, o.n_query), median,
+                         report.matmul_gflops, "GFLOP/s", 0.0,
+                         fmt::format("median of {}; fastest {:.4f} s, slowest {:.4f} s", seconds.size(), seconds.front(),
+                                     seconds.back())});
+  report.peak_rss_mib = peak_rss_mib();
+  return report;
+}
+
 std::string BenchReport::format() const {
   std::ostringstream s;
   const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
-  s << fmt::format("device {}, {} threads (OMP_WAIT_POLICY={}): matrix product {:.1f} GFLOP/s, copy {:.1f} GB/s, "
-                   "peak RSS {:.0f} MiB\n",
-                   device, threads, wait_policy ? wait_policy : "unset", matmul_gflops, copy_gbytes, peak_rss_mib);
+  const std::string copy = copy_gbytes > 0 ? fmt::format(", copy {:.1f} GB/s", copy_gbytes) : "";
+  s << fmt::format("device {}, {} threads (OMP_WAIT_POLICY={}): matrix product {:.1f} GFLOP/s{}, peak RSS {:.0f} MiB\n",
+                   device, threads, wait_policy ? wait_policy : "unset", matmul_gflops, copy, peak_rss_mib);
   s << fmt::format("{:<52} {:>10} {:>16} {:>10} {:>8}  {}\n", "step", "seconds", "rate", "floor s", "x floor", "");
   for (const BenchRow& r : rows) {
     const std::string rate = r.rate > 0 ? fmt::format("{:.1f} {}", r.rate, r.rate_unit) : "";

@@ -32,6 +32,10 @@ struct BenchOptions {
   ShortlistOptions shortlist;
   int64_t exhaustive_limit_mib = 4096;
 
+  // --product: time only one float32 matrix product [n_ref, dim] x [dim, n_query], the floor of
+  // `match` on that many frames (scripts/bench-match.sh sets the whole `match` process beside it).
+  bool run_product = false;
+
   void check(const std::string& prefix) const;
 };
 
@@ -59,5 +63,9 @@ struct BenchReport {
 };
 
 BenchReport run_benchmarks(const BenchOptions& options, const torch::Device& device);
+
+// --product: one row, the median of `repeats` products (after one warm-up, so that the output's
+// memory is already faulted in); matmul_gflops is that product's rate, copy_gbytes is 0.
+BenchReport run_product_benchmark(const BenchOptions& options, const torch::Device& device);
 
 }  // namespace seqmatchnet

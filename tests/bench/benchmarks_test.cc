@@ -37,6 +37,22 @@ TEST(Bench, RunsEveryStepOnSmallSizes) {
   EXPECT_NE(text.find("x floor"), std::string::npos);
 }
 
+TEST(Bench, ProductModeTimesOnlyTheMatrixProductOfTheGivenSize) {
+  BenchOptions o;
+  o.n_ref = 120;
+  o.n_query = 90;
+  o.dim = 16;
+  o.repeats = 3;
+  const BenchReport report = run_product_benchmark(o, torch::kCPU);
+  ASSERT_EQ(report.rows.size(), 1u);
+  EXPECT_EQ(report.rows[0].name, "matrix product [120, 16] x [16, 90]");
+  EXPECT_GT(report.rows[0].seconds, 0);
+  EXPECT_GT(report.matmul_gflops, 0);
+  const std::string text = report.format();
+  EXPECT_NE(text.find("median of 3"), std::string::npos) << text;
+  EXPECT_EQ(text.find("copy"), std::string::npos) << text;  // not measured in this mode
+}
+
 TEST(Bench, ShortlistModeReportsTimesMemoryAndRecall) {
   BenchOptions o;
   o.n_ref = 800;

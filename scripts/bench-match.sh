@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Issue 9's measurement: the whole `seqmatchnet match` process on N x M frames of D-dimensional
+# float32 descriptors (raw descriptors, L = 5, the full distance matrix written as .npy) beside
+# one float32 matrix product [N, D] x [D, M] timed by `seqmatchnet bench --product`, i.e. in the
+# same LibTorch, OpenBLAS and thread set-up, and the ratio of the two medians.
+#
+#   scripts/bench-match.sh [N] [M] [D] [RUNS]        defaults: 8000 8000 4096 5
+#
+# Prints every run's phases (from `match -v`), the medians, and the load average before and
+# after: on a shared machine, only compare numbers taken at similar load. Needs python3 with
+# numpy (Debian's python3-numpy; set PYTHON to use another interpreter) to write the inputs,
+# which live in a temporary folder (2 x N x D x 4 bytes, plus the N x M x 4-byte output) that is
+# removed at the end.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+N=${1:-8000}
+M=${2:-8000}
+D=${3:-4096}
+RUNS=${4:-5}
+PYTHON=${PYTHON:-/usr/bin/python3}
+B=build/apps/seqmatchnet
+if [ ! -x "$B" ]; then
+  echo "bench-match: $B not found; build it first (bash scripts/build.sh)" >&2
+  exit 2
+fi
+work=$(mktemp -d "${TMPDIR:-/tmp}/seqmatchnet-bench-match.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+
+"$PYTHON" - "$work" "$N" "$M" "$D" <<'EOF'
+import sys
+import numpy as np
+work, n, m, d = sys.argv[1], *map(int, sys.argv[2:])
+rng = np.random.default_rng(0)
+np.save(f"{work}/R.npy", rng.standard_normal((n, d), dtype=np.float32))
+np.save(f"{work}/Q.npy", rng.standard_normal((m, d), dtype=np.float32))
+EOF
+
+median() { sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
+phase() { sed -n "s/.*match: $1 \([0-9.]*\) s.*/\1/p" "$2"; }
+
+echo "machine: $(nproc) cores, $(uname -sr); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "match [$N, $D] against [$M, $D], L = 5, full matrix to .npy: $RUNS runs after one warm-up"
+"$B" match --reference "$work/R.npy" --query "$work/Q.npy" --out "$work/D.npy" 2>/dev/null  # page cache, libraries
+printf "%-5s %9s %9s %9s %11s %9s %9s\n" run total load "L2 norm" distances write other
+: >"$work/totals"
+for phase_name in load "L2 normalisation" "sequence distances" write; do : >"$work/${phase_name// /_}"; done
+for run in $(seq 1 "$RUNS"); do
+  start=$(date +%s.%N)
+  "$B" -v match --reference "$work/R.npy" --query "$work/Q.npy" --out "$work/D.npy" 2>"$work/log"
+  end=$(date +%s.%N)
+  total=$(awk -v a="$start" -v b="$end" 'BEGIN {printf "%.3f", b - a}')
+  echo "$total" >>"$work/totals"
+  values=()
+  for phase_name in load "L2 normalisation" "sequence distances" write; do
+    v=$(phase "$phase_name" "$work/log")
+    echo "$v" >>"$work/${phase_name// /_}"
+    values+=("$v")
+  done
+  other=$(awk -v t="$total" -v a="${values[0]}" -v b="${values[1]}" -v c="${values[2]}" -v d="${values[3]}" \
+    'BEGIN {printf "%.3f", t - a - b - c - d}')
+  echo "$other" >>"$work/other"
+  printf "%-5s %9s %9s %9s %11s %9s %9s\n" "$run" "$total" "${values[@]}" "$other"
+done
+printf "%-5s %9s %9s %9s %11s %9s %9s\n" median "$(median <"$work/totals")" "$(median <"$work/load")" \
+  "$(median <"$work/L2_normalisation")" "$(median <"$work/sequence_distances")" "$(median <"$work/write")" \
+  "$(median <"$work/other")"
+echo "(other: process start-up, loading LibTorch, exit)"
+
+product_report=$("$B" bench --product --n-ref "$N" --n-query "$M" --dim "$D" --repeats "$RUNS")
+echo "$product_report"
+product=$(echo "$product_report" | sed -n 's/^matrix product \[[^]]*\] x \[[^]]*\] *\([0-9.]*\) .*/\1/p')
+match_median=$(median <"$work/totals")
+echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
+awk -v m="$match_median" -v p="$product" \
+  'BEGIN {printf "whole match %.2f s / matrix product %.2f s = %.2fx (medians)\n", m, p, m / p}'
