@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
+#include "seqmatchnet/common/allocator.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/config/experiment.h"
@@ -137,6 +138,9 @@ int run_match(const MatchArgs& a) {
   if (a.top_k <= 0) {
     const torch::Tensor distances = exhaustive();
     phase_done("sequence distances");
+    // The inputs are done with: their memory goes back to the kernel for the output's page cache.
+    ref = qry = reference.descriptors = query.descriptors = torch::Tensor();
+    release_free_memory();
     write_tensor(a.out, distances.to(torch::kFloat32));
     phase_done("write");
     spdlog::info("wrote the [{}, {}] sequence distance matrix to {}", distances.size(0), distances.size(1), a.out);

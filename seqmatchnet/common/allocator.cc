@@ -10,4 +10,6 @@ void keep_freed_memory_for_reuse() {
   mallopt(M_TOP_PAD, 64 << 20);       // grow the heap in 64 MiB steps rather than page by page
 }
 
+void release_free_memory() { malloc_trim(0); }
+
 }  // namespace seqmatchnet

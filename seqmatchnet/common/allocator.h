@@ -12,4 +12,11 @@ namespace seqmatchnet {
 // Serves all allocations from the heap and never trims it. Call once, early in main().
 void keep_freed_memory_for_reuse();
 
+// Gives the heap's free memory back to the system (malloc_trim), for when a command has
+// allocated all it will: the kernel then hands those pages, which the VM already backs, to
+// whatever comes next (above all the page cache of a large output file) instead of fresh ones,
+// each of which costs the VM a first touch. Writing match's 256 MB matrix after releasing its
+// 262 MB of inputs took 0.11-0.23 s instead of 0.55-0.77 s.
+void release_free_memory();
+
 }  // namespace seqmatchnet
