@@ -7,10 +7,12 @@
 #   scripts/bench-match.sh [N] [M] [D] [RUNS]        defaults: 8000 8000 4096 5
 #
 # Prints every run's phases (from `match -v`), the medians, and the load average before and
-# after: on a shared machine, only compare numbers taken at similar load. Needs python3 with
-# numpy (Debian's python3-numpy; set PYTHON to use another interpreter) to write the inputs,
-# which live in a temporary folder (2 x N x D x 4 bytes, plus the N x M x 4-byte output) that is
-# removed at the end.
+# after: on a shared machine, only compare numbers taken at similar load. MATCH_BINARY=path
+# times another build's `seqmatchnet` in the match runs (e.g. one from before a change; phases
+# it does not log show as "-"); the product still comes from this build.
+# Needs python3 with numpy (Debian's python3-numpy; set PYTHON to use another interpreter) to
+# write the inputs, which live in a temporary folder (2 x N x D x 4 bytes, plus the N x M x 4-byte
+# output) that is removed at the end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 N=${1:-8000}
@@ -19,10 +21,13 @@ D=${3:-4096}
 RUNS=${4:-5}
 PYTHON=${PYTHON:-/usr/bin/python3}
 B=build/apps/seqmatchnet
-if [ ! -x "$B" ]; then
-  echo "bench-match: $B not found; build it first (bash scripts/build.sh)" >&2
-  exit 2
-fi
+MATCH=${MATCH_BINARY:-$B}
+for binary in "$B" "$MATCH"; do
+  if [ ! -x "$binary" ]; then
+    echo "bench-match: $binary not found; build it first (bash scripts/build.sh)" >&2
+    exit 2
+  fi
+done
 work=$(mktemp -d "${TMPDIR:-/tmp}/seqmatchnet-bench-match.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 
@@ -35,18 +40,22 @@ np.save(f"{work}/R.npy", rng.standard_normal((n, d), dtype=np.float32))
 np.save(f"{work}/Q.npy", rng.standard_normal((m, d), dtype=np.float32))
 EOF
 
-median() { sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
-phase() { sed -n "s/.*match: $1 \([0-9.]*\) s.*/\1/p" "$2"; }
+# Median of the numbers on stdin, one a line ("-" when there are none).
+median() {
+  grep -E '^[0-9.]+$' | sort -g |
+    awk '{v[NR] = $1} END {if (NR == 0) print "-"; else print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'
+}
+phase() { v=$(sed -n "s/.*match: $1 \([0-9.]*\) s.*/\1/p" "$2"); echo "${v:--}"; }
 
 echo "machine: $(nproc) cores, $(uname -sr); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "match [$N, $D] against [$M, $D], L = 5, full matrix to .npy: $RUNS runs after one warm-up"
-"$B" match --reference "$work/R.npy" --query "$work/Q.npy" --out "$work/D.npy" 2>/dev/null  # page cache, libraries
+echo "$MATCH match [$N, $D] against [$M, $D], L = 5, full matrix to .npy: $RUNS runs after one warm-up"
+"$MATCH" match --reference "$work/R.npy" --query "$work/Q.npy" --out "$work/D.npy" 2>/dev/null  # page cache, libraries
 printf "%-5s %9s %9s %9s %11s %9s %9s\n" run total load "L2 norm" distances write other
 : >"$work/totals"
 for phase_name in load "L2 normalisation" "sequence distances" write; do : >"$work/${phase_name// /_}"; done
 for run in $(seq 1 "$RUNS"); do
   start=$(date +%s.%N)
-  "$B" -v match --reference "$work/R.npy" --query "$work/Q.npy" --out "$work/D.npy" 2>"$work/log"
+  "$MATCH" -v match --reference "$work/R.npy" --query "$work/Q.npy" --out "$work/D.npy" 2>"$work/log"
   end=$(date +%s.%N)
   total=$(awk -v a="$start" -v b="$end" 'BEGIN {printf "%.3f", b - a}')
   echo "$total" >>"$work/totals"
@@ -56,8 +65,11 @@ for run in $(seq 1 "$RUNS"); do
     echo "$v" >>"$work/${phase_name// /_}"
     values+=("$v")
   done
-  other=$(awk -v t="$total" -v a="${values[0]}" -v b="${values[1]}" -v c="${values[2]}" -v d="${values[3]}" \
-    'BEGIN {printf "%.3f", t - a - b - c - d}')
+  other=-
+  if [[ "${values[*]}" != *-* ]]; then
+    other=$(awk -v t="$total" -v a="${values[0]}" -v b="${values[1]}" -v c="${values[2]}" -v d="${values[3]}" \
+      'BEGIN {printf "%.3f", t - a - b - c - d}')
+  fi
   echo "$other" >>"$work/other"
   printf "%-5s %9s %9s %9s %11s %9s %9s\n" "$run" "$total" "${values[@]}" "$other"
 done
