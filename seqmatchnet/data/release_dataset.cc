@@ -9,6 +9,7 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/matrix_io.h"
 #include "seqmatchnet/data/release/release_layout.h"
+#include "seqmatchnet/data/tensor_io.h"
 
 namespace seqmatchnet {
 
@@ -28,15 +29,15 @@ Traversal load_release_traversal(const std::string& name, const ResolvedReleaseT
   const std::string& file = t.files.descriptors;
   require_descriptor_file(file, options, preset);
   DescriptorStats stats;
-  const Matrix<float> descriptors = read_descriptor_matrix(file, &stats);
-  if (descriptors.rows != t.rows) {
-    throw UserError(file + ": " + std::to_string(descriptors.rows) + " rows, expected " + std::to_string(t.rows) +
+  torch::Tensor descriptors = read_descriptor_tensor(file, &stats);
+  if (descriptors.size(0) != t.rows) {
+    throw UserError(file + ": " + std::to_string(descriptors.size(0)) + " rows, expected " + std::to_string(t.rows) +
                     " (one per line of " + t.files.names + ")");
   }
   if (stats.zero_rows > 0) {
     spdlog::warn("{}: {} all-zero descriptor rows (kept; their distance to every frame is sqrt(2))", file, stats.zero_rows);
   }
-  return make_traversal(name, descriptors, t.positions, t.seq_bounds);
+  return make_traversal(name, std::move(descriptors), t.positions, t.seq_bounds);
 }
 
 std::vector<int64_t> flatten(const FrameRanges& ranges) {
