@@ -7,9 +7,12 @@
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
+#include "seqmatchnet/common/allocator.h"
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/tensor_io.h"
 #include "seqmatchnet/match/retriever.h"
 #include "seqmatchnet/model/export.h"
 #include "seqmatchnet/runtime/device.h"
@@ -48,8 +51,7 @@ struct EmbeddedPair {
   int64_t seq_len = 5;
 };
 
-EmbeddedPair embed_pair(const MatchArgs& a, const Traversal& reference, const Traversal& query,
-                        const torch::Device& device) {
+EmbeddedPair embed_pair(const MatchArgs& a, Traversal& reference, Traversal& query, const torch::Device& device) {
   EmbeddedPair out;
   torch::Tensor ref, qry;
   if (!a.model.empty()) {
@@ -66,8 +68,14 @@ EmbeddedPair embed_pair(const MatchArgs& a, const Traversal& reference, const Tr
       out.seq_len = loaded.state.seq_len;
       require_input_dim(a.checkpoint, model->in_dim(), a.reference, reference.dim());
     }
-    ref = embed_frames(model, reference.descriptors, device);
-    qry = embed_frames(model, query.descriptors, device);
+    if (!model && device.is_cpu()) {
+      // Raw descriptors, read only for this: normalised where they lie rather than copied.
+      ref = l2_normalise_(reference.descriptors);
+      qry = l2_normalise_(query.descriptors);
+    } else {
+      ref = embed_frames(model, reference.descriptors, device);
+      qry = embed_frames(model, query.descriptors, device);
+    }
   }
   if (a.seq_len > 0) out.seq_len = a.seq_len;
   out.reference = {ref, reference.seq_bounds};
@@ -96,10 +104,18 @@ int run_match(const MatchArgs& a) {
   if (!a.checkpoint.empty() && !a.model.empty()) throw UserError("--checkpoint and --model: give one of them, not both");
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
-  const Traversal reference = load_traversal_files("reference", {a.reference, "", a.reference_bounds});
-  const Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
+  // -v: where the time goes (issue 9 compares the whole run with one matrix product).
+  auto phase_start = std::chrono::steady_clock::now();
+  const auto phase_done = [&phase_start](const char* what) {
+    spdlog::debug("match: {} {:.3f} s", what, seconds_since(phase_start));
+    phase_start = std::chrono::steady_clock::now();
+  };
+  Traversal reference = load_traversal_files("reference", {a.reference, "", a.reference_bounds});
+  Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
   require_same_dim(reference, query, a.reference, a.query);
-  const EmbeddedPair embedded = embed_pair(a, reference, query, device);
+  phase_done("load");
+  EmbeddedPair embedded = embed_pair(a, reference, query, device);
+  phase_done(a.checkpoint.empty() && a.model.empty() ? "L2 normalisation" : "transform");
   const int64_t seq_len = embedded.seq_len;
   require_windows(reference, seq_len, a.reference, a.reference_bounds);
   require_windows(query, seq_len, a.query, a.query_bounds);
@@ -107,7 +123,13 @@ int run_match(const MatchArgs& a) {
   spdlog::info("matching {} query against {} reference frames, L = {}", query.size(), reference.size(), seq_len);
   if (options.mode == RetrievalMode::kExhaustive && a.top_k <= 0) {
     const torch::Tensor distances = exhaustive_distances(embedded.reference, embedded.query, seq_len, options.aggregation);
-    write_matrix(a.out, to_float_matrix(distances));
+    phase_done("sequence distances");
+    // The inputs are done with: their memory goes back to the kernel for the output's page cache.
+    embedded = EmbeddedPair{};
+    reference.descriptors = query.descriptors = torch::Tensor();
+    release_free_memory();
+    write_tensor(a.out, distances.to(torch::kFloat32));
+    phase_done("write");
     spdlog::info("wrote the [{}, {}] sequence distance matrix to {}", distances.size(0), distances.size(1), a.out);
     return 0;
   }

@@ -135,7 +135,9 @@ TEST(ReleaseLayout, MslsCityIsOneSplitWithSequenceBounds) {
         EXPECT_LT(i, t->seq_bounds(i, 1));  // end is exclusive: the last frame of a sequence is end - 1
         if (t->seq_bounds(i, 0) == i) {
           ++sequences;
-          if (i > 0) EXPECT_EQ(t->seq_bounds(i - 1, 1), i);  // sequences tile the traversal
+          if (i > 0) {
+            EXPECT_EQ(t->seq_bounds(i - 1, 1), i);  // sequences tile the traversal
+          }
         }
         EXPECT_FALSE(std::isnan(t->positions(i, 0)));
       }

@@ -79,7 +79,7 @@ DataOptions files_options() {
 }
 
 TEST(SplitRanges, SelectSplitConcatenatesPairs) {
-  Dataset data{numbered(20), numbered(20)};
+  Dataset data{numbered(20), numbered(20), DataOptions{}};
   DataOptions o = files_options();
   o.splits.train = {{0, 5, 10, 15}, {2, 8}};
   const SplitData s = *select_split(with(data, o), SplitName::kTrain, false, 3);
@@ -90,7 +90,7 @@ TEST(SplitRanges, SelectSplitConcatenatesPairs) {
 }
 
 TEST(SplitRanges, ARangeOutsideTheTraversalNamesItself) {
-  Dataset data{numbered(20), numbered(20)};
+  Dataset data{numbered(20), numbered(20), DataOptions{}};
   DataOptions o = files_options();
   o.splits.test = {{0, 5, 10, 25}, {0, 5}};
   const std::string e = error_of([&] { select_split(with(data, o), SplitName::kTest, false, 3); });
@@ -98,7 +98,7 @@ TEST(SplitRanges, ARangeOutsideTheTraversalNamesItself) {
 }
 
 TEST(SplitRanges, TooShortRangesHaveNoWindow) {
-  Dataset data{numbered(20), numbered(20)};
+  Dataset data{numbered(20), numbered(20), DataOptions{}};
   DataOptions o = files_options();
   o.splits.val = {{0, 2, 10, 12}, {0, 5}};  // 4 frames, but no range holds 3
   const std::string e = error_of([&] { select_split(with(data, o), SplitName::kVal, false, 3); });
