@@ -26,33 +26,19 @@
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "seqmatchnet/train/train_options.h"
+#include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace cli_bad_input_test {
 
 namespace fs = std::filesystem;
-
-struct RunResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using test::expect_user_error;
+using test::RunResult;
 
 void write_text(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
 }
 
 // A .npy file with any header, for dtypes write_npy does not produce.
@@ -89,48 +75,13 @@ Matrix<double> frame_positions(int64_t rows) {
 class CliBadInputTest : public test::TempFolderTest {
  protected:
   CliBadInputTest() : TempFolderTest("seqmatchnet_cli_") {}
-  void SetUp() override {
-    TempFolderTest::SetUp();
-    output_file_ = dir().string() + ".output.txt";  // beside the folder, so listings stay clean
-  }
   void TearDown() override {
     if (std::getenv("SEQMATCHNET_KEEP_TEST_DIRS")) return;  // for debugging a failure by hand
     TempFolderTest::TearDown();
-    std::error_code ec;
-    fs::remove(output_file_, ec);
   }
 
   // Runs `seqmatchnet ARGS` in the test's folder.
-  RunResult run(const std::string& args) const {
-    const std::string command = "cd '" + dir().string() + "' && '" + std::string(SEQMATCHNET_BINARY) + "' " + args +
-                                " > '" + output_file_ + "' 2>&1 < /dev/null";
-    const int status = std::system(command.c_str());
-    RunResult result;
-    if (status != -1 && WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
-    result.output = slurp(output_file_);
-    return result;
-  }
-
-  // Exit code 2, one "seqmatchnet: error:" line holding every needle, as the last line of the
-  // output, and no sign of a crash.
-  static void expect_user_error(const RunResult& r, std::initializer_list<std::string> needles) {
-    EXPECT_EQ(r.exit_code, 2) << r.output;
-    for (const char* crash : {"terminate called", "Exception raised from", "Aborted", "core dumped",
-                              "internal error", "Segmentation fault", "what():"}) {
-      EXPECT_EQ(r.output.find(crash), std::string::npos) << "'" << crash << "' in:\n" << r.output;
-    }
-    const std::string prefix = "seqmatchnet: error: ";
-    size_t count = 0;
-    for (size_t at = r.output.find(prefix); at != std::string::npos; at = r.output.find(prefix, at + 1)) ++count;
-    EXPECT_EQ(count, 1u) << r.output;
-    const std::vector<std::string> lines = lines_of(r.output);
-    ASSERT_FALSE(lines.empty()) << "no output at all";
-    const std::string& last = lines.back();
-    EXPECT_EQ(last.rfind(prefix, 0), 0u) << "the error must be the last line, by itself:\n" << r.output;
-    for (const std::string& needle : needles) {
-      EXPECT_NE(last.find(needle), std::string::npos) << "'" << needle << "' missing from the error line:\n" << last;
-    }
-  }
+  RunResult run(const std::string& args) const { return test::run_seqmatchnet_in(dir(), args); }
 
   // No temporary (".tmp.") file anywhere under the test folder.
   void expect_no_temporaries() const {
@@ -197,7 +148,6 @@ class CliBadInputTest : public test::TempFolderTest {
     return r;
   }
 
-  std::string output_file_;
 };
 
 // ---- The config file ------------------------------------------------------------------------
@@ -584,7 +534,7 @@ TEST_F(CliBadInputTest, AllZeroDescriptorRowsAreAcceptedWithAWarning) {
   EXPECT_EQ(r.output.find("error"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("nan"), std::string::npos) << r.output;
   ASSERT_TRUE(fs::exists(path("run/metrics.json"))) << r.output;
-  const std::string text = slurp(path("run/metrics.json"));
+  const std::string text = test::read_file(path("run/metrics.json"));
   EXPECT_EQ(text.find("NaN"), std::string::npos) << text;
   EXPECT_EQ(text.find(": nan"), std::string::npos) << text;  // a value; "provenance" holds the letters
   EXPECT_EQ(text.find("-nan"), std::string::npos) << text;

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "seqmatchnet/train/checkpoint.h"
+#include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -38,13 +39,11 @@ class CliPreemption : public test::TempFolderTest {
                       "train: {epochs: 6, batch_size: 8, cache_refresh: 500, negative_pool: 200}\n");
   }
 
-  // Runs the binary with `args` in the test folder; returns the exit status, output in `log`.
+  // Runs the binary with `args` in the test's folder; returns the exit code, output in `log`.
   int run(const std::string& args, std::string* log) const {
-    const std::string out = path("run_output.txt");
-    const std::string cmd = "cd '" + dir().string() + "' && '" SEQMATCHNET_BINARY "' " + args + " > '" + out + "' 2>&1";
-    const int status = std::system(cmd.c_str());
-    *log = test::read_file(out);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const test::RunResult r = test::run_seqmatchnet_in(dir(), args);
+    if (log) *log = r.output;
+    return r.exit_code;
   }
 };
 

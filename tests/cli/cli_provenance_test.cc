@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "seqmatchnet/train/checkpoint.h"
+#include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -27,10 +28,7 @@ namespace cli_provenance_test {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
+using test::RunResult;
 
 // `sha256sum FILE`: an implementation independent of ours.
 std::string sha256sum(const fs::path& file) {
@@ -58,17 +56,7 @@ class CliProvenance : public ::testing::Test {
  protected:
   static fs::path root;  // holds route/, files.yaml, run/
 
-  static RunResult run_in(const fs::path& dir, const std::string& args) {
-    const fs::path out = dir.string() + ".output.txt";
-    const std::string cmd = "cd '" + dir.string() + "' && '" SEQMATCHNET_BINARY "' " + args + " > '" + out.string() +
-                            "' 2>&1 < /dev/null";
-    const int status = std::system(cmd.c_str());
-    RunResult r;
-    if (status != -1 && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-    r.output = test::read_file(out.string());
-    fs::remove(out);
-    return r;
-  }
+  static RunResult run_in(const fs::path& dir, const std::string& args) { return test::run_seqmatchnet_in(dir, args); }
   static RunResult run(const std::string& args) { return run_in(root, args); }
 
   static void SetUpTestSuite() {
@@ -115,20 +103,8 @@ class CliProvenance : public ::testing::Test {
     return to;
   }
 
-  // Exit 2 and one "seqmatchnet: error:" line, the last, holding `needle`; no internal error.
   static void expect_one_line_error(const RunResult& r, const std::string& needle) {
-    EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
-    size_t count = 0;
-    for (size_t at = r.output.find("seqmatchnet: error: "); at != std::string::npos;
-         at = r.output.find("seqmatchnet: error: ", at + 1)) {
-      ++count;
-    }
-    EXPECT_EQ(count, 1u) << r.output;
-    std::string last = r.output.substr(0, r.output.size() - 1);
-    last = last.substr(last.rfind('\n') == std::string::npos ? 0 : last.rfind('\n') + 1);
-    EXPECT_EQ(last.rfind("seqmatchnet: error: ", 0), 0u) << r.output;
-    EXPECT_TRUE(test::contains(last, needle));
+    test::expect_user_error(r, {needle});
   }
 };
 

@@ -24,6 +24,7 @@
 
 #include "seqmatchnet/common/folder_lock.h"
 #include "seqmatchnet/train/checkpoint.h"
+#include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 #include "tests/support/tmpfs_mount.h"
 
@@ -33,18 +34,14 @@ namespace cli_run_folder_test {
 namespace fs = std::filesystem;
 using test::contains;
 using test::read_file;
-
-struct RunResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
+using test::expect_user_error;
+using test::RunResult;
 
 class CliRunFolderTest : public test::TempFolderTest {
  protected:
   CliRunFolderTest() : TempFolderTest("seqmatchnet_cli_run_folder_") {}
   void SetUp() override {
     TempFolderTest::SetUp();
-    output_file_ = dir().string() + ".output.txt";  // beside the folder, so listings stay clean
     write_file("tiny.yaml",
                "name: runfoldertest\n"
                "data:\n"
@@ -61,40 +58,10 @@ class CliRunFolderTest : public test::TempFolderTest {
   void TearDown() override {
     disk_.reset();  // unmounts before the folder is removed
     TempFolderTest::TearDown();
-    std::error_code ec;
-    fs::remove(output_file_, ec);
   }
 
   // Runs `seqmatchnet ARGS` in the test's folder.
-  RunResult run(const std::string& args) const {
-    const std::string command = "cd '" + dir().string() + "' && '" + std::string(SEQMATCHNET_BINARY) + "' " + args +
-                                " > '" + output_file_ + "' 2>&1 < /dev/null";
-    const int status = std::system(command.c_str());
-    RunResult result;
-    if (status != -1 && WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
-    result.output = read_file(output_file_);
-    return result;
-  }
-
-  // Exit code 2 and one "seqmatchnet: error:" line, the last one, holding every needle; no crash.
-  static void expect_user_error(const RunResult& r, std::initializer_list<std::string> needles) {
-    EXPECT_EQ(r.exit_code, 2) << r.output;
-    for (const char* crash : {"terminate called", "Exception raised from", "Aborted", "core dumped", "internal error",
-                              "what():", "frame #"}) {
-      EXPECT_FALSE(contains(r.output, crash)) << r.output;
-    }
-    size_t count = 0;
-    for (size_t at = r.output.find("seqmatchnet: error: "); at != std::string::npos;
-         at = r.output.find("seqmatchnet: error: ", at + 1)) {
-      ++count;
-    }
-    EXPECT_EQ(count, 1u) << r.output;
-    std::string last;
-    std::istringstream lines(r.output);
-    for (std::string line; std::getline(lines, line);) last = line;
-    EXPECT_EQ(last.rfind("seqmatchnet: error: ", 0), 0u) << "the error must be the last line:\n" << r.output;
-    for (const std::string& needle : needles) EXPECT_TRUE(contains(last, needle));
-  }
+  RunResult run(const std::string& args) const { return test::run_seqmatchnet_in(dir(), args); }
 
   // Every path under `folder` with its size and modification time: to see that nothing changed.
   static std::set<std::string> snapshot(const fs::path& folder) {
@@ -132,7 +99,6 @@ class CliRunFolderTest : public test::TempFolderTest {
     return disk_->mounted();
   }
 
-  std::string output_file_;
   std::unique_ptr<test::TmpfsMount> disk_;
 };
 

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "seqmatchnet/data/matrix_io.h"
+#include "tests/support/cli_run.h"
 
 namespace seqmatchnet {
 namespace cli_workflow_test {
@@ -29,15 +30,11 @@ class CliWorkflow : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir); }
 
-  // Runs the binary with `args` in `dir`; returns the exit code, output in `log`.
+  // Runs the binary with `args` in the test's folder; returns the exit code, output in `log`.
   int run(const std::string& args, std::string* log = nullptr) {
-    const fs::path out = dir / "output.txt";
-    const std::string cmd = "cd '" + dir.string() + "' && '" SEQMATCHNET_BINARY "' " + args + " > '" + out.string() + "' 2>&1";
-    const int status = std::system(cmd.c_str());
-    std::ifstream in(out);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (log) *log = text;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const test::RunResult r = test::run_seqmatchnet_in(dir, args);
+    if (log) *log = r.output;
+    return r.exit_code;
   }
 
   nlohmann::json json(const fs::path& p) {

@@ -23,6 +23,7 @@
 #include "seqmatchnet/figures/matrix_figure.h"
 #include "seqmatchnet/figures/recall_curves.h"
 #include "seqmatchnet/train/checkpoint.h"
+#include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -256,12 +257,9 @@ class FiguresCommand : public test::TempFolderTest {
 
   // Runs the binary with `args` in the test's folder; returns the exit code, output in `log`.
   int run(const std::string& args, std::string* log) {
-    const std::string out = path("output.txt");
-    const std::string cmd = "cd '" + dir().string() + "' && '" SEQMATCHNET_BINARY "' " + args + " > '" + out + "' 2>&1";
-    const int status = std::system(cmd.c_str());
-    *log = test::read_file(out);
-    fs::remove(out);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const test::RunResult r = test::run_seqmatchnet_in(dir(), args);
+    if (log) *log = r.output;
+    return r.exit_code;
   }
 };
 
