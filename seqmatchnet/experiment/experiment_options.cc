@@ -14,6 +14,10 @@ void ExperimentOptions::check() const {
   match.check("match");
   train.check("train");
   eval.check("eval");
+  // A SeqNet's kernel has to fit in the windows it trains on (Conv1d without padding).
+  require(model.kind != ModelKind::kSeqNet || model.kernel_size <= train.seq_len, "model", "kernel_size",
+          "at most train.seq_len (" + std::to_string(train.seq_len) + ") for model.kind seqnet, got " +
+              std::to_string(model.kernel_size));
 }
 
 namespace {

@@ -6,6 +6,13 @@ namespace seqmatchnet {
 
 void TransformOptions::check(const std::string& prefix) const {
   require(out_dim >= 0, prefix, "out_dim", "0 (same as the input) or a positive integer, got " + std::to_string(out_dim));
+  require(!is_fixed_kind(kind) || out_dim == 0, prefix, "out_dim",
+          "0 for model.kind " + choice_name(kind) + " (no parameters: its output has the input's dimension), got " +
+              std::to_string(out_dim));
+  require(kernel_size >= 1, prefix, "kernel_size", "a temporal width >= 1, got " + std::to_string(kernel_size));
+  require(kind == ModelKind::kSeqNet || kernel_size == 1, prefix, "kernel_size",
+          "1 for model.kind " + choice_name(kind) + " (only seqnet has a temporal kernel), got " +
+              std::to_string(kernel_size));
 }
 
 SeqMatchTransformImpl::SeqMatchTransformImpl(int64_t in_dim, int64_t out_dim)

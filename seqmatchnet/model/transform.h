@@ -12,23 +12,49 @@
 
 namespace seqmatchnet {
 
-// How the transform starts training.
+// Which model `model.kind` builds (model/sequence_descriptor.h for all but the transform).
+enum class ModelKind {
+  kTransform,  // SeqMatchNet's frame transform (Eq. 1), matched by sequence matching (default)
+  kSmoothing,  // the mean of a window's L frames, then L2 (no parameters)
+  kDelta,      // the window's second half minus its first half, weights +-1/(L/2), then L2 (no parameters)
+  kSeqNet,     // SeqNet: Conv1d over the window's frames, mean over time, then L2; with L = 1, w = 1 it is S1
+};
+constexpr std::array<Choice<ModelKind>, 4> choices(ModelKind) {
+  return {{{ModelKind::kTransform, "transform"},
+           {ModelKind::kSmoothing, "smoothing"},
+           {ModelKind::kDelta, "delta"},
+           {ModelKind::kSeqNet, "seqnet"}}};
+}
+
+// True for the kinds without learnt parameters (smoothing, delta): eval uses them without a checkpoint.
+inline bool is_fixed_kind(ModelKind kind) { return kind == ModelKind::kSmoothing || kind == ModelKind::kDelta; }
+
+// How a learnt model starts training.
 enum class TransformInit {
-  kIdentity,  // W = I, B = 0: training starts at the raw descriptors (our default)
-  kRandom,    // LibTorch's default Linear init, as the authors' release
+  kIdentity,  // transform: W = I, B = 0, training starts at the raw descriptors (our default);
+              // seqnet: every tap I / w, bias 0, training starts at an average of the window's
+              // frames (Smoothing when w = L; S1: at the raw frames)
+  kRandom,    // LibTorch's default Linear / Conv1d init, as the authors' releases
 };
 constexpr std::array<Choice<TransformInit>, 2> choices(TransformInit) {
   return {{{TransformInit::kIdentity, "identity"}, {TransformInit::kRandom, "random"}}};
 }
 
+// YAML section `model`.
 struct TransformOptions {
-  int64_t out_dim = 0;                          // output dimension; 0 = the input dimension D (the paper keeps D)
-  TransformInit init = TransformInit::kIdentity;  // identity | random
+  ModelKind kind = ModelKind::kTransform;       // transform | smoothing | delta | seqnet
+  int64_t out_dim = 0;                          // output dimension; 0 = the input dimension D (the paper keeps D);
+                                                // smoothing and delta have no choice: 0 only
+  TransformInit init = TransformInit::kIdentity;  // identity | random (transform and seqnet)
+  int64_t kernel_size = 1;                      // seqnet: the Conv1d's temporal width w (SeqNet S5: 3; S1: 1),
+                                                // at most the sequence length; 1 for the other kinds
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
+    v("kind", kind);
     v("out_dim", out_dim);
     v("init", init);
+    v("kernel_size", kernel_size);
   }
   void check(const std::string& prefix) const;
 };
