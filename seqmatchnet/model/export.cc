@@ -2,6 +2,8 @@
 
 #include <torch/script.h>
 
+#include "seqmatchnet/model/export_metadata.h"
+
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -19,7 +21,7 @@ namespace seqmatchnet {
 namespace {
 
 // TorchScript source of the exported module. Only aten builtins, so it compiles without Python.
-constexpr const char* kModuleSource = R"JIT(
+constexpr const char* kTransformSource = R"JIT(
 def forward(self, x: Tensor) -> Tensor:
     y = torch.matmul(x, self.weight.t()) + self.bias
     norm = torch.linalg_vector_norm(y, 2.0, [-1], True)
@@ -43,6 +45,15 @@ def match(self, reference: Tensor, query: Tensor) -> Tensor:
     cols = self.window_starts(m).to(single.device)
     return valid.index_select(0, rows).index_select(1, cols)
 
+def compute_checksum(self) -> str:
+    shape = "shape:" + str(self.in_dim) + ":" + str(self.out_dim) + ":" + str(self.seq_len) + ";"
+    return self.tensor_checksum("weight", self.weight) + self.tensor_checksum("bias", self.bias) + shape
+)JIT";
+
+}  // namespace
+
+// The checksum methods every export has; compute_checksum() is the module's own.
+const char* const kChecksumSource = R"JIT(
 def tensor_checksum(self, name: str, t: Tensor) -> str:
     # Each float32 value as an exact integer w_i: frexp's mantissa times 2^24 (exact: 24
     # significant bits) and its exponent, side by side. Then s1 = sum w_i * i and
@@ -67,13 +78,11 @@ def tensor_checksum(self, name: str, t: Tensor) -> str:
         s2 = (s2 + int(((x * ((i * i) % p)) % p).sum())) % p
     return name + ":" + str(n) + ":" + str(s1) + ":" + str(s2) + ";"
 
-def compute_checksum(self) -> str:
-    shape = "shape:" + str(self.in_dim) + ":" + str(self.out_dim) + ":" + str(self.seq_len) + ";"
-    return self.tensor_checksum("weight", self.weight) + self.tensor_checksum("bias", self.bias) + shape
-
 def verify(self) -> bool:
     return self.compute_checksum() == self.checksum
 )JIT";
+
+namespace {
 
 std::string tensor_sha256(const torch::Tensor& t) {
   const torch::Tensor c = t.detach().to(torch::kCPU).contiguous();
@@ -122,20 +131,18 @@ void register_string(torch::jit::Module& m, const char* name, const std::string&
 
 }  // namespace
 
-void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::string& path,
-                        const ExportProvenance& provenance) {
-  model->to(torch::kCPU);
-  torch::jit::Module module("SeqMatchNetTransform");
-  const torch::Tensor weight = model->linear()->weight.detach().clone().contiguous();
-  const torch::Tensor bias = model->linear()->bias.detach().clone().contiguous();
-  module.register_parameter("weight", weight, /*is_buffer=*/false);
-  module.register_parameter("bias", bias, /*is_buffer=*/false);
+void register_export_metadata(torch::jit::Module& module, const std::string& kind, int64_t seq_len, int64_t in_dim,
+                              int64_t out_dim, const std::map<std::string, torch::Tensor>& parameters,
+                              const ExportProvenance& provenance) {
+  register_string(module, "kind", kind);
   module.register_attribute("seq_len", c10::IntType::get(), seq_len);
-  module.register_attribute("in_dim", c10::IntType::get(), model->in_dim());
-  module.register_attribute("out_dim", c10::IntType::get(), model->out_dim());
-  register_string(module, "checksum", "");  // computed below by the module's own code
+  module.register_attribute("in_dim", c10::IntType::get(), in_dim);
+  module.register_attribute("out_dim", c10::IntType::get(), out_dim);
+  register_string(module, "checksum", "");  // computed by finish_export with the module's own code
+  std::map<std::string, std::string> digests;
+  for (const auto& [name, t] : parameters) digests[name] = tensor_sha256(t);
   module.register_attribute("parameter_sha256", c10::DictType::create(c10::StringType::get(), c10::StringType::get()),
-                            string_dict({{"weight", tensor_sha256(weight)}, {"bias", tensor_sha256(bias)}}));
+                            string_dict(digests));
   register_string(module, "seqmatchnet_version", build_info().version);
   register_string(module, "git_commit", build_info().git_commit);
   register_string(module, "training_config", provenance.training_config);
@@ -148,12 +155,29 @@ void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::str
   const std::string text = provenance_text(provenance, seq_len);
   register_string(module, "provenance", text);
   register_string(module, "metadata_sha256", sha256_hex(text));
-  module.define(kModuleSource);
+}
+
+void finish_export(torch::jit::Module& module, const std::string& source, const std::string& path) {
+  // One compilation unit: the module's methods and the checksum methods call each other.
+  module.define(source + kChecksumSource);
   // The checksum by the very code verify() runs, so the two can never disagree on an intact file.
   module.setattr("checksum", module.run_method("compute_checksum"));
   module.eval();
   // Through a stream, as save_checkpoint does: LibTorch cannot fail a write without terminating.
   write_stream_atomically(path, [&](std::ostream& out) { module.save(out); });
+}
+
+void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::string& path,
+                        const ExportProvenance& provenance) {
+  model->to(torch::kCPU);
+  torch::jit::Module module("SeqMatchNetTransform");
+  const torch::Tensor weight = model->linear()->weight.detach().clone().contiguous();
+  const torch::Tensor bias = model->linear()->bias.detach().clone().contiguous();
+  module.register_parameter("weight", weight, /*is_buffer=*/false);
+  module.register_parameter("bias", bias, /*is_buffer=*/false);
+  register_export_metadata(module, "transform", seq_len, model->in_dim(), model->out_dim(),
+                           {{"weight", weight}, {"bias", bias}}, provenance);
+  finish_export(module, kTransformSource, path);
 }
 
 }  // namespace seqmatchnet
