@@ -31,21 +31,23 @@ int run_eval(const EvalArgs& args) {
   const EvalInputs in = load_eval_inputs(o, setup.device, args.checkpoint, parse_choice_or_throw<SplitName>(args.split, "--split"));
   o.data = in.data.options;  // config.yaml shows a release's splits and radii
   const SeqMatchTransform& model = in.model;
-  const SplitData& split = in.split;
   open_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
   std::vector<InputFile> inputs = {{"config", args.config}};
-  if (model) inputs.push_back({"checkpoint", args.checkpoint});
+  if (!args.checkpoint.empty()) inputs.push_back({"checkpoint", args.checkpoint});
   const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), ""});
-  const RecallReport report = evaluate(model, split, o.eval, o.data.radius.eval, setup.device, o.match);
+  const RecallReport report = evaluate_inputs(in, o, setup.device);
   nlohmann::json metrics = report.to_json();
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
-  if (model) metrics["model"] = model_origin_json(args.checkpoint, in.model_provenance, provenance);
+  if (!args.checkpoint.empty()) metrics["model"] = model_origin_json(args.checkpoint, in.model_provenance, provenance);
   setup.run->write_metrics(metrics);
   std::cout << fmt::format("{} ({} split, L={}, {} queries, radius {}): {}  PR-AUC {:.3f}  R@100%P {:.3f}\n",
-                           model ? "trained" : "raw descriptors", args.split, o.eval.seq_len, report.num_queries,
+                           in.sequence_model ? choice_name(in.sequence_model->kind())
+                           : model             ? "trained"
+                                               : "raw descriptors",
+                           args.split, o.eval.seq_len, report.num_queries,
                            report.radius, report.summary(), report.precision_recall->auc,
                            report.precision_recall->recall_at_100p);
-  if (model) {
+  if (!args.checkpoint.empty()) {
     std::cout << fmt::format("model trained on {} ({})\n", metrics["model"]["trained_on"].get<std::string>(),
                              metrics["model"]["same_data_as_this_run"].get<bool>() ? "the data of this eval"
                                                                                     : "not the data of this eval");

@@ -45,6 +45,10 @@ int run_figures(const FiguresArgs& args) {
   ExperimentOptions& o = setup.options;
   const EvalInputs in = load_eval_inputs(o, setup.device, args.checkpoint, parse_choice_or_throw<SplitName>(args.split, "--split"));
   o.data = in.data.options;  // a release's splits and radii
+  if (in.sequence_model) {
+    throw UserError("model.kind: the figures show sequence matching of frame descriptors; " +
+                    choice_name(in.sequence_model->kind()) + " describes whole windows (use `seqmatchnet eval`)");
+  }
   const SeqMatchTransform& model = in.model;
   const SplitData& split = in.split;
   if (args.start < 0 || args.start >= split.query.size()) {

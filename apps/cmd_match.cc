@@ -62,7 +62,7 @@ EmbeddedPair embed_pair(const MatchArgs& a, const Traversal& reference, const Tr
     SeqMatchTransform model{nullptr};
     if (!a.checkpoint.empty()) {
       const LoadedCheckpoint loaded = load_model(a.checkpoint, device);
-      model = loaded.model;
+      model = require_transform(loaded, a.checkpoint, "seqmatchnet match");
       out.seq_len = loaded.state.seq_len;
       require_input_dim(a.checkpoint, model->in_dim(), a.reference, reference.dim());
     }

@@ -38,6 +38,7 @@ int run_train(const TrainArgs& args) {
                                   : args.overwrite ? RunFolderUse::kOverwrite : RunFolderUse::kNewRun;
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   const std::string& out = resume ? args.resume : args.out;
+  require_trainable(setup.options.model);
   check_run_folder(setup, out, "train", use);  // before the data is loaded: a refusal comes at once
   const Dataset data = load_dataset(setup.options.data);
   setup.options.data = data.options;  // config.yaml shows a release's splits and radii

@@ -43,6 +43,11 @@ EmbeddedTraversal embed_traversal(SeqMatchTransform model, const Traversal& trav
 // The retriever evaluation uses: the shortlist when options.shortlist.enabled, else exhaustive.
 RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchOptions& match);
 
+// Recall@N and precision-recall of `retriever` matching the embedded `reference` and `query`
+// traversals of `split` (evaluate() and the sequence-descriptor evaluation share it).
+RecallReport evaluate_retrieval(Retriever& retriever, const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
+                                const SplitData& split, const EvalOptions& options, double radius);
+
 // Evaluates `model` (or the raw descriptors when empty) on `split` with localisation radius
 // `radius`, through the retriever eval_retriever_options() picks; the report's `retrieval` says
 // what it used.

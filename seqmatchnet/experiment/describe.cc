@@ -73,7 +73,8 @@ json describe_checkpoint(const std::string& path) {
   j["format"] = c.integrity.format_version;
   j["checksum"] = c.integrity.verified ? "verified" : "none";
   j["checksum_entries"] = c.integrity.entries;
-  j["model"] = {{"in_dim", s.in_dim},         {"out_dim", s.out_dim},       {"seq_len", s.seq_len},
+  j["model"] = {{"kind", s.model_kind},       {"in_dim", s.in_dim},         {"out_dim", s.out_dim},
+                {"seq_len", s.seq_len},
                 {"epoch", s.epoch},           {"best_epoch", s.best_epoch}, {"optimizer", s.optimizer},
                 {"best_val_recall_5", s.best_score}};
   j["trained_on"] = trained_on_line(s.provenance_json);

@@ -1,5 +1,6 @@
 #include "seqmatchnet/experiment/eval_inputs.h"
 
+#include "seqmatchnet/eval/evaluate_sequence.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet {
@@ -7,23 +8,69 @@ namespace seqmatchnet {
 SeqMatchTransform load_model_for(const std::string& checkpoint, const torch::Device& device, const std::string& data_name,
                                  int64_t data_dim) {
   if (checkpoint.empty()) return nullptr;
-  SeqMatchTransform model = load_model(checkpoint, device).model;
+  SeqMatchTransform model = require_transform(load_model(checkpoint, device), checkpoint, "this evaluation");
   require_input_dim(checkpoint, model->in_dim(), data_name, data_dim);
   return model;
 }
+
+RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& o, const torch::Device& device) {
+  const double radius = in.data.options.radius.eval;
+  if (in.sequence_model) return evaluate_sequence_model(in.sequence_model, in.split, o.eval, radius, device, o.match);
+  return evaluate(in.model, in.split, o.eval, radius, device, o.match);
+}
+
+namespace {
+
+// The checkpoint's model (none for the raw descriptors and the fixed kinds), checked against
+// model.kind and eval.seq_len.
+void load_checkpoint_model(const ExperimentOptions& options, const torch::Device& device, const std::string& checkpoint,
+                           EvalInputs* out) {
+  EvalInputs& in = *out;
+  const ModelKind kind = options.model.kind;
+  if (is_fixed_kind(kind) && !checkpoint.empty()) {
+    throw UserError("model.kind: " + choice_name(kind) + " has no parameters to load from " + checkpoint +
+                    " (drop --checkpoint, or set model.kind to the checkpoint's)");
+  }
+  if (kind == ModelKind::kSeqNet && checkpoint.empty()) {
+    throw UserError("model.kind: seqnet is learnt: evaluate a trained one with --checkpoint (the raw descriptors are "
+                    "model.kind transform without one)");
+  }
+  if (!checkpoint.empty()) {
+    const LoadedCheckpoint loaded = load_model(checkpoint, device);
+    in.model = loaded.model;
+    in.sequence_model = loaded.sequence_model;
+    if (in.sequence_model && !in.sequence_model->describes_frames()) {
+      require(in.sequence_model->kernel_size() <= options.eval.seq_len, "eval", "seq_len",
+              "at least the SeqNet's kernel_size (" + std::to_string(in.sequence_model->kernel_size()) + ", " +
+                  checkpoint + "), got " + std::to_string(options.eval.seq_len));
+    }
+    in.model_provenance = loaded.state.provenance_json;
+  }
+}
+
+// The rest, once in->data holds the dataset: dimensions, the fixed models, the split.
+void complete_eval_inputs(const ExperimentOptions& options, const torch::Device& device, const std::string& checkpoint,
+                          SplitName split, const std::string& data_name, EvalInputs* out) {
+  EvalInputs& in = *out;
+  const ModelKind kind = options.model.kind;
+  if (in.model) require_input_dim(checkpoint, in.model->in_dim(), data_name, in.data.reference.dim());
+  if (in.sequence_model) require_input_dim(checkpoint, in.sequence_model->in_dim(), data_name, in.data.reference.dim());
+  if (is_fixed_kind(kind)) {
+    in.sequence_model = make_sequence_descriptor(options.model, in.data.reference.dim(), options.eval.seq_len);
+    in.sequence_model->to(device);
+  }
+  in.split = *select_split(in.data, split, /*whole_if_unset=*/true, options.eval.seq_len);
+}
+
+}  // namespace
 
 EvalInputs load_eval_inputs(const ExperimentOptions& options, const torch::Device& device, const std::string& checkpoint,
                             SplitName split, const std::string& data_name) {
   EvalInputs in;
   // The model first: a bad checkpoint should fail before minutes of loading data.
-  if (!checkpoint.empty()) {
-    const LoadedCheckpoint loaded = load_model(checkpoint, device);
-    in.model = loaded.model;
-    in.model_provenance = loaded.state.provenance_json;
-  }
+  load_checkpoint_model(options, device, checkpoint, &in);
   in.data = load_dataset(options.data);
-  if (in.model) require_input_dim(checkpoint, in.model->in_dim(), data_name, in.data.reference.dim());
-  in.split = *select_split(in.data, split, /*whole_if_unset=*/true, options.eval.seq_len);
+  complete_eval_inputs(options, device, checkpoint, split, data_name, &in);
   return in;
 }
 

@@ -8,12 +8,16 @@
 
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/experiment/experiment_options.h"
+#include "seqmatchnet/model/sequence_descriptor.h"
 #include "seqmatchnet/model/transform.h"
 
 namespace seqmatchnet {
 
 struct EvalInputs {
   SeqMatchTransform model{nullptr};  // on the device, in eval mode; empty = raw descriptors
+  // A sequence-descriptor model instead (model.kind smoothing or delta: built from the options
+  // for windows of eval.seq_len; seqnet: from its checkpoint); empty otherwise.
+  SequenceDescriptor sequence_model{nullptr};
   std::string model_provenance;      // the checkpoint's training provenance (CheckpointState::provenance_json)
   Dataset data;                      // data.options: the resolved data section
   SplitData split;                   // windows of eval.seq_len fit
@@ -22,9 +26,15 @@ struct EvalInputs {
 // Loads the model of `checkpoint` (empty = raw descriptors) onto `device`, the dataset of
 // options.data, and its split `split` (the whole traversals when the split is unset). UserError
 // when the model's input dimension differs from the data's, or when the split cannot hold a
-// window of eval.seq_len frames. `data_name` names the data in that message.
+// window of eval.seq_len frames. `data_name` names the data in that message. model.kind smoothing
+// or delta without a checkpoint gives that fixed descriptor (UserError with a checkpoint: they
+// have no parameters); seqnet needs its checkpoint.
 EvalInputs load_eval_inputs(const ExperimentOptions& options, const torch::Device& device, const std::string& checkpoint,
                             SplitName split, const std::string& data_name = "the data");
+
+// Evaluates what `in` holds on in.split, as options.eval says: a sequence-descriptor model by its
+// descriptors, else the transform (or the raw descriptors) by sequence matching.
+RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& options, const torch::Device& device);
 
 // The model of `checkpoint` on `device` for data of dimension `data_dim` (empty when
 // `checkpoint` is empty): load_model plus the dimension check.

@@ -104,7 +104,13 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   // The paper's Figure 2 for this run: query-negative distance profiles of single-frame and
   // sequence mining under the trained model, on the training dataset's test split.
   const SplitData split = *select_split(data, SplitName::kTest, /*whole_if_unset=*/true, o.train.seq_len);
-  const SeqMatchTransform model = load_model((fs::path(dir) / "checkpoints" / "best.pt").string(), device).model;
+  const std::string best = (fs::path(dir) / "checkpoints" / "best.pt").string();
+  const LoadedCheckpoint loaded = load_model(best, device);
+  if (!loaded.model) {  // a SeqNet: Figure 2 profiles sequence matching of frame embeddings
+    run.write_metrics(metrics);
+    return seconds_since(start);
+  }
+  const SeqMatchTransform model = loaded.model;
   DistanceProfileOptions profile_options;
   profile_options.seq_len = o.train.seq_len;
   profile_options.negative_radius = data.options.radius.train_negative;

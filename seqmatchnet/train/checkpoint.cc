@@ -163,6 +163,11 @@ void check_negative_cache(const std::string& path, const torch::Tensor& cache) {
 
 void write_state(OutputArchive& archive, const CheckpointState& state) {
   archive.write(kMagic, torch::tensor(kFormatVersion));
+  // Only other kinds than the transform write these: a transform's checkpoint stays as before.
+  if (state.model_kind != "transform") {
+    archive.write("model_kind", string_tensor(state.model_kind));
+    archive.write("kernel_size", torch::tensor(state.kernel_size));
+  }
   const torch::Tensor dims = torch::tensor({state.in_dim, state.out_dim, state.seq_len, state.epoch, state.best_epoch,
                                             state.stale_epochs});
   archive.write("dims", dims);
@@ -199,6 +204,13 @@ void save_with_checksums(const std::string& path, OutputArchive& archive) {
 
 CheckpointState read_state(const std::string& path, InputArchive& archive) {
   CheckpointState s;
+  const std::string kind = read_optional_string(archive, "model_kind");
+  if (!kind.empty()) {
+    if (kind != "seqnet") throw UserError(path + ": model_kind '" + kind + "' is not one this seqmatchnet reads (transform, seqnet)");
+    s.model_kind = kind;
+    s.kernel_size = read(archive, "kernel_size").item<int64_t>();
+    if (s.kernel_size <= 0) throw UserError(path + ": damaged: impossible kernel_size");
+  }
   const torch::Tensor dims = read(archive, "dims").to(torch::kInt64);
   if (dims.numel() != 6) throw UserError(path + ": damaged: dims holds " + std::to_string(dims.numel()) + " values, expected 6");
   s.in_dim = dims[0].item<int64_t>();
@@ -224,6 +236,18 @@ CheckpointState read_state(const std::string& path, InputArchive& archive) {
   return s;
 }
 
+SequenceDescriptor read_sequence_model(const std::string& path, InputArchive& archive, const CheckpointState& s) {
+  SequenceDescriptor model(ModelKind::kSeqNet, s.in_dim, s.out_dim, s.kernel_size, s.seq_len);
+  InputArchive model_archive;
+  archive.read("model", model_archive);
+  model->load(model_archive);
+  if (model->conv()->weight.sizes() != torch::IntArrayRef{s.out_dim, s.in_dim, s.kernel_size} ||
+      model->conv()->bias.sizes() != torch::IntArrayRef{s.out_dim}) {
+    throw UserError(path + ": damaged: the stored weight's shape disagrees with dims");
+  }
+  return model;
+}
+
 SeqMatchTransform read_model(const std::string& path, InputArchive& archive, const CheckpointState& s) {
   SeqMatchTransform model(s.in_dim, s.out_dim);
   InputArchive model_archive;
@@ -240,11 +264,13 @@ SeqMatchTransform read_model(const std::string& path, InputArchive& archive, con
 
 }  // namespace
 
-void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::optim::Optimizer* optimizer,
-                     const CheckpointState& state) {
+namespace {
+
+void save_module_checkpoint(const std::string& path, const torch::nn::Module& model, torch::optim::Optimizer* optimizer,
+                            const CheckpointState& state) {
   OutputArchive archive;
   OutputArchive model_archive;
-  model->save(model_archive);
+  model.save(model_archive);
   archive.write("model", model_archive);
   if (optimizer) {
     OutputArchive optimizer_archive;
@@ -255,13 +281,32 @@ void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::op
   save_with_checksums(path, archive);
 }
 
+}  // namespace
+
+void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::optim::Optimizer* optimizer,
+                     const CheckpointState& state) {
+  save_module_checkpoint(path, *model, optimizer, state);
+}
+
+void save_checkpoint(const std::string& path, SequenceDescriptor model, torch::optim::Optimizer* optimizer,
+                     const CheckpointState& state) {
+  CheckpointState s = state;
+  s.model_kind = "seqnet";
+  s.kernel_size = model->kernel_size();
+  save_module_checkpoint(path, *model, optimizer, s);
+}
+
 LoadedCheckpoint load_checkpoint(const std::string& path) {
   InputArchive archive;
   LoadedCheckpoint out;
   out.integrity = open_checkpoint(path, archive);
   try {
     out.state = read_state(path, archive);
-    out.model = read_model(path, archive, out.state);
+    if (out.state.model_kind == "seqnet") {
+      out.sequence_model = read_sequence_model(path, archive, out.state);
+    } else {
+      out.model = read_model(path, archive, out.state);
+    }
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {
@@ -272,9 +317,15 @@ LoadedCheckpoint load_checkpoint(const std::string& path) {
 
 LoadedCheckpoint load_model(const std::string& path, const torch::Device& device) {
   LoadedCheckpoint loaded = load_checkpoint(path);
-  loaded.model->to(device);
-  loaded.model->eval();
+  torch::nn::Module& m = loaded.model ? static_cast<torch::nn::Module&>(*loaded.model) : *loaded.sequence_model;
+  m.to(device);
+  m.eval();
   return loaded;
+}
+
+SeqMatchTransform require_transform(const LoadedCheckpoint& loaded, const std::string& path, const std::string& use) {
+  if (!loaded.model) throw UserError(path + ": a " + loaded.state.model_kind + " checkpoint: " + use + " takes a model.kind transform one");
+  return loaded.model;
 }
 
 void load_optimizer_state(const std::string& path, torch::optim::Optimizer& optimizer) {

@@ -22,11 +22,14 @@
 
 #include <torch/torch.h>
 
+#include "seqmatchnet/model/sequence_descriptor.h"
 #include "seqmatchnet/model/transform.h"
 
 namespace seqmatchnet {
 
 struct CheckpointState {
+  std::string model_kind = "transform";  // transform | seqnet (entry "model_kind"; absent = transform)
+  int64_t kernel_size = 1;       // seqnet: the Conv1d's temporal width w
   int64_t in_dim = 0;            // descriptor dimension D
   int64_t out_dim = 0;           // output dimension
   int64_t seq_len = 1;           // training sequence length (the export's default L)
@@ -54,6 +57,10 @@ struct CheckpointState {
 // Writes `model`, `optimizer` (may be null) and `state` to `path` atomically, with checksums.
 void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::optim::Optimizer* optimizer,
                      const CheckpointState& state);
+// The same for a SeqNet (state.model_kind "seqnet"): its parameters as "model/conv.weight",
+// "model/conv.bias", the kind and kernel width as entries "model_kind" and "kernel_size".
+void save_checkpoint(const std::string& path, SequenceDescriptor model, torch::optim::Optimizer* optimizer,
+                     const CheckpointState& state);
 
 // What load_checkpoint found out about the file itself.
 struct CheckpointIntegrity {
@@ -63,7 +70,8 @@ struct CheckpointIntegrity {
 };
 
 struct LoadedCheckpoint {
-  SeqMatchTransform model{nullptr};
+  SeqMatchTransform model{nullptr};               // model_kind transform
+  SequenceDescriptor sequence_model{nullptr};     // model_kind seqnet (then `model` is empty)
   CheckpointState state;
   CheckpointIntegrity integrity;
 };
@@ -77,6 +85,10 @@ LoadedCheckpoint load_checkpoint(const std::string& path);
 // transform moved to `device` and in eval mode. Used by eval, match, export, figures, reproduce
 // and the trainer's final evaluation.
 LoadedCheckpoint load_model(const std::string& path, const torch::Device& device);
+
+// The transform of `loaded`; UserError("<path>: a seqnet checkpoint: <use> takes a
+// model.kind transform one") for a SeqNet.
+SeqMatchTransform require_transform(const LoadedCheckpoint& loaded, const std::string& path, const std::string& use);
 
 // Restores the optimiser state stored in `path` into `optimizer` (built over the loaded model's
 // parameters, of the kind state.optimizer names). Verifies the file again; one-line UserError

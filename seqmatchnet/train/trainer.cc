@@ -17,7 +17,9 @@
 #include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "seqmatchnet/train/loss.h"
+#include "seqmatchnet/eval/evaluate_sequence.h"
 #include "seqmatchnet/train/mining.h"
+#include "seqmatchnet/train/sequence_training.h"
 #include "seqmatchnet/train/training_set.h"
 
 namespace seqmatchnet {
@@ -39,13 +41,21 @@ nlohmann::json TrainReport::to_json() const {
 
 namespace {
 
-std::unique_ptr<torch::optim::Optimizer> make_optimizer(const TrainOptions& o, SeqMatchTransform model) {
+std::unique_ptr<torch::optim::Optimizer> make_optimizer(const TrainOptions& o, const std::vector<torch::Tensor>& parameters) {
   if (o.optimizer == OptimizerKind::kAdam) {
-    return std::make_unique<torch::optim::Adam>(model->parameters(),
-                                                torch::optim::AdamOptions(o.lr).weight_decay(o.weight_decay));
+    return std::make_unique<torch::optim::Adam>(parameters, torch::optim::AdamOptions(o.lr).weight_decay(o.weight_decay));
   }
   return std::make_unique<torch::optim::SGD>(
-      model->parameters(), torch::optim::SGDOptions(o.lr).momentum(o.momentum).weight_decay(o.weight_decay));
+      parameters, torch::optim::SGDOptions(o.lr).momentum(o.momentum).weight_decay(o.weight_decay));
+}
+
+// Recall of a trained model of either kind: the transform by sequence matching, a SeqNet by
+// its descriptors (S1 by sequence matching of its frame outputs).
+RecallReport evaluate_trained(SeqMatchTransform transform, SequenceDescriptor sequence, const SplitData& split,
+                              const TrainerInputs& in) {
+  const double radius = in.data->options.radius.eval;
+  if (sequence) return evaluate_sequence_model(sequence, split, in.eval, radius, in.device, in.match);
+  return evaluate(transform, split, in.eval, radius, in.device, in.match);
 }
 
 void set_learning_rate(torch::optim::Optimizer& optimizer, double lr) {
@@ -161,9 +171,17 @@ class TrainingRun {
                       fmt::format("{}", in.data->options.radius.train_positive) +
                       " (check positions, units and data.splits.train)");
     }
-    spdlog::info("training on {} of {} query frames ({} reference frames), L = {}, loss {}, mining {}",
-                 set_.queries.size(), splits.train.query.size(), splits.train.reference.size(), o_.seq_len,
-                 choice_name(o_.loss), choice_name(o_.mining));
+    require_trainable(in.model);
+    if (in.model.kind == ModelKind::kSeqNet) {
+      spdlog::info("training a SeqNet (w = {}) on {} of {} query frames ({} reference frames), L = {}: triplet loss "
+                   "and mining on its descriptors (Euclidean)",
+                   in.model.kernel_size, set_.queries.size(), splits.train.query.size(), splits.train.reference.size(),
+                   o_.seq_len);
+    } else {
+      spdlog::info("training on {} of {} query frames ({} reference frames), L = {}, loss {}, mining {}",
+                   set_.queries.size(), splits.train.query.size(), splits.train.reference.size(), o_.seq_len,
+                   choice_name(o_.loss), choice_name(o_.mining));
+    }
     const std::string checkpoints = (std::filesystem::path(in.run_dir) / "checkpoints").string();
     std::filesystem::create_directories(checkpoints);
     last_path_ = checkpoints + "/last.pt";
@@ -171,16 +189,24 @@ class TrainingRun {
     torch::manual_seed(in.seed);
     if (in.resume) {
       resume(splits.train.reference.dim());
+    } else if (in.model.kind == ModelKind::kSeqNet) {
+      sequence_model_ = make_sequence_descriptor(in.model, splits.train.reference.dim(), o_.seq_len);
+      state_.in_dim = sequence_model_->in_dim();
+      state_.out_dim = sequence_model_->out_dim();
+      state_.model_kind = "seqnet";
+      state_.kernel_size = sequence_model_->kernel_size();
     } else {
       model_ = make_transform(in.model, splits.train.reference.dim());
       state_.in_dim = model_->in_dim();
       state_.out_dim = model_->out_dim();
+    }
+    if (!in.resume) {
       state_.seq_len = o_.seq_len;
       state_.optimizer = choice_name(o_.optimizer);
     }
     if (!in.provenance_json.empty()) state_.provenance_json = in.provenance_json;  // a resumed run records its resumption
-    model_->to(in.device);
-    optimizer_ = make_optimizer(o_, model_);
+    module().to(in.device);
+    optimizer_ = make_optimizer(o_, module().parameters());
     if (in.resume) load_optimizer_state(last_path_, *optimizer_);
   }
 
@@ -213,7 +239,7 @@ class TrainingRun {
       };
       int64_t reported = done_in_chunk(p.next_batch);
       progress.advance(reported);
-      model_->train();
+      module().train();
       while (p.next_batch < p.triplets.size()) {
         const size_t end = std::min(p.triplets.size(), p.next_batch + batch);
         p.loss_sum += step(std::vector<Triplet>(p.triplets.begin() + static_cast<std::ptrdiff_t>(p.next_batch),
@@ -244,8 +270,8 @@ class TrainingRun {
     const auto start = std::chrono::steady_clock::now();
     double score = static_cast<double>(epoch);  // without val, the newest epoch is the best
     if (val) {
-      model_->eval();
-      const RecallReport v = evaluate(model_, *val, in_.eval, in_.data->options.radius.eval, in_.device, in_.match);
+      module().eval();
+      const RecallReport v = evaluate_trained(model_, sequence_model_, *val, in_);
       entry["val"] = v.to_json()["recall"];
       score = v.at(5);
       spdlog::info("epoch {}: loss {:.4f}, val {}", epoch, mean_loss(p), v.summary());
@@ -267,8 +293,8 @@ class TrainingRun {
     }
     EpochPosition boundary;  // empty: the checkpoint is at the end of an epoch
     fill_state(boundary);
-    if (state_.best_epoch == epoch) save_checkpoint(best_path_, model_, optimizer_.get(), state_);
-    save_checkpoint(last_path_, model_, optimizer_.get(), state_);
+    if (state_.best_epoch == epoch) save(best_path_);
+    save(last_path_);
     if (o_.patience > 0 && state_.stale_epochs >= o_.patience) {
       spdlog::info("early stopping: no better val Recall@5 for {} epochs", o_.patience);
       return true;
@@ -287,6 +313,7 @@ class TrainingRun {
   void resume(int64_t data_dim) {
     LoadedCheckpoint loaded = load_checkpoint(last_path_);
     model_ = loaded.model;
+    sequence_model_ = loaded.sequence_model;
     state_ = loaded.state;
     require_input_dim(last_path_, state_.in_dim, "the data", data_dim);
     restore_rng(rng_, state_.rng_state);
@@ -311,9 +338,11 @@ class TrainingRun {
 
   // The cache refresh: the training frames through the current model, triplets of the chunk.
   void mine(const std::vector<int64_t>& chunk, EpochPosition* p) {
-    model_->eval();
+    module().eval();
     MiningStats stats;
-    p->triplets = miner_.mine(chunk, miner_.refresh(model_, chunk, in_.device), rng_, &stats);
+    const torch::Tensor distances = sequence_model_ ? sequence_mining_distances(sequence_model_, set_, chunk, in_.device)
+                                                    : miner_.refresh(model_, chunk, in_.device);
+    p->triplets = miner_.mine(chunk, distances, rng_, &stats);
     p->mined += stats.mined;
     p->skipped += stats.skipped;
     p->chunk_mined = true;
@@ -323,7 +352,9 @@ class TrainingRun {
   // One optimiser step on `batch`; returns its loss.
   double step(const std::vector<Triplet>& batch) {
     optimizer_->zero_grad();
-    const torch::Tensor loss = batch_loss(model_, set_, batch, o_.loss, o_.hinge_margin(), in_.device);
+    const torch::Tensor loss = sequence_model_
+                                   ? sequence_batch_loss(sequence_model_, set_, batch, o_.hinge_margin(), in_.device)
+                                   : batch_loss(model_, set_, batch, o_.loss, o_.hinge_margin(), in_.device);
     loss.backward();
     optimizer_->step();
     return loss.item<double>();
@@ -342,9 +373,20 @@ class TrainingRun {
     }
   }
 
+  // The model of either kind (SeqNet or transform) as a module.
+  torch::nn::Module& module() { return sequence_model_ ? static_cast<torch::nn::Module&>(*sequence_model_) : *model_; }
+
+  void save(const std::string& path) {
+    if (sequence_model_) {
+      save_checkpoint(path, sequence_model_, optimizer_.get(), state_);
+    } else {
+      save_checkpoint(path, model_, optimizer_.get(), state_);
+    }
+  }
+
   void interrupt(int64_t epoch, const EpochPosition& p) {
     fill_state(p);
-    save_checkpoint(last_path_, model_, optimizer_.get(), state_);
+    save(last_path_);
     const size_t steps_in_chunk = (p.triplets.size() + static_cast<size_t>(o_.batch_size) - 1) / static_cast<size_t>(o_.batch_size);
     interrupted_at = fmt::format("epoch {}, query {} of {} (step {} of {} in its chunk)", epoch, p.chunk_start,
                                  p.order.size(), (p.next_batch + static_cast<size_t>(o_.batch_size) - 1) /
@@ -357,6 +399,7 @@ class TrainingRun {
   std::mt19937_64 rng_;
   NegativeMiner miner_;
   SeqMatchTransform model_{nullptr};
+  SequenceDescriptor sequence_model_{nullptr};  // model.kind seqnet instead of model_
   std::unique_ptr<torch::optim::Optimizer> optimizer_;
   CheckpointState state_;
   nlohmann::json history_ = nlohmann::json::array();
@@ -368,11 +411,11 @@ class TrainingRun {
 // Phase 4: the best checkpoint on val and test, and the raw descriptors as the baseline.
 void final_report(const TrainerInputs& in, const Splits& splits, const TrainingRun& run, TrainReport* report) {
   const double radius = in.data->options.radius.eval;
-  SeqMatchTransform best = load_model(run.best_path(), in.device).model;
+  const LoadedCheckpoint best = load_model(run.best_path(), in.device);
   report->best_epoch = run.state().best_epoch;
   report->best_val_recall5 = splits.val ? run.state().best_score : -1.0;
-  if (splits.val) report->val = evaluate(best, *splits.val, in.eval, radius, in.device, in.match);
-  if (splits.test) report->test = evaluate(best, *splits.test, in.eval, radius, in.device, in.match);
+  if (splits.val) report->val = evaluate_trained(best.model, best.sequence_model, *splits.val, in);
+  if (splits.test) report->test = evaluate_trained(best.model, best.sequence_model, *splits.test, in);
   const std::optional<SplitData>& final_split = splits.test ? splits.test : splits.val;
   if (final_split) {
     EvalOptions single = in.eval;
@@ -383,6 +426,13 @@ void final_report(const TrainerInputs& in, const Splits& splits, const TrainingR
 }
 
 }  // namespace
+
+void require_trainable(const TransformOptions& model) {
+  if (is_fixed_kind(model.kind)) {
+    throw UserError("model.kind: " + choice_name(model.kind) + " has no parameters to train (evaluate it with "
+                    "`seqmatchnet eval CONFIG --set model.kind=" + choice_name(model.kind) + "`)");
+  }
+}
 
 TrainReport train_model(const TrainerInputs& in) {
   const Splits splits = select_splits(in);

@@ -55,6 +55,10 @@ struct TrainReport {
   nlohmann::json to_json() const;
 };
 
+// UserError("model.kind: smoothing has no parameters to train ...") for the fixed kinds; train
+// checks it before setting up a run folder, train_model again.
+void require_trainable(const TransformOptions& model);
+
 // Trains and evaluates. Throws UserError for data that cannot train (no query with a positive,
 // too few frames for seq_len, ...).
 TrainReport train_model(const TrainerInputs& inputs);

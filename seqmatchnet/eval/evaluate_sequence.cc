@@ -1,0 +1,32 @@
+#include "seqmatchnet/eval/evaluate_sequence.h"
+
+#include "seqmatchnet/data/windows.h"
+#include "seqmatchnet/match/descriptor_retriever.h"
+
+namespace seqmatchnet {
+
+EmbeddedTraversal describe_traversal(SequenceDescriptor model, const Traversal& traversal, int64_t seq_len,
+                                     const torch::Device& device) {
+  if (model->describes_frames()) return {describe_frames(model, traversal.descriptors, device), traversal.seq_bounds};
+  return {describe_windows(model, traversal.descriptors, window_starts(traversal.seq_bounds, seq_len), seq_len, device),
+          traversal.seq_bounds};
+}
+
+std::unique_ptr<Retriever> sequence_model_retriever(SequenceDescriptor model, const EvalOptions& options,
+                                                    const MatchOptions& match) {
+  if (model->describes_frames()) return make_retriever(eval_retriever_options(options, match));
+  return make_descriptor_retriever({options.seq_len, options.shortlist});
+}
+
+RecallReport evaluate_sequence_model(SequenceDescriptor model, const SplitData& split, const EvalOptions& options,
+                                     double radius, const torch::Device& device, const MatchOptions& match) {
+  const std::unique_ptr<Retriever> retriever = sequence_model_retriever(model, options, match);
+  RecallReport report =
+      evaluate_retrieval(*retriever, describe_traversal(model, split.reference, options.seq_len, device),
+                         describe_traversal(model, split.query, options.seq_len, device), split, options, radius);
+  report.retrieval["model_kind"] = choice_name(model->kind());
+  if (model->kind() == ModelKind::kSeqNet) report.retrieval["kernel_size"] = model->kernel_size();
+  return report;
+}
+
+}  // namespace seqmatchnet
