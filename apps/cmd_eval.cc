@@ -34,6 +34,7 @@ int run_eval(const EvalArgs& args) {
   open_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
   std::vector<InputFile> inputs = {{"config", args.config}};
   if (!args.checkpoint.empty()) inputs.push_back({"checkpoint", args.checkpoint});
+  if (!in.shortlist_checkpoint.empty()) inputs.push_back({"shortlist", in.shortlist_checkpoint});
   const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), ""});
   const RecallReport report = evaluate_inputs(in, o, setup.device);
   nlohmann::json metrics = report.to_json();
@@ -41,7 +42,8 @@ int run_eval(const EvalArgs& args) {
   if (!args.checkpoint.empty()) metrics["model"] = model_origin_json(args.checkpoint, in.model_provenance, provenance);
   setup.run->write_metrics(metrics);
   std::cout << fmt::format("{} ({} split, L={}, {} queries, radius {}): {}  PR-AUC {:.3f}  R@100%P {:.3f}\n",
-                           in.sequence_model ? choice_name(in.sequence_model->kind())
+                           in.shortlist_model ? "hierarchical"
+                           : in.sequence_model ? choice_name(in.sequence_model->kind())
                            : model             ? "trained"
                                                : "raw descriptors",
                            args.split, o.eval.seq_len, report.num_queries,

@@ -17,6 +17,7 @@ void EvalOptions::check(const std::string& prefix) const {
   for (double r : radii) require(r > 0, prefix, "radii", "positive radii, got " + std::to_string(r));
   const std::string shortlist_prefix = config_key(prefix, "shortlist");
   shortlist.check(shortlist_prefix);
+  hierarchical.check(config_key(prefix, "hierarchical"));
   require(!shortlist.enabled || shortlist.k >= recall_at.back(), shortlist_prefix, "k",
           "k >= the largest " + config_key(prefix, "recall_at") + " (" + std::to_string(recall_at.back()) +
               ") when the shortlist is enabled, got " + std::to_string(shortlist.k));

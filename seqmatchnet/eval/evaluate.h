@@ -9,6 +9,7 @@
 
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/eval/hierarchical_options.h"
 #include "seqmatchnet/eval/recall.h"
 #include "seqmatchnet/match/match_options.h"
 #include "seqmatchnet/match/retriever.h"
@@ -25,6 +26,8 @@ struct EvalOptions {
   // candidates instead of the full matrix (maps too large for N_ref x M_query). Its k must then
   // be >= the largest recall_at: Recall@N beyond the list would silently count only k ranks.
   ShortlistOptions shortlist;
+  // Section eval.hierarchical: HVPR, a sequence-descriptor shortlist re-ranked by this model.
+  HierarchicalOptions hierarchical;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -32,6 +35,7 @@ struct EvalOptions {
     v("recall_at", recall_at);
     v("radii", radii);
     v.section("shortlist", shortlist);
+    v.section("hierarchical", hierarchical);
   }
   void check(const std::string& prefix) const;
 };

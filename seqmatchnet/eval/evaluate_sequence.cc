@@ -2,6 +2,7 @@
 
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/descriptor_retriever.h"
+#include "seqmatchnet/match/hierarchical_retriever.h"
 
 namespace seqmatchnet {
 
@@ -26,6 +27,27 @@ RecallReport evaluate_sequence_model(SequenceDescriptor model, const SplitData& 
                          describe_traversal(model, split.query, options.seq_len, device), split, options, radius);
   report.retrieval["model_kind"] = choice_name(model->kind());
   if (model->kind() == ModelKind::kSeqNet) report.retrieval["kernel_size"] = model->kernel_size();
+  return report;
+}
+
+RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, SeqMatchTransform transform,
+                                   SequenceDescriptor frame_model, const SplitData& split, const EvalOptions& options,
+                                   double radius, const torch::Device& device, const MatchOptions& match) {
+  const auto frames = [&](const Traversal& t) -> EmbeddedTraversal {
+    if (frame_model) return {describe_frames(frame_model, t.descriptors, device), t.seq_bounds};
+    return embed_traversal(transform, t, device);
+  };
+  HierarchicalRetrieverOptions o;
+  o.k = options.hierarchical.k;
+  o.seq_len = options.seq_len;
+  o.aggregation = match.aggregation;
+  const std::unique_ptr<Retriever> retriever =
+      make_hierarchical_retriever(describe_traversal(shortlist, split.reference, options.seq_len, device),
+                                  describe_traversal(shortlist, split.query, options.seq_len, device), o);
+  RecallReport report = evaluate_retrieval(*retriever, frames(split.reference), frames(split.query), split, options, radius);
+  report.retrieval["shortlist_model"] = choice_name(shortlist->kind());
+  report.retrieval["reranking_model"] =
+      frame_model ? std::string("seqnet S1") : transform ? std::string("transform") : std::string("raw descriptors");
   return report;
 }
 

@@ -26,4 +26,11 @@ std::unique_ptr<Retriever> sequence_model_retriever(SequenceDescriptor model, co
 RecallReport evaluate_sequence_model(SequenceDescriptor model, const SplitData& split, const EvalOptions& options,
                                      double radius, const torch::Device& device, const MatchOptions& match = {});
 
+// Hierarchical retrieval (HVPR): the top eval.hierarchical.k windows by `shortlist` (a
+// sequence-descriptor model) re-ranked by sequence matching at eval.seq_len of the frame model:
+// `frame_model` (S1) when given, else `transform` (the raw descriptors when empty too).
+RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, SeqMatchTransform transform,
+                                   SequenceDescriptor frame_model, const SplitData& split, const EvalOptions& options,
+                                   double radius, const torch::Device& device, const MatchOptions& match = {});
+
 }  // namespace seqmatchnet

@@ -1,5 +1,7 @@
 #include "seqmatchnet/experiment/eval_inputs.h"
 
+#include <filesystem>
+
 #include "seqmatchnet/eval/evaluate_sequence.h"
 #include "seqmatchnet/train/checkpoint.h"
 
@@ -13,8 +15,46 @@ SeqMatchTransform load_model_for(const std::string& checkpoint, const torch::Dev
   return model;
 }
 
+namespace {
+
+// eval.hierarchical.shortlist: smoothing | delta, or a SeqNet checkpoint (a run folder: its best.pt).
+void load_shortlist_model(const ExperimentOptions& options, const torch::Device& device, int64_t dim, EvalInputs* in) {
+  const std::string key = "eval.hierarchical.shortlist";
+  const std::string& what = options.eval.hierarchical.shortlist;
+  if (const std::optional<ModelKind> kind = parse_choice<ModelKind>(what); kind && is_fixed_kind(*kind)) {
+    in->shortlist_model = SequenceDescriptor(*kind, dim, 0, 1, options.eval.seq_len);
+    in->shortlist_model->to(device);
+    return;
+  }
+  std::string path = what;
+  if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "checkpoints" / "best.pt").string();
+  if (!std::filesystem::is_regular_file(path)) {
+    throw UserError(key + ": expected smoothing, delta, a SeqNet checkpoint or a train run folder, got '" + what + "'");
+  }
+  const LoadedCheckpoint loaded = load_model(path, device);
+  if (!loaded.sequence_model || loaded.sequence_model->describes_frames()) {
+    throw UserError(key + ": " + path + " is a " + (loaded.sequence_model ? "SeqNet S1 (single frames)" : "transform") +
+                    " checkpoint; the shortlist needs a sequence descriptor (a SeqNet trained with train.seq_len > 1)");
+  }
+  require_input_dim(path, loaded.sequence_model->in_dim(), key, dim);
+  require(loaded.sequence_model->kernel_size() <= options.eval.seq_len, "eval", "seq_len",
+          "at least the shortlist SeqNet's kernel_size (" + std::to_string(loaded.sequence_model->kernel_size()) + "), got " +
+              std::to_string(options.eval.seq_len));
+  in->shortlist_model = loaded.sequence_model;
+  in->shortlist_checkpoint = path;
+}
+
+}  // namespace
+
 RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& o, const torch::Device& device) {
   const double radius = in.data.options.radius.eval;
+  if (in.shortlist_model) {
+    if (in.sequence_model && !in.sequence_model->describes_frames()) {
+      throw UserError("eval.hierarchical: the re-ranking model must match frames (a transform, SeqNet S1 or the raw "
+                      "descriptors), not " + choice_name(in.sequence_model->kind()) + " descriptors");
+    }
+    return evaluate_hierarchical(in.shortlist_model, in.model, in.sequence_model, in.split, o.eval, radius, device, o.match);
+  }
   if (in.sequence_model) return evaluate_sequence_model(in.sequence_model, in.split, o.eval, radius, device, o.match);
   return evaluate(in.model, in.split, o.eval, radius, device, o.match);
 }
@@ -48,13 +88,14 @@ void load_checkpoint_model(const ExperimentOptions& options, const torch::Device
   }
 }
 
-// The rest, once in->data holds the dataset: dimensions, the fixed models, the split.
+// The rest, once in->data holds the dataset: dimensions, the shortlist and fixed models, the split.
 void complete_eval_inputs(const ExperimentOptions& options, const torch::Device& device, const std::string& checkpoint,
                           SplitName split, const std::string& data_name, EvalInputs* out) {
   EvalInputs& in = *out;
   const ModelKind kind = options.model.kind;
   if (in.model) require_input_dim(checkpoint, in.model->in_dim(), data_name, in.data.reference.dim());
   if (in.sequence_model) require_input_dim(checkpoint, in.sequence_model->in_dim(), data_name, in.data.reference.dim());
+  if (options.eval.hierarchical.enabled()) load_shortlist_model(options, device, in.data.reference.dim(), &in);
   if (is_fixed_kind(kind)) {
     in.sequence_model = make_sequence_descriptor(options.model, in.data.reference.dim(), options.eval.seq_len);
     in.sequence_model->to(device);

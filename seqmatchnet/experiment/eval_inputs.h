@@ -18,6 +18,9 @@ struct EvalInputs {
   // A sequence-descriptor model instead (model.kind smoothing or delta: built from the options
   // for windows of eval.seq_len; seqnet: from its checkpoint); empty otherwise.
   SequenceDescriptor sequence_model{nullptr};
+  // eval.hierarchical.shortlist's model (a sequence descriptor), when hierarchical retrieval is on.
+  SequenceDescriptor shortlist_model{nullptr};
+  std::string shortlist_checkpoint;  // its file ("" for smoothing | delta)
   std::string model_provenance;      // the checkpoint's training provenance (CheckpointState::provenance_json)
   Dataset data;                      // data.options: the resolved data section
   SplitData split;                   // windows of eval.seq_len fit
@@ -32,8 +35,9 @@ struct EvalInputs {
 EvalInputs load_eval_inputs(const ExperimentOptions& options, const torch::Device& device, const std::string& checkpoint,
                             SplitName split, const std::string& data_name = "the data");
 
-// Evaluates what `in` holds on in.split, as options.eval says: a sequence-descriptor model by its
-// descriptors, else the transform (or the raw descriptors) by sequence matching.
+// Evaluates what `in` holds on in.split, as options.eval says: hierarchical retrieval when
+// eval.hierarchical is on, a sequence-descriptor model by its descriptors, else the transform (or
+// the raw descriptors) by sequence matching.
 RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& options, const torch::Device& device);
 
 // The model of `checkpoint` on `device` for data of dimension `data_dim` (empty when
