@@ -9,6 +9,7 @@
 
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/eval/hierarchical_options.h"
 #include "seqmatchnet/eval/recall.h"
 #include "seqmatchnet/match/match_options.h"
 #include "seqmatchnet/match/retriever.h"
@@ -25,6 +26,8 @@ struct EvalOptions {
   // candidates instead of the full matrix (maps too large for N_ref x M_query). Its k must then
   // be >= the largest recall_at: Recall@N beyond the list would silently count only k ranks.
   ShortlistOptions shortlist;
+  // Section eval.hierarchical: HVPR, a sequence-descriptor shortlist re-ranked by this model.
+  HierarchicalOptions hierarchical;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -32,6 +35,7 @@ struct EvalOptions {
     v("recall_at", recall_at);
     v("radii", radii);
     v.section("shortlist", shortlist);
+    v.section("hierarchical", hierarchical);
   }
   void check(const std::string& prefix) const;
 };
@@ -42,6 +46,11 @@ EmbeddedTraversal embed_traversal(SeqMatchTransform model, const Traversal& trav
 
 // The retriever evaluation uses: the shortlist when options.shortlist.enabled, else exhaustive.
 RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchOptions& match);
+
+// Recall@N and precision-recall of `retriever` matching the embedded `reference` and `query`
+// traversals of `split` (evaluate() and the sequence-descriptor evaluation share it).
+RecallReport evaluate_retrieval(Retriever& retriever, const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
+                                const SplitData& split, const EvalOptions& options, double radius);
 
 // Evaluates `model` (or the raw descriptors when empty) on `split` with localisation radius
 // `radius`, through the retriever eval_retriever_options() picks; the report's `retrieval` says
