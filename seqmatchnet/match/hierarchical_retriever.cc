@@ -11,7 +11,7 @@ namespace seqmatchnet {
 namespace {
 
 // Queries re-ranked per call of sequence_distance_columns: bounds its [N_ref, chunk] output.
-constexpr int64_t kQueryChunk = 256;
+constexpr int64_t kRerankQueryChunk = 256;
 
 class HierarchicalRetriever : public Retriever {
  public:
@@ -31,8 +31,8 @@ class HierarchicalRetriever : public Retriever {
     const torch::Tensor query_starts = window_starts(query.seq_bounds, options_.seq_len);
     const float inf = std::numeric_limits<float>::infinity();
     torch::Tensor rerank = torch::full({m, shortlist_k_}, inf);
-    for (int64_t j0 = 0; j0 < m; j0 += kQueryChunk) {
-      const int64_t j1 = std::min(m, j0 + kQueryChunk);
+    for (int64_t j0 = 0; j0 < m; j0 += kRerankQueryChunk) {
+      const int64_t j1 = std::min(m, j0 + kRerankQueryChunk);
       const torch::Tensor starts = query_starts.slice(0, j0, j1);
       const torch::Tensor has_window = starts >= 0;
       if (!has_window.any().item<bool>()) continue;
