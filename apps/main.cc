@@ -11,6 +11,7 @@
 #include "seqmatchnet/common/allocator.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/run_folder.h"
+#include "seqmatchnet/distributed/communicator.h"
 #include "seqmatchnet/provenance/host_info.h"
 
 int main(int argc, char** argv) {
@@ -59,6 +60,9 @@ int main(int argc, char** argv) {
   } catch (const UserError& e) {
     std::fprintf(stderr, "seqmatchnet: error: %s\n", e.what());
     return kUserErrorExitCode;
+  } catch (const DistributedError& e) {  // a lost peer or a rendezvous that did not complete
+    std::fprintf(stderr, "seqmatchnet: error: %s\n", e.what());
+    return 1;
   } catch (const c10::Error& e) {
     std::fprintf(stderr, "seqmatchnet: internal error: %s\n", e.what_without_backtrace());
     return 1;

@@ -16,6 +16,7 @@ import tempfile
 LAYERS = [
     ["common"],
     ["config", "plot", "runtime"],
+    ["distributed"],
     ["data"],
     ["provenance"],
     ["model"],

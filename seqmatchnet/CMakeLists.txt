@@ -44,3 +44,12 @@ target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES}
 # batches so the image is loaded a few times rather than once per file.
 target_precompile_headers(seqmatchnet_lib PRIVATE <torch/torch.h>)
 set_target_properties(seqmatchnet_lib PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+# c10d's and Gloo's headers are heavy: the one file that includes them is compiled on its own
+# rather than make a whole unity batch pay for them (TorchConfig defines USE_C10D_GLOO, under
+# which c10d declares ProcessGroupGloo). bench/allreduce_bench.cc is on its own as well, which
+# keeps the other files' unity batches as they were (a file added early in the list would shift,
+# and rebuild, them all). glog: its level is raised while a TCPStore connects (communicator.cc).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/distributed/communicator.cc
+                            ${CMAKE_CURRENT_SOURCE_DIR}/bench/allreduce_bench.cc
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+target_link_libraries(seqmatchnet_lib PUBLIC glog)
