@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 #include <numeric>
-#include <random>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -16,9 +15,11 @@
 #include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/train/data_parallel.h"
 #include "seqmatchnet/train/loss.h"
 #include "seqmatchnet/train/mining.h"
 #include "seqmatchnet/train/training_set.h"
+#include "seqmatchnet/train/triplet_tensor.h"
 
 namespace seqmatchnet {
 
@@ -50,46 +51,6 @@ std::unique_ptr<torch::optim::Optimizer> make_optimizer(const TrainOptions& o, S
 
 void set_learning_rate(torch::optim::Optimizer& optimizer, double lr) {
   for (auto& group : optimizer.param_groups()) group.options().set_lr(lr);
-}
-
-std::string serialise_rng(const std::mt19937_64& rng) {
-  std::ostringstream s;
-  s << rng;
-  return s.str();
-}
-
-void restore_rng(std::mt19937_64& rng, const std::string& state) {
-  std::istringstream s(state);
-  s >> rng;
-}
-
-// Triplets as one int64 tensor [query, positive, count, negatives..., query, ...] and back.
-torch::Tensor flatten_triplets(const std::vector<Triplet>& triplets) {
-  std::vector<int64_t> flat;
-  for (const Triplet& t : triplets) {
-    flat.push_back(t.query);
-    flat.push_back(t.positive);
-    flat.push_back(static_cast<int64_t>(t.negatives.size()));
-    flat.insert(flat.end(), t.negatives.begin(), t.negatives.end());
-  }
-  return torch::tensor(flat, torch::kInt64);
-}
-
-std::vector<Triplet> unflatten_triplets(const torch::Tensor& flat_tensor) {
-  const torch::Tensor c = flat_tensor.to(torch::kInt64).contiguous();
-  const int64_t* p = c.data_ptr<int64_t>();
-  const int64_t n = c.numel();
-  std::vector<Triplet> out;
-  for (int64_t i = 0; i + 2 < n;) {
-    Triplet t;
-    t.query = p[i];
-    t.positive = p[i + 1];
-    const int64_t count = p[i + 2];
-    t.negatives.assign(p + i + 3, p + i + 3 + count);
-    out.push_back(std::move(t));
-    i += 3 + count;
-  }
-  return out;
 }
 
 std::vector<int64_t> tensor_to_vector(const torch::Tensor& t) {
@@ -135,6 +96,9 @@ struct EpochPosition {
   }
 };
 
+// How an epoch's end goes on.
+enum class EpochOutcome { kContinue = 0, kPatience = 1, kStopRequest = 2 };
+
 struct Splits {
   SplitData train;
   std::optional<SplitData> val, test;
@@ -154,8 +118,8 @@ class TrainingRun {
         o_(in.train),
         set_(make_training_set(splits.train.reference, splits.train.query, o_.seq_len,
                                in.data->options.radius.train_positive, in.data->options.radius.train_negative)),
-        rng_(in.seed),
-        miner_(set_, o_, in.match.aggregation) {
+        miner_(set_, o_, in.match.aggregation),
+        parallel_(in.comm, in.seed) {
     if (set_.queries.empty()) {
       throw UserError("data.radius.train_positive: no training query has a reference frame within " +
                       fmt::format("{}", in.data->options.radius.train_positive) +
@@ -165,7 +129,7 @@ class TrainingRun {
                  set_.queries.size(), splits.train.query.size(), splits.train.reference.size(), o_.seq_len,
                  choice_name(o_.loss), choice_name(o_.mining));
     const std::string checkpoints = (std::filesystem::path(in.run_dir) / "checkpoints").string();
-    std::filesystem::create_directories(checkpoints);
+    if (writer()) std::filesystem::create_directories(checkpoints);
     last_path_ = checkpoints + "/last.pt";
     best_path_ = checkpoints + "/best.pt";
     torch::manual_seed(in.seed);
@@ -180,6 +144,7 @@ class TrainingRun {
     }
     if (!in.provenance_json.empty()) state_.provenance_json = in.provenance_json;  // a resumed run records its resumption
     model_->to(in.device);
+    parallel_.synchronise(model_);
     optimizer_ = make_optimizer(o_, model_);
     if (in.resume) load_optimizer_state(last_path_, *optimizer_);
   }
@@ -193,11 +158,7 @@ class TrainingRun {
   // Returns false when a stop request ended it early (last.pt then holds the position).
   bool run_epoch(int64_t epoch, EpochPosition* position) {
     EpochPosition& p = *position;
-    if (p.order.empty()) {
-      p.order.resize(set_.queries.size());
-      std::iota(p.order.begin(), p.order.end(), 0);
-      std::shuffle(p.order.begin(), p.order.end(), rng_);
-    }
+    if (p.order.empty()) p.order = epoch_order(set_.queries.size(), in_.seed, epoch);
     set_learning_rate(*optimizer_, learning_rate(epoch));
     const auto start = std::chrono::steady_clock::now();
     Progress progress(fmt::format("epoch {}/{}", epoch, o_.epochs), static_cast<int64_t>(p.order.size()), "queries");
@@ -207,7 +168,7 @@ class TrainingRun {
       const std::vector<int64_t> chunk(
           p.order.begin() + static_cast<std::ptrdiff_t>(p.chunk_start),
           p.order.begin() + static_cast<std::ptrdiff_t>(std::min(p.order.size(), p.chunk_start + refresh)));
-      if (!p.chunk_mined) mine(chunk, &p);
+      if (!p.chunk_mined) mine(epoch, chunk, &p);
       const auto done_in_chunk = [&](size_t upto) {  // progress counts the chunk's queries in proportion
         return static_cast<int64_t>(p.triplets.empty() ? 0 : chunk.size() * upto / p.triplets.size());
       };
@@ -216,14 +177,18 @@ class TrainingRun {
       model_->train();
       while (p.next_batch < p.triplets.size()) {
         const size_t end = std::min(p.triplets.size(), p.next_batch + batch);
-        p.loss_sum += step(std::vector<Triplet>(p.triplets.begin() + static_cast<std::ptrdiff_t>(p.next_batch),
-                                                p.triplets.begin() + static_cast<std::ptrdiff_t>(end)));
+        const StepResult result =
+            parallel_.step(model_, *optimizer_, set_,
+                           std::vector<Triplet>(p.triplets.begin() + static_cast<std::ptrdiff_t>(p.next_batch),
+                                                p.triplets.begin() + static_cast<std::ptrdiff_t>(end)),
+                           o_.loss, o_.hinge_margin(), in_.device, stop_requested());
+        p.loss_sum += result.loss;
         ++p.steps;
         p.next_batch = end;
         progress.advance(done_in_chunk(end) - reported, fmt::format("loss {:.4f}", p.loss_sum / static_cast<double>(p.steps)));
         reported = done_in_chunk(end);
         const bool epoch_ends = end == p.triplets.size() && p.chunk_start + refresh >= p.order.size();
-        if (stop_requested() && !epoch_ends) {
+        if (result.stop && !epoch_ends) {  // every rank stops at the same step
           p.seconds += seconds_since(start);
           interrupt(epoch, p);
           return false;
@@ -237,8 +202,30 @@ class TrainingRun {
   }
 
   // Phase 3. Validates epoch `epoch`, records it, and writes best.pt (when it is the best so far)
-  // and last.pt. Returns true when patience says to stop.
-  bool validate_and_checkpoint(int64_t epoch, const EpochPosition& p, const std::optional<SplitData>& val) {
+  // and last.pt; says whether training goes on. In a data-parallel job rank 0 does this alone
+  // while the others wait for its verdict.
+  EpochOutcome validate_and_checkpoint(int64_t epoch, const EpochPosition& p, const std::optional<SplitData>& val) {
+    const std::string verdict_key = fmt::format("epoch-{}-verdict", epoch);
+    if (!writer()) {
+      return static_cast<EpochOutcome>(std::stoi(in_.comm->wait_for_rank0(verdict_key)));
+    }
+    const EpochOutcome outcome = validate_and_checkpoint_alone(epoch, p, val);
+    if (in_.comm) in_.comm->publish(verdict_key, std::to_string(static_cast<int>(outcome)));
+    return outcome;
+  }
+
+  double seconds_per_epoch() const { return epochs_run_ > 0 ? seconds_ / static_cast<double>(epochs_run_) : 0.0; }
+
+  // Where a resumed run stands inside its epoch (empty at a boundary).
+  EpochPosition resumed_position() const { return state_.mid_epoch() ? EpochPosition::load(state_) : EpochPosition{}; }
+
+  // Rank 0 of a data-parallel job, or the one process: writes checkpoints and reports.
+  bool writer() const { return parallel_.rank() == 0; }
+
+  std::string interrupted_at;
+
+ private:
+  EpochOutcome validate_and_checkpoint_alone(int64_t epoch, const EpochPosition& p, const std::optional<SplitData>& val) {
     nlohmann::json entry = {{"epoch", epoch}, {"loss", mean_loss(p)}, {"lr", learning_rate(epoch)},
                             {"triplets", p.mined},   {"skipped", p.skipped}};
     const auto start = std::chrono::steady_clock::now();
@@ -271,25 +258,17 @@ class TrainingRun {
     save_checkpoint(last_path_, model_, optimizer_.get(), state_);
     if (o_.patience > 0 && state_.stale_epochs >= o_.patience) {
       spdlog::info("early stopping: no better val Recall@5 for {} epochs", o_.patience);
-      return true;
+      return EpochOutcome::kPatience;
     }
-    return false;
+    // A stop request that arrived during validation: last.pt is at the boundary.
+    return stop_requested() && epoch < o_.epochs ? EpochOutcome::kStopRequest : EpochOutcome::kContinue;
   }
 
-  double seconds_per_epoch() const { return epochs_run_ > 0 ? seconds_ / static_cast<double>(epochs_run_) : 0.0; }
-
-  // Where a resumed run stands inside its epoch (empty at a boundary).
-  EpochPosition resumed_position() const { return state_.mid_epoch() ? EpochPosition::load(state_) : EpochPosition{}; }
-
-  std::string interrupted_at;
-
- private:
   void resume(int64_t data_dim) {
     LoadedCheckpoint loaded = load_checkpoint(last_path_);
     model_ = loaded.model;
     state_ = loaded.state;
     require_input_dim(last_path_, state_.in_dim, "the data", data_dim);
-    restore_rng(rng_, state_.rng_state);
     history_ = nlohmann::json::parse(state_.history_json);
     if (state_.negative_cache.defined()) miner_.import_cache(state_.negative_cache);
     if (state_.mid_epoch()) {
@@ -309,28 +288,21 @@ class TrainingRun {
     return p.steps > 0 ? p.loss_sum / static_cast<double>(p.steps) : 0.0;
   }
 
-  // The cache refresh: the training frames through the current model, triplets of the chunk.
-  void mine(const std::vector<int64_t>& chunk, EpochPosition* p) {
+  // The cache refresh: the training frames through the current model, triplets of the chunk
+  // (shared among the ranks of a data-parallel job, data_parallel.h).
+  void mine(int64_t epoch, const std::vector<int64_t>& chunk, EpochPosition* p) {
     model_->eval();
     MiningStats stats;
-    p->triplets = miner_.mine(chunk, miner_.refresh(model_, chunk, in_.device), rng_, &stats);
+    p->triplets = parallel_.mine_chunk(miner_, set_, model_, chunk, epoch, in_.device, &stats);
     p->mined += stats.mined;
     p->skipped += stats.skipped;
     p->chunk_mined = true;
     p->next_batch = 0;
   }
 
-  // One optimiser step on `batch`; returns its loss.
-  double step(const std::vector<Triplet>& batch) {
-    optimizer_->zero_grad();
-    const torch::Tensor loss = batch_loss(model_, set_, batch, o_.loss, o_.hinge_margin(), in_.device);
-    loss.backward();
-    optimizer_->step();
-    return loss.item<double>();
-  }
-
   void fill_state(const EpochPosition& p) {
-    state_.rng_state = serialise_rng(rng_);
+    // Mining and the epoch order draw from RNGs keyed by (seed, epoch, query): no stream to save.
+    state_.rng_state = fmt::format("keyed by seed {}", in_.seed);
     state_.history_json = history_.dump();
     state_.negative_cache = miner_.export_cache();
     if (p.order.empty()) {
@@ -343,8 +315,10 @@ class TrainingRun {
   }
 
   void interrupt(int64_t epoch, const EpochPosition& p) {
-    fill_state(p);
-    save_checkpoint(last_path_, model_, optimizer_.get(), state_);
+    if (writer()) {
+      fill_state(p);
+      save_checkpoint(last_path_, model_, optimizer_.get(), state_);
+    }
     const size_t steps_in_chunk = (p.triplets.size() + static_cast<size_t>(o_.batch_size) - 1) / static_cast<size_t>(o_.batch_size);
     interrupted_at = fmt::format("epoch {}, query {} of {} (step {} of {} in its chunk)", epoch, p.chunk_start,
                                  p.order.size(), (p.next_batch + static_cast<size_t>(o_.batch_size) - 1) /
@@ -354,8 +328,8 @@ class TrainingRun {
   const TrainerInputs& in_;
   const TrainOptions& o_;
   TrainingSet set_;
-  std::mt19937_64 rng_;
   NegativeMiner miner_;
+  DataParallel parallel_;
   SeqMatchTransform model_{nullptr};
   std::unique_ptr<torch::optim::Optimizer> optimizer_;
   CheckpointState state_;
@@ -396,11 +370,12 @@ TrainReport train_model(const TrainerInputs& in) {
       report.history = run.history();
       return report;
     }
-    if (run.validate_and_checkpoint(epoch, position, splits.val)) {
+    const EpochOutcome outcome = run.validate_and_checkpoint(epoch, position, splits.val);
+    if (outcome == EpochOutcome::kPatience) {
       report.stopped_early = true;
       break;
     }
-    if (stop_requested() && epoch < in.train.epochs) {  // arrived during validation: last.pt is at the boundary
+    if (outcome == EpochOutcome::kStopRequest) {
       report.interrupted = true;
       report.interrupted_at = fmt::format("the end of epoch {}", epoch);
       report.history = run.history();
@@ -409,6 +384,7 @@ TrainReport train_model(const TrainerInputs& in) {
   }
   report.history = run.history();
   report.seconds_per_epoch = run.seconds_per_epoch();
+  if (!run.writer()) return report;  // rank 0 evaluates and reports
   final_report(in, splits, run, &report);
   return report;
 }

@@ -16,6 +16,7 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/distributed/communicator.h"
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/match/match_options.h"
 #include "seqmatchnet/model/transform.h"
@@ -34,6 +35,10 @@ struct TrainerInputs {
   std::string run_dir;  // checkpoints/ is written here
   bool resume = false;  // continue from run_dir/checkpoints/last.pt
   std::string provenance_json;  // stored in every checkpoint (provenance/run_provenance.h); "" = none
+  // The data-parallel job this process is a worker of (train/data_parallel.h); null = one
+  // process. Rank 0 alone writes checkpoints and evaluates; the others return a report with the
+  // history only.
+  Communicator* comm = nullptr;
 };
 
 struct TrainReport {
