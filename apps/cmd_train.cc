@@ -1,16 +1,27 @@
-// seqmatchnet train CONFIG [--set key=value]... [--out DIR [--overwrite]] [--resume DIR]
+// seqmatchnet train CONFIG [--set key=value]... [--out DIR [--overwrite]] [--resume DIR] [--nproc N]
+//
+// Data-parallel training (train/data_parallel.h): with --nproc N this process launches N local
+// workers (local_workers.h); a worker, or a process that torchrun / a scheduler started with
+// RANK and WORLD_SIZE set, joins the job (distributed/communicator.h). Rank 0 does everything a
+// single process does; the other ranks read the same inputs, train their share and write nothing.
 
+#include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
+#include "apps/local_workers.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/stop_request.h"
+#include "seqmatchnet/distributed/communicator.h"
+#include "seqmatchnet/distributed/world.h"
 #include "seqmatchnet/experiment/trainer_inputs.h"
 #include "seqmatchnet/experiment/model_provenance.h"
+#include "seqmatchnet/provenance/host_info.h"
 #include "seqmatchnet/provenance/run_provenance.h"
 
 namespace seqmatchnet::cli {
@@ -23,9 +34,43 @@ struct TrainArgs {
   std::string out;
   std::string resume;
   bool overwrite = false;
+  int nproc = 1;                   // local workers to launch
+  int64_t rendezvous_timeout = 300;  // seconds
+  int64_t collective_timeout = 60;   // seconds
 };
 
+// A worker of a data-parallel job other than rank 0: the same inputs, its share of the
+// training, no writes (rank 0 holds the run folder's lock and writes everything).
+int run_train_worker(const TrainArgs& args, const World& world, const CommunicatorOptions& comm_options) {
+  spdlog::default_logger()->set_level(spdlog::level::warn);  // rank 0 says it all once
+  const bool resume = !args.resume.empty();
+  ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
+  const std::string dir = run_folder_path(setup, resume ? args.resume : args.out, "train");
+  const Dataset data = load_dataset(setup.options.data);
+  setup.options.data = data.options;
+  Communicator comm(world, comm_options);
+  TrainerInputs inputs = trainer_inputs(setup.options, data, setup.device, dir, resume);
+  inputs.comm = &comm;
+  install_stop_handlers();
+  const TrainReport report = train_model(inputs);
+  return report.interrupted ? kInterruptedExitCode : 0;
+}
+
 int run_train(const TrainArgs& args) {
+  const World world = world_from_environment();
+  if (args.nproc > 1) {
+    if (world.distributed()) {
+      throw UserError("--nproc: RANK and WORLD_SIZE are set, so this process already is a worker of a job "
+                      "(torchrun or a scheduler started it): leave --nproc out");
+    }
+    LocalLaunch launch;
+    launch.workers = args.nproc;
+    launch.arguments = arguments_without_nproc(command_line());
+    return run_local_workers(launch);
+  }
+  const CommunicatorOptions comm_options{std::chrono::seconds(args.rendezvous_timeout),
+                                         std::chrono::seconds(args.collective_timeout)};
+  if (!world.is_writer()) return run_train_worker(args, world, comm_options);
   const bool resume = !args.resume.empty();
   if (resume) {
     // Checked before the run folder is set up, so that a mistyped --resume leaves no empty run behind.
@@ -44,7 +89,10 @@ int run_train(const TrainArgs& args) {
   open_run_folder(setup, out, "train", use);
   const nlohmann::json provenance =
       record_run_provenance(*setup.run, {&setup.options.data, {{"config", args.config}}, setup.device.str(), ""});
+  std::optional<Communicator> comm;
+  if (world.distributed()) comm.emplace(world, comm_options);
   TrainerInputs inputs = trainer_inputs(setup.options, data, setup.device, setup.run->dir(), resume);
+  if (comm) inputs.comm = &*comm;
   inputs.provenance_json = training_provenance_json(provenance, resolved_config_yaml(setup.options));
   install_stop_handlers();  // SIGTERM / Ctrl-C: finish the step, save last.pt, exit
   const TrainReport report = train_model(inputs);
@@ -78,6 +126,19 @@ void add_train_command(CLI::App& root, Action* selected) {
                 "Replace the run already in the run folder: remove its checkpoints/, metrics.json, config.yaml and "
                 "log.txt first (without it, train refuses a folder that holds a run)")
       ->excludes(resume);
+  cmd->add_option("--nproc", args->nproc,
+                  "Data-parallel workers to start on this machine (each with threads = cores / N unless `threads` "
+                  "is set); the same results as one process")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  cmd->add_option("--rendezvous-timeout", args->rendezvous_timeout,
+                  "Seconds a worker waits for all the others to join (torchrun / SLURM jobs too)")
+      ->check(CLI::Range(1, 86400))
+      ->capture_default_str();
+  cmd->add_option("--collective-timeout", args->collective_timeout,
+                  "Seconds a worker waits in an all-reduce for a peer that does not answer")
+      ->check(CLI::Range(1, 86400))
+      ->capture_default_str();
   cmd->callback([args, selected] { *selected = [args] { return run_train(*args); }; });
 }
 

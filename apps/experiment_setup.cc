@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "seqmatchnet/distributed/world.h"
 #include "seqmatchnet/runtime/device.h"
 
 namespace seqmatchnet::cli {
@@ -10,18 +11,14 @@ ExperimentSetup load_experiment_setup(const std::string& config, const std::vect
   ExperimentSetup setup;
   setup.options = load_experiment(config, overrides);
   setup.device = resolve_device(setup.options.device);
-  configure_threads(setup.options.threads);
+  configure_threads(threads_per_worker(setup.options.threads, world_from_environment()));
   spdlog::info("{}: {} threads, device {}", config, torch::get_num_threads(), setup.device.str());
   return setup;
 }
 
-namespace {
-
 std::string run_folder_path(const ExperimentSetup& setup, const std::string& out, const std::string& default_leaf) {
   return out.empty() ? "runs/" + setup.options.name + "/" + default_leaf : out;
 }
-
-}  // namespace
 
 void check_run_folder(const ExperimentSetup& setup, const std::string& out, const std::string& default_leaf,
                       RunFolderUse use) {

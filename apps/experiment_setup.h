@@ -19,8 +19,12 @@ struct ExperimentSetup {
   std::unique_ptr<RunFolder> run;
 };
 
-// Loads CONFIG with --set overrides, picks the device and sets the thread count.
+// Loads CONFIG with --set overrides, picks the device and sets the thread count (`threads`, or
+// when 0 the cores shared among the data-parallel workers on this machine, distributed/world.h).
 ExperimentSetup load_experiment_setup(const std::string& config, const std::vector<std::string>& overrides);
+
+// The run folder a command writes: `out`, or runs/<name>/<default_leaf>.
+std::string run_folder_path(const ExperimentSetup& setup, const std::string& out, const std::string& default_leaf);
 
 // Refuses (UserError), changing nothing, when the run folder (`out`, or runs/<name>/<default_leaf>)
 // is in use by another process or holds outputs that `use` must not replace (RunFolder::check).

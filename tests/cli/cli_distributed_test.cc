@@ -1,0 +1,208 @@
+// Data-parallel training with the real binary: `train --nproc 2` (two worker processes meeting
+// through c10d on this machine) gives the weights and metrics of one process, epoch by epoch; a
+// run resumes with another worker count; a killed worker ends the job within seconds with a
+// line naming it, and --resume then continues; a worker that cannot reach its rendezvous says
+// so in one line.
+
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "seqmatchnet/train/checkpoint.h"
+#include "tests/support/test_support.h"
+
+namespace seqmatchnet {
+namespace cli_distributed_test {
+
+namespace fs = std::filesystem;
+
+class CliDistributed : public test::TempFolderTest {
+ protected:
+  CliDistributed() : TempFolderTest("seqmatchnet_distributed_") {}
+
+  // Small enough for seconds an epoch; uneven shares everywhere: 3 chunks of 250 queries, 7
+  // triplets a step.
+  std::string config(int epochs, int reference_frames = 1500) const {
+    const int train_end = reference_frames * 4 / 5, val_end = reference_frames * 9 / 10;
+    std::ostringstream s;
+    s << "name: dp\n"
+      << "threads: 1\n"
+      << "data:\n  synthetic: {seed: 9, reference_frames: " << reference_frames << ", dim: 32}\n"
+      << "  splits:\n    train: {reference: [0, " << train_end << "], query: [0, " << train_end << "]}\n"
+      << "    val: {reference: [" << train_end << ", " << val_end << "], query: [" << train_end << ", " << val_end << "]}\n"
+      << "    test: {reference: [" << val_end << ", " << reference_frames << "], query: [" << val_end << ", "
+      << reference_frames - 10 << "]}\n"
+      << "  radius: {eval: 4, train_positive: 4, train_negative: 20}\n"
+      << "train: {epochs: " << epochs << ", batch_size: 7, cache_refresh: 250, negative_pool: 100}\n";
+    return write_file("train" + std::to_string(epochs) + "_" + std::to_string(reference_frames) + ".yaml", s.str());
+  }
+
+  // Runs the binary with `args` in the test folder; returns the exit status, output in `log`.
+  int run(const std::string& args, std::string* log, const std::string& env = "") const {
+    const std::string out = path("run_output.txt");
+    const std::string cmd = "cd '" + dir().string() + "' && " + env + " '" SEQMATCHNET_BINARY "' " + args + " > '" + out + "' 2>&1";
+    const int status = std::system(cmd.c_str());
+    *log = test::read_file(out);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  LoadedCheckpoint last(const std::string& run) const {
+    return load_checkpoint((dir() / run / "checkpoints/last.pt").string());
+  }
+
+  // Over every parameter of the two models (same kind and shapes).
+  static double max_abs_difference(LoadedCheckpoint a, LoadedCheckpoint b) {
+    const std::vector<torch::Tensor> pa = a.model->parameters(), pb = b.model->parameters();
+    EXPECT_EQ(pa.size(), pb.size());
+    double most = 0;
+    for (size_t i = 0; i < std::min(pa.size(), pb.size()); ++i) {
+      most = std::max(most, (pa[i] - pb[i]).abs().max().item<double>());
+    }
+    return most;
+  }
+
+  nlohmann::json metrics(const std::string& run) const {
+    return nlohmann::json::parse(test::read_file((dir() / run / "metrics.json").string()));
+  }
+};
+
+TEST_F(CliDistributed, TwoWorkersTrainAsOneProcessEpochByEpochAndResumeWithAnotherCount) {
+  std::string log;
+  // Epoch 1 with one process and with two workers.
+  ASSERT_EQ(run("train '" + config(1) + "' --out one", &log), 0) << log;
+  ASSERT_EQ(run("train '" + config(1) + "' --out two --nproc 2", &log), 0) << log;
+  EXPECT_LT(max_abs_difference(last("one"), last("two")), 1e-5);
+  EXPECT_EQ(last("two").state.epoch, 1);
+  for (const auto& [from, to] : {std::pair<const char*, const char*>{"two", "two_then_one"}, {"one", "one_then_two"}}) {
+    fs::copy(dir() / from, dir() / to, fs::copy_options::recursive);
+    fs::remove(dir() / to / ".lock");
+  }
+  // Epochs 2 and 3: each continues with its own count, and each also with the other count.
+  ASSERT_EQ(run("train '" + config(3) + "' --resume one", &log), 0) << log;
+  ASSERT_EQ(run("train '" + config(3) + "' --resume two --nproc 2", &log), 0) << log;
+  ASSERT_EQ(run("train '" + config(3) + "' --resume two_then_one", &log), 0) << log;
+  ASSERT_EQ(run("train '" + config(3) + "' --resume one_then_two --nproc 2", &log), 0) << log;
+  EXPECT_EQ(last("two").state.epoch, 3);
+  EXPECT_LT(max_abs_difference(last("one"), last("two")), 1e-5);
+  EXPECT_LT(max_abs_difference(last("one"), last("two_then_one")), 1e-5);
+  EXPECT_LT(max_abs_difference(last("one"), last("one_then_two")), 1e-5);
+
+  // The same metrics: every epoch's triplets, skipped queries and val recall, the test recall.
+  const nlohmann::json a = metrics("one"), b = metrics("two");
+  ASSERT_EQ(a["history"].size(), 3u);
+  ASSERT_EQ(b["history"].size(), 3u);
+  for (size_t e = 0; e < 3; ++e) {
+    EXPECT_EQ(a["history"][e]["triplets"], b["history"][e]["triplets"]) << e;
+    EXPECT_EQ(a["history"][e]["skipped"], b["history"][e]["skipped"]) << e;
+    EXPECT_EQ(a["history"][e]["val"], b["history"][e]["val"]) << e;
+    EXPECT_NEAR(a["history"][e]["loss"].get<double>(), b["history"][e]["loss"].get<double>(), 1e-6) << e;
+  }
+  EXPECT_EQ(a["test"]["recall"], b["test"]["recall"]);
+  EXPECT_EQ(a["best"], b["best"]);
+  // Rank 0 alone logs into the run folder: one "training on" line per command, two commands.
+  const std::string run_log = test::read_file((dir() / "two/log.txt").string());
+  size_t starts = 0;
+  for (size_t at = run_log.find("training on"); at != std::string::npos; at = run_log.find("training on", at + 1)) ++starts;
+  EXPECT_EQ(starts, 2u) << run_log;
+}
+
+// The pid of the worker of launcher `launcher` whose environment says RANK=<rank>; 0 if none yet.
+pid_t worker_pid(pid_t launcher, int rank) {
+  std::ifstream children("/proc/" + std::to_string(launcher) + "/task/" + std::to_string(launcher) + "/children");
+  pid_t pid = 0;
+  while (children >> pid) {
+    std::istringstream environ(test::read_file("/proc/" + std::to_string(pid) + "/environ"));
+    for (std::string entry; std::getline(environ, entry, '\0');) {
+      if (entry == "RANK=" + std::to_string(rank)) return pid;
+    }
+  }
+  return 0;
+}
+
+TEST_F(CliDistributed, AKilledWorkerEndsTheJobWithALineNamingItAndResumeContinues) {
+  const std::string cfg = config(40, 3000);
+  const std::string log_file = path("killed.txt");
+  const pid_t launcher = fork();
+  ASSERT_GE(launcher, 0);
+  if (launcher == 0) {
+    if (chdir(dir().c_str()) != 0) _exit(127);
+    const int fd = ::open(log_file.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execl(SEQMATCHNET_BINARY, SEQMATCHNET_BINARY, "train", cfg.c_str(), "--out", "killed", "--nproc", "2",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Once epoch 1 is checkpointed (rank 0 logs it), kill -9 rank 1.
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (test::read_file(log_file).find("epoch 1: loss") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const pid_t victim = worker_pid(launcher, 1);
+  ASSERT_GT(victim, 0) << test::read_file(log_file);
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  const auto killed_at = std::chrono::steady_clock::now();
+  int status = 0;
+  bool exited = false;
+  while (!exited && std::chrono::steady_clock::now() - killed_at < std::chrono::seconds(60)) {
+    exited = waitpid(launcher, &status, WNOHANG) == launcher;
+    if (!exited) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (!exited) {
+    kill(launcher, SIGKILL);
+    waitpid(launcher, &status, 0);
+    FAIL() << "the job did not end within 60 s of a worker's kill -9\n" << test::read_file(log_file);
+  }
+  const std::string log = test::read_file(log_file);
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_NE(WEXITSTATUS(status), 0) << log;
+  EXPECT_TRUE(test::contains(log, "seqmatchnet: error: worker rank 1 (pid " + std::to_string(victim) +
+                                      ") was killed by signal 9")) << log;
+  EXPECT_TRUE(test::contains(log, "seqmatchnet: error: rank 0: lost rank 1 (pid " + std::to_string(victim))) << log;
+
+  // --resume continues from the last epoch boundary (here, with one process, a few more epochs).
+  const LoadedCheckpoint stopped = last("killed");
+  EXPECT_GE(stopped.state.epoch, 1);
+  std::string resumed;
+  ASSERT_EQ(run("train '" + cfg + "' --resume killed --set train.epochs=" + std::to_string(stopped.state.epoch + 1),
+                &resumed), 0) << resumed;
+  EXPECT_EQ(last("killed").state.epoch, stopped.state.epoch + 1);
+}
+
+TEST_F(CliDistributed, AWorkerThatCannotReachItsRendezvousSaysSoInOneLine) {
+  std::string log;
+  const int code = run("train '" + config(1) + "' --rendezvous-timeout 2", &log,
+                       "RANK=1 WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=9");
+  EXPECT_EQ(code, 1) << log;
+  EXPECT_TRUE(test::contains(log, "seqmatchnet: error: rank 1: rendezvous at 127.0.0.1:9 not complete after 2 s")) << log;
+  size_t error_lines = 0;
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);) error_lines += line.find("error") != std::string::npos;
+  EXPECT_EQ(error_lines, 1u) << log;
+}
+
+TEST_F(CliDistributed, NprocInsideAWorkerIsRefused) {
+  std::string log;
+  EXPECT_EQ(run("train '" + config(1) + "' --nproc 2", &log, "RANK=0 WORLD_SIZE=2"), 2) << log;
+  EXPECT_TRUE(test::contains(log, "--nproc: RANK and WORLD_SIZE are set")) << log;
+}
+
+}  // namespace cli_distributed_test
+}  // namespace seqmatchnet
