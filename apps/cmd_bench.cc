@@ -1,12 +1,17 @@
 // seqmatchnet bench [--n-ref N] [--n-query M] [--dim D] [--seq-len L] [--top-k K] ...
 // seqmatchnet bench --shortlist [--index flat|ivf|hnsw] [--k K] [--n-ref N] [--n-query M] ...
+// seqmatchnet bench --allreduce [--nproc N] [--allreduce-size S] [--repeats R]
 
 #include <iostream>
 
 #include "apps/choice_option.h"
 #include "apps/commands.h"
+#include "apps/local_workers.h"
+#include "seqmatchnet/bench/allreduce_bench.h"
 #include "seqmatchnet/bench/benchmarks.h"
 #include "seqmatchnet/bench/shortlist_bench.h"
+#include "seqmatchnet/distributed/world.h"
+#include "seqmatchnet/provenance/host_info.h"
 #include "seqmatchnet/runtime/device.h"
 
 namespace seqmatchnet::cli {
@@ -17,9 +22,31 @@ struct BenchArgs {
   BenchOptions options;
   std::string device = "cpu";
   int64_t threads = 0;
+  bool allreduce = false;
+  int nproc = 2;
+  int64_t allreduce_size = 4096;
 };
 
+// --allreduce: starts --nproc local workers (or, inside a torchrun job, is one) and times the
+// all-reduce of an S x S float32 tensor through Gloo; rank 0 prints the row.
+int run_allreduce_bench(const BenchArgs& a) {
+  const World world = world_from_environment();
+  if (!world.distributed()) {
+    if (a.nproc < 2) throw UserError("--nproc: expected 2 or more with --allreduce (an all-reduce needs peers)");
+    LocalLaunch launch;
+    launch.workers = a.nproc;
+    launch.arguments = arguments_without_nproc(command_line());
+    return run_local_workers(launch);
+  }
+  configure_threads(threads_per_worker(a.threads, world));
+  Communicator comm(world, CommunicatorOptions{});
+  const AllReduceTiming timing = time_all_reduce(comm, a.allreduce_size, a.allreduce_size, a.options.repeats);
+  if (world.is_writer()) std::cout << timing.format() << std::flush;
+  return 0;
+}
+
 int run_bench(const BenchArgs& a) {
+  if (a.allreduce) return run_allreduce_bench(a);
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
   if (a.options.run_shortlist) {
@@ -58,6 +85,12 @@ void add_bench_command(CLI::App& root, Action* selected) {
   cmd->add_option("--ef-search", o.shortlist.ef_search, "--shortlist hnsw: search breadth")->capture_default_str();
   cmd->add_option("--exhaustive-limit-mib", o.exhaustive_limit_mib,
                   "--shortlist: also run the exhaustive matrix when it needs at most this many MiB")
+      ->capture_default_str();
+  cmd->add_flag("--allreduce", a->allreduce,
+                "Instead: time one all-reduce of an S x S float32 gradient through Gloo among --nproc local workers");
+  cmd->add_option("--nproc", a->nproc, "--allreduce: local workers")->check(CLI::Range(1, 1024))->capture_default_str();
+  cmd->add_option("--allreduce-size", a->allreduce_size, "--allreduce: S (4096: a D x D transform's gradient, 64 MiB)")
+      ->check(CLI::Range(int64_t{1}, int64_t{65536}))
       ->capture_default_str();
   cmd->add_option("--device", a->device, "cpu or cuda")->capture_default_str();
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->capture_default_str();

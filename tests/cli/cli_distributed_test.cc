@@ -204,5 +204,15 @@ TEST_F(CliDistributed, NprocInsideAWorkerIsRefused) {
   EXPECT_TRUE(test::contains(log, "--nproc: RANK and WORLD_SIZE are set")) << log;
 }
 
+TEST_F(CliDistributed, BenchTimesAnAllReduceAmongLocalWorkers) {
+  std::string log;
+  ASSERT_EQ(run("bench --allreduce --nproc 2 --allreduce-size 512 --repeats 3", &log), 0) << log;
+  // 512 x 512 float32 = 1 MiB; rank 0 alone prints the row.
+  EXPECT_TRUE(test::contains(log, "all_reduce of 1.0 MiB over 2 ranks (Gloo): best ")) << log;
+  EXPECT_EQ(log.find("all_reduce of"), log.rfind("all_reduce of")) << log;
+  EXPECT_EQ(run("bench --allreduce --nproc 1", &log), 2) << log;
+  EXPECT_TRUE(test::contains(log, "--nproc: expected 2 or more with --allreduce")) << log;
+}
+
 }  // namespace cli_distributed_test
 }  // namespace seqmatchnet
