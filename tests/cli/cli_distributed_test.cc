@@ -76,6 +76,43 @@ class CliDistributed : public test::TempFolderTest {
     return most;
   }
 
+  // Starts `train CONFIG --out OUT --nproc 2` in the test folder, output to `log_file`; the
+  // launcher's pid.
+  pid_t start_two_workers(const std::string& cfg, const std::string& out, const std::string& log_file) const {
+    const pid_t launcher = fork();
+    if (launcher == 0) {
+      if (chdir(dir().c_str()) != 0) _exit(127);
+      const int fd = ::open(log_file.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      execl(SEQMATCHNET_BINARY, SEQMATCHNET_BINARY, "train", cfg.c_str(), "--out", out.c_str(), "--nproc", "2",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    return launcher;
+  }
+
+  // Waits (at most 120 s) until `log_file` holds `line`.
+  static void wait_for_line(const std::string& log_file, const std::string& line) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (test::read_file(log_file).find(line) == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+
+  // Waits at most `limit` for `pid` to exit; its status, or -1 (then killed) when it did not.
+  static int wait_exit(pid_t pid, std::chrono::seconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (waitpid(pid, &status, WNOHANG) == pid) return status;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    return -1;
+  }
+
   nlohmann::json metrics(const std::string& run) const {
     return nlohmann::json::parse(test::read_file((dir() / run / "metrics.json").string()));
   }
@@ -137,39 +174,16 @@ pid_t worker_pid(pid_t launcher, int rank) {
 TEST_F(CliDistributed, AKilledWorkerEndsTheJobWithALineNamingItAndResumeContinues) {
   const std::string cfg = config(40, 3000);
   const std::string log_file = path("killed.txt");
-  const pid_t launcher = fork();
-  ASSERT_GE(launcher, 0);
-  if (launcher == 0) {
-    if (chdir(dir().c_str()) != 0) _exit(127);
-    const int fd = ::open(log_file.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    execl(SEQMATCHNET_BINARY, SEQMATCHNET_BINARY, "train", cfg.c_str(), "--out", "killed", "--nproc", "2",
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t launcher = start_two_workers(cfg, "killed", log_file);
+  ASSERT_GT(launcher, 0);
   // Once epoch 1 is checkpointed (rank 0 logs it), kill -9 rank 1.
-  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (test::read_file(log_file).find("epoch 1: loss") == std::string::npos &&
-         std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  wait_for_line(log_file, "epoch 1: loss");
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const pid_t victim = worker_pid(launcher, 1);
   ASSERT_GT(victim, 0) << test::read_file(log_file);
   ASSERT_EQ(kill(victim, SIGKILL), 0);
-  const auto killed_at = std::chrono::steady_clock::now();
-  int status = 0;
-  bool exited = false;
-  while (!exited && std::chrono::steady_clock::now() - killed_at < std::chrono::seconds(60)) {
-    exited = waitpid(launcher, &status, WNOHANG) == launcher;
-    if (!exited) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  if (!exited) {
-    kill(launcher, SIGKILL);
-    waitpid(launcher, &status, 0);
-    FAIL() << "the job did not end within 60 s of a worker's kill -9\n" << test::read_file(log_file);
-  }
+  const int status = wait_exit(launcher, std::chrono::seconds(60));
+  ASSERT_NE(status, -1) << "the job did not end within 60 s of a worker's kill -9\n" << test::read_file(log_file);
   const std::string log = test::read_file(log_file);
   ASSERT_TRUE(WIFEXITED(status)) << log;
   EXPECT_NE(WEXITSTATUS(status), 0) << log;
@@ -184,6 +198,31 @@ TEST_F(CliDistributed, AKilledWorkerEndsTheJobWithALineNamingItAndResumeContinue
   ASSERT_EQ(run("train '" + cfg + "' --resume killed --set train.epochs=" + std::to_string(stopped.state.epoch + 1),
                 &resumed), 0) << resumed;
   EXPECT_EQ(last("killed").state.epoch, stopped.state.epoch + 1);
+}
+
+TEST_F(CliDistributed, SigtermStopsBothWorkersAtOneStepAndAnyCountResumesToTheSameWeights) {
+  const std::string cfg = config(4, 3000);
+  const std::string log_file = path("stopped.txt");
+  const pid_t launcher = start_two_workers(cfg, "stopped", log_file);
+  ASSERT_GT(launcher, 0);
+  wait_for_line(log_file, "training on");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_EQ(kill(launcher, SIGTERM), 0);  // the launcher forwards it to both workers
+  const int status = wait_exit(launcher, std::chrono::seconds(60));
+  const std::string log = test::read_file(log_file);
+  ASSERT_NE(status, -1) << "no exit within 60 s of SIGTERM\n" << log;
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  ASSERT_EQ(WEXITSTATUS(status), 143) << log;
+  EXPECT_FALSE(fs::exists(dir() / "stopped/metrics.json")) << log;
+  const LoadedCheckpoint stopped = last("stopped");
+  EXPECT_LT(stopped.state.epoch, 4) << log;
+
+  // One process continues the two workers' run; another run of one process is the reference.
+  std::string resumed, full;
+  ASSERT_EQ(run("train '" + cfg + "' --resume stopped", &resumed), 0) << resumed;
+  ASSERT_EQ(run("train '" + cfg + "' --out full", &full), 0) << full;
+  EXPECT_EQ(last("stopped").state.epoch, 4);
+  EXPECT_LT(max_abs_difference(last("full"), last("stopped")), 1e-5);
 }
 
 TEST_F(CliDistributed, AWorkerThatCannotReachItsRendezvousSaysSoInOneLine) {
