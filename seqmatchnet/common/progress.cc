@@ -21,7 +21,12 @@ std::string format_duration(double seconds) {
 }  // namespace
 
 Progress::Progress(std::string label, int64_t total, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total), terminal_(::isatty(STDERR_FILENO) != 0),
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      total_(total),
+      // A log quieter than info draws no bar either: the workers of a data-parallel job other
+      // than rank 0 share rank 0's terminal.
+      terminal_(::isatty(STDERR_FILENO) != 0 && spdlog::default_logger_raw()->should_log(spdlog::level::info)),
       start_(std::chrono::steady_clock::now()), last_render_(start_) {}
 
 Progress::~Progress() {

@@ -1,5 +1,6 @@
 #pragma once
-// Progress of long work: a bar with rate and ETA on a terminal, periodic log lines otherwise.
+// Progress of long work: a bar with rate and ETA on a terminal, periodic log lines otherwise;
+// nothing when the log is quieter than info.
 
 #include <chrono>
 #include <cstdint>
