@@ -22,5 +22,9 @@ rows:
     train_for: {oxford: brisbane, brisbane: oxford}
     published: {Oxford L=5: 0.70/0.82/0.88, Oxford L=10: 0.84/0.92/0.96, Oxford L=20: 0.94/0.97/0.99,
                 Brisbane L=5: 0.29/0.38/0.50, Brisbane L=10: 0.31/0.40/0.52, Brisbane L=20: 0.38/0.46/0.55}
-not_implemented:
-  - {name: "SeqNet (S5)", reason: "a learnt sequential descriptor (the SeqNet release); outside this tool"}
+  - name: SeqNet (S_L, w = 3)
+    train_for: {oxford: brisbane, brisbane: oxford}
+    # Trained and tested at the column's L, as the other rows; w = 3 and the release's init.
+    set: {model.kind: seqnet, model.kernel_size: 3, model.init: random}
+    published: {Oxford L=5: 0.62/0.76/0.88, Oxford L=10: 0.64/0.75/0.88, Oxford L=20: 0.58/0.71/0.85,
+                Brisbane L=5: 0.32/0.40/0.55, Brisbane L=10: 0.33/0.39/0.52, Brisbane L=20: 0.32/0.37/0.47}

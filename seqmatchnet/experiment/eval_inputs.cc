@@ -115,4 +115,13 @@ EvalInputs load_eval_inputs(const ExperimentOptions& options, const torch::Devic
   return in;
 }
 
+EvalInputs eval_inputs_for(const ExperimentOptions& options, const Dataset& data, const torch::Device& device,
+                           const std::string& checkpoint, SplitName split, const std::string& data_name) {
+  EvalInputs in;
+  load_checkpoint_model(options, device, checkpoint, &in);
+  in.data = data;
+  complete_eval_inputs(options, device, checkpoint, split, data_name, &in);
+  return in;
+}
+
 }  // namespace seqmatchnet

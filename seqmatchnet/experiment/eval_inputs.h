@@ -35,6 +35,10 @@ struct EvalInputs {
 EvalInputs load_eval_inputs(const ExperimentOptions& options, const torch::Device& device, const std::string& checkpoint,
                             SplitName split, const std::string& data_name = "the data");
 
+// load_eval_inputs on a dataset already loaded (suites evaluate many cells on one).
+EvalInputs eval_inputs_for(const ExperimentOptions& options, const Dataset& data, const torch::Device& device,
+                           const std::string& checkpoint, SplitName split, const std::string& data_name = "the data");
+
 // Evaluates what `in` holds on in.split, as options.eval says: hierarchical retrieval when
 // eval.hierarchical is on, a sequence-descriptor model by its descriptors, else the transform (or
 // the raw descriptors) by sequence matching.

@@ -1,5 +1,6 @@
 #include "seqmatchnet/reproduce/runner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -265,18 +266,19 @@ std::string train_for_cell(const Suite& suite, const SuiteCell& cell, const Repr
 }
 
 // Evaluates `checkpoint` (empty = raw descriptors) on the cell's test dataset, Recall@1..100.
+// `shortlist`: the HVPR shortlist's checkpoint ("" = none).
 void evaluate_cell(const Suite& suite, const SuiteCell& cell, const ReproduceOptions& options, const std::string& checkpoint,
-                   CellResult& result) {
+                   const std::string& shortlist, CellResult& result) {
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<std::string> full_recall = recall_at_1_to_100();
+  std::vector<std::string> full_recall = recall_at_1_to_100();
+  if (!shortlist.empty()) full_recall.push_back("eval.hierarchical.shortlist=" + shortlist);
   const ExperimentOptions o = experiment_from_assignments(
       concat({&suite.base, &cell.test.assignments, &cell.row.set, &cell.column.set, &options.overrides, &full_recall}),
       cell.what);
   const torch::Device device = resolve_device(o.device);
   const Dataset& data = cached_dataset(o.data);
-  const SeqMatchTransform model = load_model_for(checkpoint, device, result.test_data, data.reference.dim());
-  const SplitData split = *select_split(data, SplitName::kTest, /*whole_if_unset=*/true, o.eval.seq_len);
-  const RecallReport r = evaluate(model, split, o.eval, data.options.radius.eval, device, o.match);
+  const EvalInputs in = eval_inputs_for(o, data, device, checkpoint, SplitName::kTest, result.test_data);
+  const RecallReport r = evaluate_inputs(in, o, device);
   result.done = true;
   result.recall = r.recall;
   result.radius = r.radius;
@@ -309,6 +311,12 @@ ReproduceReport run_suite(const Suite& suite, const ReproduceOptions& options) {
       result.test_data = cell.test.description;
       result.stand_in = cell.test.stand_in;
       result.reason = unavailable_reason(cell);
+      const SuiteRow* shortlist_row = nullptr;  // HVPR: the row whose model shortlists
+      if (!row.shortlist.empty()) {
+        shortlist_row = &*std::find_if(suite.rows.begin(), suite.rows.end(),
+                                       [&](const SuiteRow& r) { return r.name == row.shortlist; });
+        if (result.reason.empty()) result.reason = unavailable_reason(make_cell(suite, *shortlist_row, column, sources, out));
+      }
       if (!result.reason.empty()) {
         report.cells.push_back(result);
         progress.advance(1, cell.label() + ": skipped");
@@ -317,7 +325,13 @@ ReproduceReport run_suite(const Suite& suite, const ReproduceOptions& options) {
       spdlog::info("cell {}: {}{}", cell.label(), cell.train ? "train on " + cell.train->description + ", " : "raw descriptors, ",
                    "test on " + cell.test.description);
       const std::string checkpoint = cell.train ? train_for_cell(suite, cell, options, out, result) : "";
-      evaluate_cell(suite, cell, options, checkpoint, result);
+      std::string shortlist;
+      if (shortlist_row) {  // the shortlist row's model for this column, trained once for both rows
+        const SuiteCell shortlist_cell = make_cell(suite, *shortlist_row, column, sources, out);
+        CellResult ignored;
+        shortlist = train_for_cell(suite, shortlist_cell, options, out, ignored);
+      }
+      evaluate_cell(suite, cell, options, checkpoint, shortlist, result);
       write_text_file(cell.file.string(), result.to_json().dump(2) + "\n");
       report.cells.push_back(result);
       ++report.cells_run;

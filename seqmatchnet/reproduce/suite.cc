@@ -88,6 +88,7 @@ struct RowEntry {
   std::map<std::string, std::string> train_for;
   YAML::Node set;
   std::map<std::string, std::string> published;
+  std::string shortlist;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -96,6 +97,7 @@ struct RowEntry {
     v("train_for", train_for);
     v("set", set);
     v("published", published);
+    v("shortlist", shortlist);
   }
 };
 
@@ -152,6 +154,7 @@ SuiteRow resolve_row(const Suite& s, const RowEntry& r, const std::string& where
   }
   row.train_for = r.train_for;
   row.set = flatten_assignments(r.set);
+  row.shortlist = r.shortlist;
   for (const auto& [column, text] : r.published) {
     const std::string key = where + ".published." + column;
     const bool found = std::any_of(s.columns.begin(), s.columns.end(), [&](const SuiteColumn& c) { return c.name == column; });
@@ -185,6 +188,19 @@ void resolve_suite(const SuiteFile& file, Suite& s) {
   }
   require(!file.rows.empty(), "", "rows", "a non-empty list");
   for (size_t i = 0; i < file.rows.size(); ++i) s.rows.push_back(resolve_row(s, file.rows[i], list_item("rows", i)));
+  for (size_t i = 0; i < s.rows.size(); ++i) {
+    if (s.rows[i].shortlist.empty()) continue;
+    const auto it = std::find_if(s.rows.begin(), s.rows.end(), [&](const SuiteRow& r) { return r.name == s.rows[i].shortlist; });
+    const std::string where = list_item("rows", i) + ".shortlist";
+    if (it == s.rows.end()) throw UserError(where + ": '" + s.rows[i].shortlist + "' is not the name of a row");
+    if (!it->shortlist.empty()) throw UserError(where + ": row '" + it->name + "' is hierarchical itself");
+    for (const SuiteColumn& c : s.columns) {
+      if (it->train_dataset(c.test).empty()) {
+        throw UserError(where + ": row '" + it->name + "' trains nothing for column '" + c.name +
+                        "' (the shortlist is its trained SeqNet)");
+      }
+    }
+  }
   for (size_t i = 0; i < file.not_implemented.size(); ++i) {
     const NotImplementedEntry& n = file.not_implemented[i];
     require_name(n.name, list_item("not_implemented", i), "name");

@@ -13,6 +13,7 @@
 //       train: same            # same (the column's dataset) | none (raw descriptors) | a dataset key
 //       train_for: {oxford: brisbane}   # per test dataset, overrides `train` (cross-city tables)
 //       set: {train.loss: single}
+//       shortlist: SeqNet (S5)   # HVPR: that row's model (same column) shortlists, this row re-ranks
 //       published: {Nordland: 0.59/0.75/0.86}     # per column name; absent = not in the paper
 //   not_implemented: [{name: SeqNet (S5), reason: "..."}]
 //
@@ -51,6 +52,9 @@ struct SuiteRow {
   std::map<std::string, std::string> train_for;   // test dataset key -> train dataset key
   std::vector<std::string> set;
   std::map<std::string, PublishedRecall> published;  // column name -> the paper's numbers
+  // Hierarchical retrieval (eval.hierarchical): the name of the row whose trained sequence
+  // descriptor (a SeqNet) shortlists for this row's model in the same column; "" = none.
+  std::string shortlist;
 
   // The dataset this row trains on for a column testing `test`; empty = no training.
   std::string train_dataset(const std::string& test) const;

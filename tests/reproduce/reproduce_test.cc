@@ -99,6 +99,40 @@ TEST_F(Reproduce, BadSuitesNameTheKey) {
   EXPECT_EQ(error_of([&] { load_suite(write_file("s6.yaml", base + "rows: [{name: r}]\nnot_implemented: [{name: x}]\n")); }),
             path("s6.yaml") + ": not_implemented[0].reason: expected a non-empty string");
   EXPECT_TRUE(contains(error_of([&] { load_suite(path("missing.yaml")); }), "missing.yaml"));
+  EXPECT_EQ(error_of([&] { load_suite(write_file("s7.yaml", base + "rows: [{name: r, shortlist: S5}]\n")); }),
+            path("s7.yaml") + ": rows[0].shortlist: 'S5' is not the name of a row");
+  EXPECT_EQ(error_of([&] {
+              load_suite(write_file("s8.yaml", base + "rows: [{name: S5, train: none}, {name: r, shortlist: S5}]\n"));
+            }),
+            path("s8.yaml") + ": rows[1].shortlist: row 'S5' trains nothing for column 'A' (the shortlist is its "
+                              "trained SeqNet)");
+}
+
+// The comparison rows of Table 3 on tiny stand-ins: fixed descriptors, a SeqNet, and HVPR whose
+// shortlist is the SeqNet row's model (trained once for both rows).
+TEST_F(Reproduce, ComparisonRowsRunWithTheirShortlist) {
+  torch::set_num_threads(2);
+  write_stand_in("a-sim", 1);
+  const Suite suite = load_suite(write_file("cmp.yaml", R"(title: "Comparison"
+base: {eval: {seq_len: 5}}
+datasets:
+  a: {label: A, stand_ins: [a-sim]}
+columns:
+  - {name: A, test: a}
+rows:
+  - {name: Smoothing, train: none, set: {model.kind: smoothing}, published: {A: 0.1/0.2/0.3}}
+  - {name: S5, set: {model.kind: seqnet, model.kernel_size: 3}, published: {A: 0.1/0.2/0.3}}
+  - {name: HVPR, shortlist: S5, published: {A: 0.1/0.2/0.3}}
+)"));
+  ReproduceOptions o;
+  o.synthetic = true;
+  o.out = path("out");
+  const ReproduceReport report = run_suite(suite, o);
+  ASSERT_EQ(report.cells.size(), 3u);
+  for (const CellResult& c : report.cells) EXPECT_TRUE(c.done) << c.row << ": " << c.reason;
+  // Two trainings: the SeqNet (shared by S5 and HVPR's shortlist) and HVPR's transform.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir() / "out" / "train"), fs::directory_iterator()), 2);
+  EXPECT_GT(report.cells[2].at(1), 0.0);
 }
 
 TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
