@@ -15,6 +15,7 @@ void EvalOptions::check(const std::string& prefix) const {
   for (int64_t n : recall_at) require(n >= 1, prefix, "recall_at", "every N >= 1, got " + std::to_string(n));
   require(std::is_sorted(recall_at.begin(), recall_at.end()), prefix, "recall_at", "N values in ascending order");
   for (double r : radii) require(r > 0, prefix, "radii", "positive radii, got " + std::to_string(r));
+  check_velocities(velocities, prefix, "velocities");
   const std::string shortlist_prefix = config_key(prefix, "shortlist");
   shortlist.check(shortlist_prefix);
   require(!shortlist.enabled || shortlist.k >= recall_at.back(), shortlist_prefix, "k",
@@ -32,6 +33,7 @@ RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchO
   r.seq_len = options.seq_len;
   r.aggregation = match.aggregation;
   r.shortlist = options.shortlist;
+  r.velocities = options.velocities;
   return r;
 }
 

@@ -25,12 +25,18 @@ struct EvalOptions {
   // candidates instead of the full matrix (maps too large for N_ref x M_query). Its k must then
   // be >= the largest recall_at: Recall@N beyond the list would silently count only k ranks.
   ShortlistOptions shortlist;
+  // Reference frames per query frame tried when matching (match/velocity.h): a window pair's
+  // distance is the minimum over these slopes of the mean frame distance along each. [1.0] is
+  // the paper's Eq. 4 (the L x L identity kernel); e.g. [0.8, 1, 1.25, 1.5, 2] tolerates a query
+  // that drives up to twice as fast as the reference, or drops frames.
+  std::vector<double> velocities = {1.0};
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
     v("seq_len", seq_len);
     v("recall_at", recall_at);
     v("radii", radii);
+    v("velocities", velocities);
     v.section("shortlist", shortlist);
   }
   void check(const std::string& prefix) const;

@@ -11,8 +11,15 @@
 // as long as what has arrived. Map frames whose window would cross a sequence bound of the map
 // take the score of the nearest window that fits (the release's border rule); frames in a map
 // sequence shorter than the window get +inf.
+//
+// With several velocities (velocity.h), frame t of a w-frame window (oldest first) pairs with map
+// frame e - round(v (w-1)) + round(v t) instead, and the score is the minimum over the
+// velocities: each velocity pairs the same L query frames with other map frames, so it costs L
+// more passes over the N-vector and no further product. The border rule is the same with the
+// slope's span round(v (w-1)) + 1 in place of w.
 
 #include <cstdint>
+#include <vector>
 
 #include <torch/torch.h>
 
@@ -28,7 +35,9 @@ class OnlineLocalizer {
  public:
   // map: [N, D] float, L2-normalised (already through the model); map_bounds: [N, 2] int64
   // [start, end) of the map sequence holding each frame. Both stay on their device.
-  OnlineLocalizer(torch::Tensor map, const torch::Tensor& map_bounds, int64_t seq_len);
+  // velocities: reference frames per query frame (finite, > 0); [1.0] = the diagonal.
+  OnlineLocalizer(torch::Tensor map, const torch::Tensor& map_bounds, int64_t seq_len,
+                  const std::vector<double>& velocities = {1.0});
 
   // Adds the newest query frame ([D], L2-normalised, on the map's device) and returns the K
   // best map frames for the query sequence ending at it.
@@ -48,8 +57,14 @@ class OnlineLocalizer {
   int64_t seq_len_;
   torch::Tensor history_;               // [L, N] frame distances of the last L query frames (ring)
   int64_t seen_ = 0;                    // query frames since the last reset
-  std::vector<torch::Tensor> sources_;  // per window length w: [N] int64 map frame whose window score e takes
-  std::vector<torch::Tensor> no_fit_;   // per w: [N] bool, frames in a map sequence shorter than w
+  // One slope at one window length w: how far back the map frame of each query age lies, and
+  // the border rule for its span.
+  struct Trail {
+    std::vector<int64_t> shift;  // [w] map frames back from e for the query frame of age l
+    torch::Tensor source;        // [N] int64 map frame whose window score e takes
+    torch::Tensor no_fit;        // [N] bool, frames in a map sequence shorter than the span
+  };
+  std::vector<std::vector<Trail>> trails_;  // [w - 1][distinct slope]
   torch::Tensor scores_;
 };
 

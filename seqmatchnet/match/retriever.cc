@@ -12,17 +12,17 @@
 namespace seqmatchnet {
 
 torch::Tensor exhaustive_distances(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t seq_len,
-                                   Aggregation aggregation) {
+                                   Aggregation aggregation, const std::vector<double>& velocities) {
   SequenceMatrixOptions options;
   options.aggregation = aggregation;
-  return sequence_distance_matrix(reference.frames, query.frames, window_starts(reference.seq_bounds, seq_len),
-                                  window_starts(query.seq_bounds, seq_len), seq_len, options);
+  return velocity_distance_matrix(reference.frames, query.frames, reference.seq_bounds,
+                                  window_starts(query.seq_bounds, seq_len), seq_len, velocities, options);
 }
 
 namespace {
 
 nlohmann::json common_parameters(const RetrieverOptions& o, int64_t k) {
-  return {{"mode", choice_name(o.mode)}, {"seq_len", o.seq_len}, {"k", k}};
+  return {{"mode", choice_name(o.mode)}, {"seq_len", o.seq_len}, {"k", k}, {"velocities", o.velocities}};
 }
 
 class ExhaustiveRetriever : public Retriever {
@@ -31,7 +31,7 @@ class ExhaustiveRetriever : public Retriever {
 
   Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) override {
     k_ = std::min(k, reference.frames.size(0));
-    return retrieve_top_k(exhaustive_distances(reference, query, options_.seq_len, options_.aggregation), k_);
+    return retrieve_top_k(exhaustive_distances(reference, query, options_.seq_len, options_.aggregation, options_.velocities), k_);
   }
 
   nlohmann::json parameters_used() const override {
@@ -56,7 +56,8 @@ class ShortlistRetriever : public Retriever {
     shortlist.enabled = true;
     shortlist.k = std::max(shortlist.k, k);
     Retrieval top = shortlist_retrieve(reference.frames.to(torch::kCPU), query.frames.to(torch::kCPU),
-                                       reference.seq_bounds, query.seq_bounds, options_.seq_len, shortlist, &stats_);
+                                       reference.seq_bounds, query.seq_bounds, options_.seq_len, shortlist, &stats_,
+                                       options_.velocities);
     queries_ = query.frames.size(0);
     used_k_ = shortlist.k;
     // The exhaustive shape: k columns, at most N_ref.
@@ -98,7 +99,7 @@ class OnlineRetriever : public Retriever {
   explicit OnlineRetriever(RetrieverOptions options) : options_(std::move(options)) {}
 
   Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) override {
-    OnlineLocalizer localizer(reference.frames, reference.seq_bounds, options_.seq_len);
+    OnlineLocalizer localizer(reference.frames, reference.seq_bounds, options_.seq_len, options_.velocities);
     const int64_t m = query.frames.size(0);
     k_ = std::min(k, reference.frames.size(0));
     torch::Tensor indices = torch::empty({m, k_}, torch::kLong), distances = torch::empty({m, k_});
@@ -138,6 +139,7 @@ class OnlineRetriever : public Retriever {
 }  // namespace
 
 std::unique_ptr<Retriever> make_retriever(const RetrieverOptions& options) {
+  check_velocities(options.velocities, "eval", "velocities");
   switch (options.mode) {
     case RetrievalMode::kShortlist:
       options.shortlist.check("eval.shortlist");

@@ -20,6 +20,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
@@ -42,6 +43,9 @@ struct RetrieverOptions {
   int64_t seq_len = 5;                                      // L, frames per sequence
   Aggregation aggregation = Aggregation::kShiftedDiagonal;  // exhaustive: how Eq. 4 is summed
   ShortlistOptions shortlist;                               // shortlist: index and its parameters
+  // Reference frames per query frame tried by every mode (velocity.h): a window pair's distance
+  // is the minimum over these slopes. [1.0] = Eq. 4, the paper's diagonal.
+  std::vector<double> velocities = {1.0};
 };
 
 // Embedded frames of one traversal: what a retriever matches.
@@ -59,17 +63,20 @@ class Retriever {
   // their windows (exhaustive, shortlist) or their newest frames (online).
   virtual Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) = 0;
 
-  // What the last retrieve() used, for logs and metrics.json: {"mode", "seq_len", ...} plus the
-  // mode's own resolved parameters (aggregation; index, nlist, nprobe, candidates; latency).
+  // What the last retrieve() used, for logs and metrics.json: {"mode", "seq_len", "velocities",
+  // ...} plus the mode's own resolved parameters (aggregation; index, nlist, nprobe, candidates;
+  // latency).
   virtual nlohmann::json parameters_used() const = 0;
 };
 
-// The retriever `options.mode` names. UserError when the shortlist options are invalid.
+// The retriever `options.mode` names. UserError when the shortlist options or the velocities
+// are invalid (named eval.shortlist / eval.velocities, the keys they come from).
 std::unique_ptr<Retriever> make_retriever(const RetrieverOptions& options);
 
 // The exhaustive sequence distance matrix [N_ref, M_query] (for `match` without --top-k and for
-// figures): Eq. 4 with centred windows shifted inward at bounds, +inf where a frame has no window.
+// figures): Eq. 4 with centred windows shifted inward at bounds, +inf where a frame has no window;
+// with other velocities than [1.0], the minimum over their slopes (velocity_distance_matrix).
 torch::Tensor exhaustive_distances(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t seq_len,
-                                   Aggregation aggregation);
+                                   Aggregation aggregation, const std::vector<double>& velocities = {1.0});
 
 }  // namespace seqmatchnet

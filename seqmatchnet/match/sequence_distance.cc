@@ -50,21 +50,62 @@ torch::Tensor valid_and_clamped(const torch::Tensor& starts, torch::Tensor* clam
 
 }  // namespace
 
-torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
-                                       const torch::Tensor& reference_starts, const torch::Tensor& query_starts,
-                                       int64_t seq_len, const SequenceMatrixOptions& options) {
+torch::Tensor slope_aggregate(const torch::Tensor& frame_distances, const SlopeWindow& window, Aggregation aggregation) {
+  const auto seq_len = static_cast<int64_t>(window.offsets.size());
+  if (window.identity()) {
+    return aggregation == Aggregation::kConv2d ? conv2d_identity_aggregate(frame_distances, seq_len)
+                                               : shifted_diagonal_aggregate(frame_distances, seq_len);
+  }
+  if (aggregation == Aggregation::kConv2d) {
+    torch::Tensor kernel = torch::zeros({window.span, seq_len}, frame_distances.options());
+    for (int64_t t = 0; t < seq_len; ++t) kernel[window.offsets[static_cast<size_t>(t)]][t] = 1.0;
+    kernel.div_(static_cast<double>(seq_len));
+    return torch::conv2d(frame_distances.unsqueeze(0).unsqueeze(0), kernel.view({1, 1, window.span, seq_len}))
+        .squeeze(0)
+        .squeeze(0);
+  }
+  const int64_t n = frame_distances.size(0) - window.span + 1, m = frame_distances.size(1) - seq_len + 1;
+  torch::Tensor out = frame_distances.slice(0, 0, n).slice(1, 0, m).clone();
+  for (int64_t t = 1; t < seq_len; ++t) {
+    const int64_t o = window.offsets[static_cast<size_t>(t)];
+    out.add_(frame_distances.slice(0, o, o + n).slice(1, t, t + m));
+  }
+  return out.div_(static_cast<double>(seq_len));
+}
+
+namespace {
+
+// One slope of the matrix: its window and the reference window starts it places.
+struct Slope {
+  SlopeWindow window;
+  torch::Tensor starts;  // [N] int64, -1 where the span does not fit
+};
+
+torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& query, const std::vector<Slope>& slopes,
+                           const torch::Tensor& query_starts, int64_t seq_len, const SequenceMatrixOptions& options) {
   const torch::NoGradGuard no_grad;
   const int64_t n = reference.size(0), m = query.size(0);
   const auto device = reference.device();
-  torch::Tensor ref_starts, q_starts;
-  const torch::Tensor ref_valid = valid_and_clamped(reference_starts.to(device), &ref_starts);
+  const float inf = std::numeric_limits<float>::infinity();
+  torch::Tensor q_starts;
   const torch::Tensor q_valid = valid_and_clamped(query_starts.to(torch::kCPU), &q_starts);
+  // Per slope: the rows to gather (clamped into the slope's valid region) and, for the slopes
+  // that do not fit every frame, the frames they do fit.
+  std::vector<torch::Tensor> row_index, fits;
+  for (const Slope& s : slopes) {
+    torch::Tensor clamped;
+    const torch::Tensor valid = valid_and_clamped(s.starts.to(device), &clamped);
+    row_index.push_back(clamped.clamp_max(std::max<int64_t>(0, n - s.window.span)).unsqueeze(1));
+    fits.push_back(valid);
+  }
   torch::Tensor out = torch::empty({n, m}, reference.options());
   // Columns per block: within max_block_elements, and at most an eighth of the output (but not
   // below 256 columns, where the products would get inefficient), so that the two block-sized
-  // temporaries below add at most a quarter of the output's memory.
+  // temporaries below add at most a quarter of the output's memory (half as many columns with
+  // several slopes, which hold two more: one slope's gathered windows and the running minimum).
   const int64_t by_budget = options.max_block_elements / std::max<int64_t>(n, 1) - seq_len + 1;
-  const int64_t block = std::max<int64_t>(1, std::min(by_budget, std::max<int64_t>(256, (m + 7) / 8)));
+  int64_t block = std::max<int64_t>(1, std::min(by_budget, std::max<int64_t>(256, (m + 7) / 8)));
+  if (slopes.size() > 1) block = std::max<int64_t>(1, block / 2);
   for (int64_t j0 = 0; j0 < m; j0 += block) {
     const int64_t j1 = std::min(m, j0 + block);
     // Query frames the windows of columns [j0, j1) touch: starts are monotone within a sequence
@@ -72,21 +113,49 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
     const auto cols = q_starts.slice(0, j0, j1);
     const int64_t f0 = cols.min().item<int64_t>();
     const int64_t f1 = std::min(m, cols.max().item<int64_t>() + seq_len);
-    // At most two block-sized temporaries live at once (frames and their aggregate, then the
-    // aggregate and its gathered windows), so memory stays near the output's own size.
-    const torch::Tensor valid = [&] {
-      const torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1));
-      return options.aggregation == Aggregation::kConv2d ? conv2d_identity_aggregate(frames, seq_len)
-                                                         : shifted_diagonal_aggregate(frames, seq_len);
-    }();  // [N-L+1, F-L+1]
-    const torch::Tensor row_index = ref_starts.clamp_max(n - seq_len).unsqueeze(1);
     const torch::Tensor col_index = (cols - f0).clamp_max(f1 - f0 - seq_len).to(device).unsqueeze(0);
-    out.slice(1, j0, j1).copy_(valid.index({row_index, col_index}));
+    torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1));
+    torch::Tensor best;
+    for (size_t s = 0; s < slopes.size(); ++s) {
+      if (slopes[s].window.span > n) continue;  // longer than the whole map: fits nowhere
+      const torch::Tensor valid = slope_aggregate(frames, slopes[s].window, options.aggregation);
+      // One slope: free the frames before the gather, so at most two block-sized temporaries
+      // live at once and memory stays near the output's own size.
+      if (slopes.size() == 1) frames = torch::Tensor();
+      torch::Tensor windows = valid.index({row_index[s], col_index});
+      if (slopes.size() > 1) windows.masked_fill_(~fits[s].unsqueeze(1), inf);
+      best = best.defined() ? torch::minimum(best, windows) : windows;
+    }
+    if (best.defined()) {
+      out.slice(1, j0, j1).copy_(best);
+    } else {
+      out.slice(1, j0, j1).fill_(inf);
+    }
   }
-  const float inf = std::numeric_limits<float>::infinity();
-  out.masked_fill_(~ref_valid.unsqueeze(1), inf);
+  if (slopes.size() == 1) out.masked_fill_(~fits[0].unsqueeze(1), inf);
   out.masked_fill_(~q_valid.to(device).unsqueeze(0), inf);
   return out;
+}
+
+}  // namespace
+
+torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
+                                       const torch::Tensor& reference_starts, const torch::Tensor& query_starts,
+                                       int64_t seq_len, const SequenceMatrixOptions& options) {
+  return slope_matrix(reference, query, {{slope_window(1.0, seq_len), reference_starts}}, query_starts, seq_len,
+                      options);
+}
+
+torch::Tensor velocity_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
+                                       const torch::Tensor& reference_bounds, const torch::Tensor& query_starts,
+                                       int64_t seq_len, const std::vector<double>& velocities,
+                                       const SequenceMatrixOptions& options) {
+  std::vector<Slope> slopes;
+  for (SlopeWindow& w : slope_windows(velocities, seq_len)) {
+    torch::Tensor starts = slope_window_starts(reference_bounds, w);
+    slopes.push_back({std::move(w), std::move(starts)});
+  }
+  return slope_matrix(reference, query, slopes, query_starts, seq_len, options);
 }
 
 torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const torch::Tensor& query,

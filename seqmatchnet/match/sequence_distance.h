@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/config/choice.h"
+#include "seqmatchnet/match/velocity.h"
 
 namespace seqmatchnet {
 
@@ -55,6 +56,24 @@ struct SequenceMatrixOptions {
 torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
                                        const torch::Tensor& reference_starts, const torch::Tensor& query_starts,
                                        int64_t seq_len, const SequenceMatrixOptions& options = {});
+
+// Velocity-tolerant Eq. 4 (velocity.h): out[i, j] = min over the velocities' slopes of the mean
+// frame distance along that slope between reference frame i's centred slope window and query
+// window j; +inf where no slope fits i's sequence or j has no window. reference_bounds: [N, 2]
+// int64 (the slopes' windows are placed within them). The single-frame block is computed once
+// per block of columns and aggregated once per distinct slope, so the cost is the frame
+// distances plus one Eq. 4 aggregation, gather and minimum per slope. With velocities [1.0] this
+// is sequence_distance_matrix(..., window_starts(reference_bounds, L), ...), bit for bit.
+torch::Tensor velocity_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
+                                       const torch::Tensor& reference_bounds, const torch::Tensor& query_starts,
+                                       int64_t seq_len, const std::vector<double>& velocities,
+                                       const SequenceMatrixOptions& options = {});
+
+// One slope's aggregation on the valid region: frame_distances [N, M] -> [N-span+1, M-L+1] with
+// out[a, b] = 1/L sum_t frame_distances[a + offsets[t], b + t]; shifted slice additions or a
+// conv2d with the [span, L] slope kernel. For an identity window these are
+// shifted_diagonal_aggregate / conv2d_identity_aggregate themselves. Requires N >= span, M >= L.
+torch::Tensor slope_aggregate(const torch::Tensor& frame_distances, const SlopeWindow& window, Aggregation aggregation);
 
 // The same numbers for an arbitrary subset of query windows (e.g. the queries mined at one cache
 // refresh), without the full matrix: one product of all reference frames with the distinct query

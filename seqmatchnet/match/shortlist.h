@@ -16,12 +16,18 @@
 //  3. Each candidate is re-ranked by its exact sequence distance (L dot products), and the k
 //     nearest are kept, ties broken by the smaller reference index.
 //
+// With several velocities (velocity.h), step 2 votes once per slope (the hit r of query offset l
+// votes for the reference frame whose slope window has r at offset round(v l)), and step 3's
+// distance is the minimum over the slopes that fit: at most n_v L k candidates, n_v L dot
+// products each.
+//
 // Memory is the index (the reference descriptors, plus the graph for HNSW), one chunk of search
 // results and the [M, k] output: O(N D + M k), never an N x M matrix. With k >= N every reference
 // frame is a candidate and the result equals exhaustive top-k.
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include <torch/torch.h>
 
@@ -103,8 +109,10 @@ struct ShortlistStats {
 // (ascending). Rows with fewer than k candidates, and query frames without a window, are padded
 // with index -1 and distance +inf. Reference frames without a window are never returned.
 // Calls options.check("eval.shortlist") first; `stats`, when given, receives sizes and timings.
+// velocities: reference frames per query frame (velocity.h); [1.0] = Eq. 4.
 Retrieval shortlist_retrieve(const torch::Tensor& reference, const torch::Tensor& query,
                              const torch::Tensor& reference_bounds, const torch::Tensor& query_bounds,
-                             int64_t seq_len, const ShortlistOptions& options, ShortlistStats* stats = nullptr);
+                             int64_t seq_len, const ShortlistOptions& options, ShortlistStats* stats = nullptr,
+                             const std::vector<double>& velocities = {1.0});
 
 }  // namespace seqmatchnet

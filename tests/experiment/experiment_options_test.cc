@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -291,7 +292,26 @@ TEST(ExperimentCheckTest, EvalRejectsBadValues) {
       {"eval.recall_at", [](ExperimentOptions& o) { o.eval.recall_at = {0, 5}; }},
       {"eval.recall_at", [](ExperimentOptions& o) { o.eval.recall_at = {5, 1}; }},
       {"eval.radii", [](ExperimentOptions& o) { o.eval.radii = {1, -2}; }},
+      {"eval.velocities", [](ExperimentOptions& o) { o.eval.velocities = {}; }},
+      {"eval.velocities", [](ExperimentOptions& o) { o.eval.velocities = {1, 0}; }},
+      {"eval.velocities", [](ExperimentOptions& o) { o.eval.velocities = {-1.5}; }},
+      {"eval.velocities", [](ExperimentOptions& o) { o.eval.velocities = {std::nan("")}; }},
+      {"eval.velocities", [](ExperimentOptions& o) { o.eval.velocities = {HUGE_VAL}; }},
   });
+}
+
+// A velocity list from the file: one line naming eval.velocities for a bad value (the reader
+// already refuses .nan as a number, naming the element).
+TEST_F(ExperimentTest, VelocitiesReadFromTheFileAndRejectedByName) {
+  const std::string path = write_file("exp.yaml", "eval:\n  velocities: [1, 1.5, 2]\n");
+  EXPECT_EQ(load_experiment(path, {}).eval.velocities, (std::vector<double>{1, 1.5, 2}));
+  EXPECT_EQ(load_experiment(write_file("empty.yaml", ""), {}).eval.velocities, std::vector<double>{1.0});
+  for (const char* bad : {"[]", "[1, 0]", "[.nan]", "[-2]"}) {
+    const std::string message = load_error(write_file("bad.yaml", std::string("eval:\n  velocities: ") + bad + "\n"));
+    EXPECT_TRUE(starts_with(message, "eval.velocities")) << bad << ": " << message;
+    EXPECT_NE(message.find("expected"), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
 }
 
 TEST(ExperimentCheckTest, MessagesShowTheBadValue) {
