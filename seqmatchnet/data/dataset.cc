@@ -56,6 +56,8 @@ void DataOptions::check(const std::string& prefix) const {
     require(split->reference.empty() == split->query.empty(), key, split->reference.empty() ? "reference" : "query",
             "a range for both traversals or for neither");
   }
+  require(query_frame_drop >= 0 && query_frame_drop < 0.95, prefix, "query_frame_drop",
+          "a share of query frames in [0, 0.95) to drop, got " + std::to_string(query_frame_drop));
   const std::string r = config_key(prefix, "radius");
   require(radius.eval > 0, r, "eval", "a positive radius, got " + std::to_string(radius.eval));
   require(radius.train_positive > 0, r, "train_positive", "a positive radius, got " + std::to_string(radius.train_positive));
@@ -190,6 +192,11 @@ std::optional<SplitData> select_split(const Dataset& data, SplitName name, bool 
   out.reference = select_range(data.reference, split.reference, key + ".reference", whole_reference, reference_bounds,
                                min_frames);
   out.query = select_range(data.query, split.query, key + ".query", whole_query, query_bounds, min_frames);
+  if (options.query_frame_drop > 0) {
+    const auto seed = static_cast<uint64_t>(options.query_frame_drop_seed) * 1000003u + static_cast<uint64_t>(name);
+    out.query = out.query.drop_frames(options.query_frame_drop, seed);
+    require_windows(out.query, min_frames, key + ".query after data.query_frame_drop", query_bounds);
+  }
   return out;
 }
 

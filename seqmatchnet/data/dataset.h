@@ -117,6 +117,13 @@ struct DataOptions {
   ReleaseOptions seqnet_release;     // used when source == seqnet-release
   SplitsOptions splits;              // seqnet-release: filled from the release when loading
   RadiusOptions radius;              // seqnet-release: filled from the release when loading
+  // Drops this share of each split's query frames at random (after its ranges are selected,
+  // so split ranges keep the files' frame numbers), keeping positions: a query that drives
+  // 1 / (1 - share) times faster on average, with uneven gaps, as when frames are lost. 0 (the
+  // default) keeps every frame. The draws are a fixed function of query_frame_drop_seed and
+  // the split (train, val and test drop independently).
+  double query_frame_drop = 0;
+  int64_t query_frame_drop_seed = 1;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -127,6 +134,8 @@ struct DataOptions {
     v.section("seqnet_release", seqnet_release);
     v.section("splits", splits);
     v.section("radius", radius);
+    v("query_frame_drop", query_frame_drop);
+    v("query_frame_drop_seed", query_frame_drop_seed);
   }
   void check(const std::string& prefix) const;
 };

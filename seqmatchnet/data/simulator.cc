@@ -77,6 +77,12 @@ void SimulatorOptions::check(const std::string& prefix) const {
   require_integer(latent_dim, 2, 1024, p, "latent_dim");  // cost: N * dim * latent_dim
   require_number(frame_spacing, 0.0, 1000.0, true, p, "frame_spacing");
   require_number(speed_jitter, 0.0, 0.9, false, p, "speed_jitter");
+  if (query_speed_min != 0 || query_speed_max != 0) {
+    require_number(query_speed_min, 0.0, 4.0, true, p, "query_speed_min",
+                   "(0, 4] reference frames per query frame (or 0 with query_speed_max 0: off)");
+    require_number(query_speed_max, query_speed_min, 4.0, false, p, "query_speed_max",
+                   "[query_speed_min = " + format_number(query_speed_min) + ", 4] reference frames per query frame");
+  }
   // The query covers at least half the route.
   const double max_offset = route_length() / 2.0;
   require_number(query_offset, 0.0, max_offset, false, p, "query_offset",
@@ -117,8 +123,12 @@ SimulatedRoute simulate_route(const SimulatorOptions& options) {
   const sim::Route route(o.route_length(), route_rng);
   const std::vector<double> reference_s = sim::reference_arc_lengths(o.reference_frames, o.frame_spacing);
   sim::Rng motion_rng = sim::make_stream(o.seed, Stream::kQueryMotion);
-  const sim::QueryMotion query = sim::drive_query(o.route_length(), o.frame_spacing, o.speed_jitter, o.query_offset,
-                                                  o.lateral_offset * o.frame_spacing, motion_rng);
+  const sim::QueryMotion query =
+      o.query_speed_max > 0
+          ? sim::drive_query_at_speed(o.route_length(), o.frame_spacing, o.query_speed_min, o.query_speed_max,
+                                      o.query_offset, o.lateral_offset * o.frame_spacing, motion_rng)
+          : sim::drive_query(o.route_length(), o.frame_spacing, o.speed_jitter, o.query_offset,
+                             o.lateral_offset * o.frame_spacing, motion_rng);
 
   sim::Rng place_rng = sim::make_stream(o.seed, Stream::kPlace);
   sim::Rng alias_rng = sim::make_stream(o.seed, Stream::kAliasing);

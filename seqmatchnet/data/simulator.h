@@ -55,6 +55,13 @@ struct SimulatorOptions {
   int64_t latent_dim = 64;          // dimension of the latent appearance space (capped at dim)
   double frame_spacing = 2.0;       // metres between consecutive reference frames
   double speed_jitter = 0.25;       // query frames per metre vary smoothly within (1 +- this) of the mean
+  // A query faster or slower than the reference: when query_speed_max > 0, the query advances
+  // v reference frame spacings per frame, v varying smoothly along the route (over tens of
+  // metres) within [query_speed_min, query_speed_max], e.g. 0.7 and 1.4; its frame count then
+  // follows from the drive and speed_jitter is not used. 0 and 0 (default) = off: the query has
+  // as many frames per metre as the reference on average, within speed_jitter (today's drive).
+  double query_speed_min = 0;
+  double query_speed_max = 0;
   double query_offset = 7.0;        // query starts this far along the route, in metres
   double lateral_offset = 0.25;     // query drives up to this many frame spacings beside the path
   double appearance_length = 10.0;  // metres between appearance knots: how fast places change
@@ -84,6 +91,8 @@ struct SimulatorOptions {
     v("latent_dim", latent_dim);
     v("frame_spacing", frame_spacing);
     v("speed_jitter", speed_jitter);
+    v("query_speed_min", query_speed_min);
+    v("query_speed_max", query_speed_max);
     v("query_offset", query_offset);
     v("lateral_offset", lateral_offset);
     v("appearance_length", appearance_length);

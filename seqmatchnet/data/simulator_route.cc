@@ -106,6 +106,21 @@ QueryMotion drive_query(double route_length, double spacing, double speed_jitter
   return motion;
 }
 
+QueryMotion drive_query_at_speed(double route_length, double spacing, double speed_min, double speed_max,
+                                 double offset, double max_lateral, Rng& rng) {
+  const SmoothField speed(0.0, route_length, kSpeedKnotLength, 1, 1.0, rng);
+  const SmoothField drift(0.0, route_length, kLateralKnotLength, 1, 1.0, rng);
+  const auto velocity = [&](double s) {
+    return speed_min + (speed_max - speed_min) * 0.5 * (1.0 + std::tanh(speed.evaluate(s)));
+  };
+  QueryMotion motion;
+  for (double s = offset; s <= route_length + 1e-9; s += spacing * velocity(s)) {
+    motion.arc_length.push_back(std::min(s, route_length));
+    motion.lateral.push_back(max_lateral * std::tanh(drift.evaluate(s)));
+  }
+  return motion;
+}
+
 Matrix<double> frame_positions(const Route& route, const std::vector<double>& arc_length,
                                const std::vector<double>& lateral) {
   const int64_t n = static_cast<int64_t>(arc_length.size());

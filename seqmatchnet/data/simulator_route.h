@@ -49,6 +49,13 @@ struct QueryMotion {
 QueryMotion drive_query(double route_length, double spacing, double speed_jitter, double offset,
                         double max_lateral, Rng& rng);
 
+// A query driven at a speed that differs from the reference's: query frame k + 1 lies
+// spacing * v(s_k) metres after frame k, from `offset` to the end of the route, where v (reference
+// frames per query frame) varies smoothly (over tens of metres) within [speed_min, speed_max].
+// The frame count follows from the drive (fewer frames when faster); lateral offsets as above.
+QueryMotion drive_query_at_speed(double route_length, double spacing, double speed_min, double speed_max,
+                                 double offset, double max_lateral, Rng& rng);
+
 // [N, 2] positions of frames at the given arc lengths and lateral offsets (empty = none).
 Matrix<double> frame_positions(const Route& route, const std::vector<double>& arc_length,
                                const std::vector<double>& lateral);

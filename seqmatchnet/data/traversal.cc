@@ -1,5 +1,7 @@
 #include "seqmatchnet/data/traversal.h"
 
+#include <random>
+
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/windows.h"
 
@@ -32,6 +34,37 @@ Traversal Traversal::slice(const std::vector<std::pair<int64_t, int64_t>>& range
   out.descriptors = torch::cat(descriptor_parts);
   out.positions = torch::cat(position_parts);
   out.seq_bounds = torch::cat(bound_parts).contiguous();
+  return out;
+}
+
+Traversal Traversal::drop_frames(double fraction, uint64_t seed) const {
+  if (fraction <= 0) return *this;
+  std::mt19937_64 rng(seed);
+  const torch::Tensor bounds = seq_bounds.to(torch::kCPU, torch::kInt64).contiguous();
+  const int64_t* b = bounds.data_ptr<int64_t>();
+  std::vector<int64_t> kept, kept_bounds;
+  for (int64_t i = 0; i < size(); ++i) {
+    // 53 random bits as a uniform double in [0, 1): the same draws on every platform.
+    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    if (u >= fraction) kept.push_back(i);
+  }
+  // A kept frame's new sequence: the kept frames whose old sequence start is its own.
+  const auto n = static_cast<int64_t>(kept.size());
+  for (int64_t k = 0, first = 0; k < n; ++k) {
+    if (k > 0 && b[2 * kept[k]] != b[2 * kept[k - 1]]) first = k;
+    kept_bounds.push_back(first);
+    kept_bounds.push_back(-1);  // end, filled below
+  }
+  for (int64_t k = n - 1, end = n; k >= 0; --k) {
+    if (k < n - 1 && b[2 * kept[k]] != b[2 * kept[k + 1]]) end = k + 1;
+    kept_bounds[2 * k + 1] = end;
+  }
+  const torch::Tensor index = torch::tensor(kept, torch::kInt64);
+  Traversal out;
+  out.name = name + " (" + std::to_string(size() - n) + " of " + std::to_string(size()) + " frames dropped)";
+  out.descriptors = descriptors.index_select(0, index.to(descriptors.device()));
+  out.positions = positions.index_select(0, index.to(positions.device()));
+  out.seq_bounds = torch::tensor(kept_bounds, torch::kInt64).view({n, 2});
   return out;
 }
 

@@ -30,6 +30,12 @@ struct Traversal {
   // consecutive ranges (a window never spans the gap between them) and the traversal's own
   // bounds still hold inside each range. One range is the same as slice(begin, end).
   Traversal slice(const std::vector<std::pair<int64_t, int64_t>>& ranges) const;
+
+  // Each frame dropped with probability `fraction` (a fixed function of `seed`), the rest kept
+  // in order with their descriptors and positions: a traversal driven faster, or with frames
+  // lost, along the same ground truth. The kept frames of one sequence form one sequence.
+  // fraction 0 returns the traversal unchanged.
+  Traversal drop_frames(double fraction, uint64_t seed) const;
 };
 
 // Builds a traversal from plain matrices. `seq_bounds` may be empty (one continuous sequence).

@@ -18,6 +18,7 @@
 #include <Eigen/Dense>
 
 #include "seqmatchnet/common/error.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace {
@@ -326,6 +327,54 @@ TEST(SimulatorTest, AliasingCreatesFarApartLookAlikes) {
   const int64_t look_alikes = count_far_look_alikes(simulate_route(o).reference);
   // Copies cover ~25% of the route; their flat middle (and its sources) is several percent.
   EXPECT_GT(look_alikes, o.reference_frames / 20);
+}
+
+// ---- A query at another speed (query_speed_min/max) ---------------------------------------------
+
+// Reference frames per query frame along the query (positions in frames: the distance along the
+// route in frame spacings).
+std::vector<double> query_steps(const SimulatorOptions& o) {
+  const SimulatedRoute r = simulate_route(o);
+  std::vector<double> steps;
+  for (int64_t k = 1; k < r.query.positions.rows; ++k) steps.push_back(r.query.positions(k, 0) - r.query.positions(k - 1, 0));
+  return steps;
+}
+
+TEST(SimulatorTest, AQueryAtAFixedSpeedAdvancesThatManyReferenceFramesPerFrame) {
+  SimulatorOptions o = small_options();
+  o.positions = "frames";
+  o.query_speed_min = o.query_speed_max = 1.5;
+  const std::vector<double> steps = query_steps(o);
+  // (route - offset) / (1.5 spacing) steps: 1999 - 3.5 frames of route at 1.5 per step.
+  EXPECT_EQ(static_cast<int64_t>(steps.size()), static_cast<int64_t>((1999.0 - 3.5) / 1.5));
+  for (size_t k = 0; k + 1 < steps.size(); ++k) ASSERT_NEAR(steps[k], 1.5, 1e-9) << k;  // the last may be clipped
+}
+
+TEST(SimulatorTest, AQuerySpeedRangeVariesAlongTheRouteWithinIt) {
+  SimulatorOptions o = small_options();
+  o.positions = "frames";
+  o.query_speed_min = 0.7;
+  o.query_speed_max = 1.4;
+  const std::vector<double> steps = query_steps(o);
+  const auto [lo, hi] = std::minmax_element(steps.begin(), steps.end() - 1);
+  EXPECT_GE(*lo, 0.7 - 1e-9);
+  EXPECT_LE(*hi, 1.4 + 1e-9);
+  EXPECT_LT(*lo, 0.85);  // both ends of the range are approached somewhere on a 4 km route
+  EXPECT_GT(*hi, 1.25);
+  // Smooth: neighbouring steps differ by far less than the range.
+  for (size_t k = 1; k + 1 < steps.size(); ++k) ASSERT_LT(std::abs(steps[k] - steps[k - 1]), 0.1) << k;
+  // Off by default: the query has as many frames as the reference minus the offset, as before.
+  EXPECT_EQ(simulate_route(small_options()).query.positions.rows, 1996);
+}
+
+TEST(SimulatorTest, QuerySpeedRangeRejectsBadValuesNamingTheKey) {
+  SimulatorOptions o;
+  o.query_speed_max = 1.2;  // min 0: not a speed
+  EXPECT_TRUE(test::contains(test::error_of([&] { o.check("data.synthetic"); }), "data.synthetic.query_speed_min: expected"));
+  o.query_speed_min = 1.5;  // above max
+  EXPECT_TRUE(test::contains(test::error_of([&] { o.check("data.synthetic"); }), "data.synthetic.query_speed_max: expected"));
+  o.query_speed_max = std::nan("");
+  EXPECT_TRUE(test::contains(test::error_of([&] { o.check("data.synthetic"); }), "data.synthetic.query_speed_max: expected"));
 }
 
 // ---- Option checking ----------------------------------------------------------------------------
