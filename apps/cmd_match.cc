@@ -1,5 +1,10 @@
 // seqmatchnet match --reference R --query Q [--checkpoint FILE | --model FILE.pt] [--seq-len L]
-//                   [--top-k K [--shortlist flat|ivf|hnsw] | --online] [--aggregation shifted|conv2d] --out FILE
+//                   [--top-k K [--shortlist flat|ivf|hnsw] | --online] [--aggregation shifted|conv2d]
+//                   [--velocities 1,1.5,2] [--reference-positions FILE] [--radius R] --out FILE
+//
+// With --top-k or --online, <out>_confidence holds each query frame's match confidence
+// (eval/precision_recall.h: best distance / best distance outside --radius of the best match,
+// lower = more certain), read off the first kConfidenceRanks ranks whatever K is.
 
 #include <algorithm>
 #include <filesystem>
@@ -10,6 +15,7 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/eval/precision_recall.h"
 #include "seqmatchnet/match/retriever.h"
 #include "seqmatchnet/model/export.h"
 #include "seqmatchnet/runtime/device.h"
@@ -27,17 +33,25 @@ struct MatchArgs {
   bool online = false;
   std::string shortlist;  // "" = exhaustive matrix
   std::string aggregation = choice_name(Aggregation::kShiftedDiagonal);
+  std::vector<double> velocities = {1.0};
+  std::string reference_positions;  // "" = frame index
+  double radius = 10;               // data.radius.eval's default
   std::string out;
   std::string device = "cpu";
   int64_t threads = 0;
 };
 
-// FILE.npy -> FILE_distances.npy (also for .h5 and file.h5:/dataset).
-std::string distances_path(const std::string& out) {
+// Ranks the confidence looks for a rival place among, as eval does with its default largest
+// Recall@N: a best match's neighbours within the radius take the first ranks, so K = 1 or 3
+// would rarely reach a rival.
+constexpr int64_t kConfidenceRanks = 100;
+
+// FILE.npy -> FILE<suffix>.npy, e.g. FILE_distances.npy (also for .h5 and file.h5:/dataset).
+std::string suffixed_path(const std::string& out, const std::string& suffix) {
   const auto colon = out.find(':');
   const std::string file = colon == std::string::npos ? out : out.substr(0, colon);
   const std::filesystem::path p(file);
-  const std::string renamed = (p.parent_path() / (p.stem().string() + "_distances" + p.extension().string())).string();
+  const std::string renamed = (p.parent_path() / (p.stem().string() + suffix + p.extension().string())).string();
   return colon == std::string::npos ? renamed : renamed + out.substr(colon);
 }
 
@@ -84,6 +98,8 @@ RetrieverOptions retriever_options(const MatchArgs& a, int64_t seq_len) {
   o.mode = a.online ? RetrievalMode::kOnline : a.shortlist.empty() ? RetrievalMode::kExhaustive : RetrievalMode::kShortlist;
   o.seq_len = seq_len;
   o.aggregation = parse_choice_or_throw<Aggregation>(a.aggregation, "--aggregation");
+  check_velocities(a.velocities, "", "--velocities");
+  o.velocities = a.velocities;
   if (!a.shortlist.empty()) {
     o.shortlist.enabled = true;
     o.shortlist.index = parse_choice_or_throw<ShortlistIndex>(a.shortlist, "--shortlist");
@@ -96,7 +112,9 @@ int run_match(const MatchArgs& a) {
   if (!a.checkpoint.empty() && !a.model.empty()) throw UserError("--checkpoint and --model: give one of them, not both");
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
-  const Traversal reference = load_traversal_files("reference", {a.reference, "", a.reference_bounds});
+  if (!(a.radius > 0)) throw UserError("--radius: expected a localisation radius > 0, got " + std::to_string(a.radius));
+  const Traversal reference =
+      load_traversal_files("reference", {a.reference, a.reference_positions, a.reference_bounds});
   const Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
   require_same_dim(reference, query, a.reference, a.query);
   const EmbeddedPair embedded = embed_pair(a, reference, query, device);
@@ -106,13 +124,15 @@ int run_match(const MatchArgs& a) {
   const RetrieverOptions options = retriever_options(a, seq_len);
   spdlog::info("matching {} query against {} reference frames, L = {}", query.size(), reference.size(), seq_len);
   if (options.mode == RetrievalMode::kExhaustive && a.top_k <= 0) {
-    const torch::Tensor distances = exhaustive_distances(embedded.reference, embedded.query, seq_len, options.aggregation);
+    const torch::Tensor distances =
+        exhaustive_distances(embedded.reference, embedded.query, seq_len, options.aggregation, options.velocities);
     write_matrix(a.out, to_float_matrix(distances));
     spdlog::info("wrote the [{}, {}] sequence distance matrix to {}", distances.size(0), distances.size(1), a.out);
     return 0;
   }
   const std::unique_ptr<Retriever> retriever = make_retriever(options);
-  const Retrieval top = retriever->retrieve(embedded.reference, embedded.query, a.top_k > 0 ? a.top_k : 1);
+  const int64_t k = a.top_k > 0 ? a.top_k : 1;
+  const Retrieval ranked = retriever->retrieve(embedded.reference, embedded.query, std::max(k, kConfidenceRanks));
   const nlohmann::json used = retriever->parameters_used();
   if (options.mode == RetrievalMode::kOnline) {
     spdlog::info("online: {} query frames against {} reference frames, L = {}: latency median {:.2f} ms, 95th "
@@ -121,10 +141,16 @@ int run_match(const MatchArgs& a) {
                  used.value("latency_ms_p95", 0.0));
   }
   spdlog::info("retrieval: {}", used.dump());
-  write_matrix(a.out, to_int64_matrix(top.indices));
-  write_matrix(distances_path(a.out), to_float_matrix(top.distances));
-  spdlog::info("wrote the {} best reference frames per query frame [{}, {}] to {} and their distances to {}",
-               top.indices.size(1), top.indices.size(0), top.indices.size(1), a.out, distances_path(a.out));
+  const torch::Tensor confidence =
+      match_confidence(ranked.indices, ranked.distances, reference.positions, a.radius).to(torch::kFloat32);
+  const int64_t kept = std::min(k, ranked.indices.size(1));
+  write_matrix(a.out, to_int64_matrix(ranked.indices.slice(1, 0, kept).contiguous()));
+  write_matrix(suffixed_path(a.out, "_distances"), to_float_matrix(ranked.distances.slice(1, 0, kept).contiguous()));
+  write_matrix(suffixed_path(a.out, "_confidence"), to_float_matrix(confidence.unsqueeze(1).contiguous()));
+  spdlog::info("wrote the {} best reference frames per query frame [{}, {}] to {}, their distances to {} and the "
+               "match confidence (best / best outside radius {}, lower = more certain) to {}",
+               kept, ranked.indices.size(0), kept, a.out, suffixed_path(a.out, "_distances"), a.radius,
+               suffixed_path(a.out, "_confidence"));
   return 0;
 }
 
@@ -155,6 +181,14 @@ void add_match_command(CLI::App& root, Action* selected) {
                   "How Eq. 4 sums the aligned frame distances: shifted (default, fast) or conv2d (the paper's form); "
                   "same numbers")
       ->check(CLI::IsMember(choice_names<Aggregation>()));
+  cmd->add_option("--velocities", a->velocities,
+                  "Reference frames per query frame tried, e.g. 1,1.5,2: each window pair's distance is the minimum "
+                  "over these slopes (default 1 = Eq. 4)")
+      ->delimiter(',');
+  cmd->add_option("--reference-positions", a->reference_positions,
+                  "Optional [N_ref, 1..3] reference positions for the match confidence (default: frame index)");
+  cmd->add_option("--radius", a->radius,
+                  "Localisation radius of the match confidence, in position units (default 10)");
   cmd->add_option("--out", a->out, "Output: [N_ref, N_query] float32 .npy or file.h5:/dataset")->required();
   cmd->add_option("--device", a->device, "cpu or cuda");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);
