@@ -46,6 +46,9 @@ void add_bench_command(CLI::App& root, Action* selected) {
       ->capture_default_str();
   cmd->add_option("--online-map", o.online_map_frames, "Map frames of the online-localisation rows (0 = skip)")
       ->capture_default_str();
+  cmd->add_option("--velocities", o.velocities, "Velocities of the velocity-tolerant aggregation row")
+      ->delimiter(',')
+      ->capture_default_str();
   cmd->add_option("--repeats", o.repeats, "Timed runs per step (best reported)")->capture_default_str();
   cmd->add_flag("--shortlist", o.run_shortlist,
                 "Instead: time the shortlist (FAISS top-K + sequence re-ranking) on a simulated route of --n-ref frames");

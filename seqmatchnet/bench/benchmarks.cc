@@ -39,6 +39,7 @@ void BenchOptions::check(const std::string& p) const {
   require(epoch_frames == 0 || epoch_frames >= 100, p, "epoch-frames", "0 (skip) or >= 100 frames");
   require(repeats >= 1, p, "repeats", "at least one repeat");
   require(online_map_frames == 0 || online_map_frames >= seq_len, p, "online-map", "0 (skip) or >= seq-len frames");
+  check_velocities(velocities, p, "velocities");
   require(exhaustive_limit_mib >= 0, p, "exhaustive-limit-mib", "a size in MiB >= 0");
 }
 
@@ -162,6 +163,35 @@ void bench_sequence_aggregation(Bench& bench, const MatrixInputs& in, const torc
               }),
               2 * in.matrix_bytes, "GB/s", 2 * in.matrix_bytes / bench.byte_rate, fmt::format("L={}", o.seq_len));
   }
+}
+
+// The velocity-tolerant aggregation (match/velocity.h) of the same frame matrix: one shifted
+// aggregation, gather and running minimum per slope. Its budget is (slopes + 1) x the v = 1
+// shifted row just above (the last row of the report so far).
+void bench_velocity_aggregation(Bench& bench, const MatrixInputs& in, const torch::Tensor& frames, double unit_seconds) {
+  const BenchOptions& o = bench.o;
+  const std::vector<SlopeWindow> windows = slope_windows(o.velocities, o.seq_len);
+  std::vector<torch::Tensor> rows;
+  for (const SlopeWindow& w : windows) {
+    rows.push_back(slope_window_starts(single_sequence_bounds(o.n_ref), w).clamp_min(0).to(bench.device));
+  }
+  const torch::Tensor cols = in.qry_starts.to(bench.device);
+  torch::Tensor best;
+  const double seconds = bench.time([&] {
+    best = torch::Tensor();
+    for (size_t s = 0; s < windows.size(); ++s) {
+      const torch::Tensor g = slope_aggregate(frames, windows[s], Aggregation::kShiftedDiagonal)
+                                  .index_select(0, rows[s])
+                                  .index_select(1, cols);
+      best = best.defined() ? torch::minimum(best, g) : g;
+    }
+  });
+  const auto slopes = static_cast<double>(windows.size());
+  std::string list;
+  for (double v : o.velocities) list += (list.empty() ? "" : ",") + fmt::format("{:g}", v);
+  bench.add(fmt::format("sequence aggregation, {} velocities + borders", windows.size()), seconds,
+            (2 * slopes + 1) * in.matrix_bytes, "GB/s", (2 * slopes + 1) * in.matrix_bytes / bench.byte_rate,
+            fmt::format("v={}: {:.2f}x the v=1 shifted row (budget {:g}x)", list, seconds / unit_seconds, slopes + 1));
 }
 
 // The blocked product + aggregation, with its peak tensor memory (on the CPU) beyond the inputs.
@@ -323,6 +353,7 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
   const MatrixInputs in = random_matrix_inputs(o, device);
   torch::Tensor frames = bench_frame_distance(bench, in);
   bench_sequence_aggregation(bench, in, frames);
+  bench_velocity_aggregation(bench, in, frames, report.rows.back().seconds);
   torch::Tensor sequences = bench_sequence_distance(bench, in, report);
   frames = torch::Tensor();
   bench_top_k(bench, in, sequences);

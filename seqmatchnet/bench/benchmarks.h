@@ -24,6 +24,9 @@ struct BenchOptions {
   int64_t epoch_frames = 3000;  // frames per traversal of the simulated route of the epoch row (0 = skip)
   int64_t repeats = 3;          // timed runs per row (the best is reported)
   int64_t online_map_frames = 100000;  // map size of the online-localisation rows (0 = skip)
+  // Velocities of the velocity-tolerant aggregation row (match/velocity.h), timed against the
+  // v = 1 shifted row: its budget is (slopes + 1) x that row.
+  std::vector<double> velocities = {0.8, 1.0, 1.25, 1.5, 2.0};
 
   // --shortlist: time the shortlist at map scale instead (bench/shortlist_bench.h). Its index
   // and k come from `shortlist` (enabled is ignored); the exhaustive path runs beside it only

@@ -27,9 +27,11 @@ TEST(Bench, RunsEveryStepOnSmallSizes) {
     EXPECT_GT(r.seconds, 0) << r.name;
     EXPECT_TRUE(std::isfinite(r.seconds)) << r.name;
   }
-  ASSERT_EQ(names.size(), 10u);
+  ASSERT_EQ(names.size(), 11u);
   EXPECT_EQ(names.front(), "single-frame distance matrix");
-  EXPECT_EQ(names[7], "one training epoch (simulated route)");
+  EXPECT_EQ(names[3], "sequence aggregation, 5 velocities + borders");
+  EXPECT_NE(report.rows[3].note.find("x the v=1 shifted row (budget 6x)"), std::string::npos) << report.rows[3].note;
+  EXPECT_EQ(names[8], "one training epoch (simulated route)");
   EXPECT_EQ(names.back(), "online localisation of one query frame");
   EXPECT_GE(report.sequence_peak_over_output, 1.0);  // at least its output (tests/match checks the bound)
   const std::string text = report.format();
