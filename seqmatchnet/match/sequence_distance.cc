@@ -137,6 +137,21 @@ torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& 
   return out;
 }
 
+// out[i, k] = 1/L sum_t frames[starts[i] + offsets[t], where[k, t]]: the windows' mean frame
+// distances by L gathers (the shifted path of sequence_distance_columns), +inf where !valid.
+torch::Tensor gathered_window_means(const torch::Tensor& frames, const torch::Tensor& where, const torch::Tensor& starts,
+                                    const torch::Tensor& valid, const std::vector<int64_t>& offsets) {
+  const int64_t n = frames.size(0), k = where.size(0);
+  const auto seq_len = static_cast<int64_t>(offsets.size());
+  torch::Tensor out = torch::zeros({n, k}, frames.options());
+  for (int64_t t = 0; t < seq_len; ++t) {
+    const torch::Tensor rows = frames.index_select(0, (starts + offsets[static_cast<size_t>(t)]).clamp_max(n - 1));
+    out.add_(rows.index_select(1, where.select(1, t)));
+  }
+  out.div_(static_cast<double>(seq_len));
+  return out.masked_fill_(~valid.unsqueeze(1), std::numeric_limits<float>::infinity());
+}
+
 }  // namespace
 
 torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
@@ -180,13 +195,32 @@ torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const to
     torch::Tensor out = valid.index_select(1, ref_starts.clamp_max(n - seq_len)).t().contiguous();
     return out.masked_fill_(~ref_valid.unsqueeze(1), std::numeric_limits<float>::infinity());
   }
-  torch::Tensor out = torch::zeros({n, k}, reference.options());
-  for (int64_t t = 0; t < seq_len; ++t) {
-    const torch::Tensor rows = frames.index_select(0, (ref_starts + t).clamp_max(reference.size(0) - 1));
-    out.add_(rows.index_select(1, where.select(1, t)));
+  return gathered_window_means(frames, where, ref_starts, ref_valid, slope_window(1.0, seq_len).offsets);
+}
+
+torch::Tensor velocity_distance_columns(const torch::Tensor& reference, const torch::Tensor& query,
+                                        const torch::Tensor& reference_bounds,
+                                        const torch::Tensor& query_starts_subset, int64_t seq_len,
+                                        const std::vector<double>& velocities, Aggregation aggregation) {
+  const std::vector<SlopeWindow> slopes = slope_windows(velocities, seq_len);
+  const auto device = reference.device();
+  if (slopes.size() == 1 && slopes[0].identity()) {
+    return sequence_distance_columns(reference, query, window_starts(reference_bounds, seq_len).to(device),
+                                     query_starts_subset, seq_len, aggregation);
   }
-  out.div_(static_cast<double>(seq_len));
-  return out.masked_fill_(~ref_valid.unsqueeze(1), std::numeric_limits<float>::infinity());
+  const torch::NoGradGuard no_grad;
+  const torch::Tensor q_frames = window_frames(query_starts_subset, seq_len).to(device);
+  const auto [distinct, position] = at::_unique(q_frames.flatten(), /*sorted=*/true, /*return_inverse=*/true);
+  const torch::Tensor frames = frame_distance_matrix(reference, query.index_select(0, distinct));  // [N, U]
+  const torch::Tensor where = position.view_as(q_frames);                                       // [K, L]
+  torch::Tensor best;
+  for (const SlopeWindow& slope : slopes) {
+    torch::Tensor starts;
+    const torch::Tensor valid = valid_and_clamped(slope_window_starts(reference_bounds, slope).to(device), &starts);
+    const torch::Tensor d = gathered_window_means(frames, where, starts, valid, slope.offsets);
+    best = best.defined() ? torch::minimum(best, d) : d;
+  }
+  return best;
 }
 
 }  // namespace seqmatchnet

@@ -85,4 +85,15 @@ torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const to
                                         const torch::Tensor& query_starts_subset, int64_t seq_len,
                                         Aggregation aggregation = Aggregation::kShiftedDiagonal);
 
+// velocity_distance_matrix's numbers for a subset of query windows (mining with
+// train.velocities): per distinct slope, L gathers of the subset's frame distances along the
+// slope, then the minimum. reference_bounds: [N, 2]. With [1.0] this is
+// sequence_distance_columns(..., window_starts(reference_bounds, L), ...) itself; otherwise the
+// gathers serve both aggregations (they compute the same numbers).
+torch::Tensor velocity_distance_columns(const torch::Tensor& reference, const torch::Tensor& query,
+                                        const torch::Tensor& reference_bounds,
+                                        const torch::Tensor& query_starts_subset, int64_t seq_len,
+                                        const std::vector<double>& velocities,
+                                        Aggregation aggregation = Aggregation::kShiftedDiagonal);
+
 }  // namespace seqmatchnet

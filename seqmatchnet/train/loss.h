@@ -21,8 +21,12 @@ torch::Tensor triplet_margin_loss(const torch::Tensor& anchor, const torch::Tens
                                   TripletMetric metric, double margin);
 
 // The loss of a batch of mined triplets through `model`: every distinct frame the batch's
-// windows touch is transformed once (windows overlap), then windows are gathered.
+// windows touch is transformed once (windows overlap), then windows are gathered. With
+// `velocities` other than [1.0] (train.velocities) and the seqmatch metric, each reference
+// window is taken along every slope (match/velocity.h) and its distance to the anchor is the
+// minimum over the slopes (differentiable: the gradient flows through the nearest slope).
 torch::Tensor batch_loss(SeqMatchTransform model, const TrainingSet& set, const std::vector<Triplet>& batch,
-                         TripletMetric metric, double margin, const torch::Device& device);
+                         TripletMetric metric, double margin, const torch::Device& device,
+                         const std::vector<double>& velocities = {1.0});
 
 }  // namespace seqmatchnet

@@ -20,6 +20,10 @@ torch::Tensor NegativeMiner::mining_distances(const std::vector<int64_t>& chunk,
   const torch::Tensor centres = torch::tensor(frames, torch::kInt64);
   if (options_.mining == TripletMetric::kSeqMatch) {
     const torch::Tensor starts = set_.query_starts.index_select(0, centres);
+    if (options_.velocities != std::vector<double>{1.0}) {
+      return velocity_distance_columns(reference, query, set_.reference->seq_bounds, starts, set_.seq_len,
+                                       options_.velocities, aggregation_);
+    }
     return sequence_distance_columns(reference, query, set_.reference_starts, starts, set_.seq_len, aggregation_);
   }
   const torch::NoGradGuard no_grad;

@@ -1,5 +1,7 @@
 #include "seqmatchnet/train/train_options.h"
 
+#include "seqmatchnet/match/velocity.h"
+
 #include <cmath>
 
 namespace seqmatchnet {
@@ -11,6 +13,7 @@ std::string str(int64_t v) { return std::to_string(v); }
 
 void TrainOptions::check(const std::string& p) const {
   require(seq_len >= 1, p, "seq_len", "a sequence length >= 1, got " + str(seq_len));
+  check_velocities(velocities, p, "velocities");
   require(margin > 0, p, "margin", "a positive number, got " + str(margin));
   require(epochs >= 1, p, "epochs", "an integer >= 1, got " + str(epochs));
   require(batch_size >= 1, p, "batch_size", "an integer >= 1, got " + str(batch_size));

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
@@ -42,6 +43,10 @@ struct TrainOptions {
   int64_t lr_step = 5;               // the rate is multiplied by lr_gamma every lr_step epochs
   double lr_gamma = 0.5;
   int64_t patience = 0;              // stop after this many epochs without a better val R@5; 0 = never
+  // Reference frames per query frame of the sequence distances that mine negatives and enter
+  // the loss (seqmatch metric only): the minimum over these slopes, as eval.velocities
+  // (match/velocity.h). [1.0] = Eq. 4, the paper's training.
+  std::vector<double> velocities = {1.0};
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -62,6 +67,7 @@ struct TrainOptions {
     v("lr_step", lr_step);
     v("lr_gamma", lr_gamma);
     v("patience", patience);
+    v("velocities", velocities);
   }
   void check(const std::string& prefix) const;
 

@@ -323,7 +323,7 @@ class TrainingRun {
   // One optimiser step on `batch`; returns its loss.
   double step(const std::vector<Triplet>& batch) {
     optimizer_->zero_grad();
-    const torch::Tensor loss = batch_loss(model_, set_, batch, o_.loss, o_.hinge_margin(), in_.device);
+    const torch::Tensor loss = batch_loss(model_, set_, batch, o_.loss, o_.hinge_margin(), in_.device, o_.velocities);
     loss.backward();
     optimizer_->step();
     return loss.item<double>();

@@ -282,6 +282,8 @@ TEST(ExperimentCheckTest, TrainRejectsBadValues) {
       {"train.lr_step", [](ExperimentOptions& o) { o.train.lr_step = 0; }},
       {"train.lr_gamma", [](ExperimentOptions& o) { o.train.lr_gamma = 1.5; }},
       {"train.patience", [](ExperimentOptions& o) { o.train.patience = -1; }},
+      {"train.velocities", [](ExperimentOptions& o) { o.train.velocities = {0.5, -1}; }},
+      {"train.velocities", [](ExperimentOptions& o) { o.train.velocities = {}; }},
   });
 }
 

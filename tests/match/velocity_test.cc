@@ -138,6 +138,23 @@ TEST(VelocityDistanceMatrix, UnitVelocityIsTodaysEq4BitForBit) {
   }
 }
 
+TEST(VelocityDistanceColumns, AreTheVelocityMatrixsColumnsInBothAggregations) {
+  const torch::Tensor ref = unit_rows(50, 6, 11), qry = unit_rows(30, 6, 12);
+  const torch::Tensor ref_bounds = bounds_of({22, 6, 22}), q_starts = window_starts(bounds_of({30}), L);
+  const std::vector<double> velocities = {0.8, 1.0, 1.5, 2.0};
+  const torch::Tensor full = velocity_distance_matrix(ref, qry, ref_bounds, q_starts, L, velocities);
+  const torch::Tensor subset = torch::tensor(std::vector<int64_t>{3, 0, 17, 25});
+  for (Aggregation aggregation : {Aggregation::kShiftedDiagonal, Aggregation::kConv2d}) {
+    const torch::Tensor columns = velocity_distance_columns(ref, qry, ref_bounds, q_starts.index_select(0, subset), L,
+                                                            velocities, aggregation);
+    EXPECT_TRUE(torch::allclose(columns, full.index_select(1, subset), 1e-5, 1e-6));
+  }
+  // [1.0]: sequence_distance_columns itself.
+  EXPECT_TRUE(torch::equal(
+      velocity_distance_columns(ref, qry, ref_bounds, q_starts.index_select(0, subset), L, {1.0}),
+      sequence_distance_columns(ref, qry, window_starts(ref_bounds, L), q_starts.index_select(0, subset), L)));
+}
+
 struct Case {
   EmbeddedTraversal reference{unit_rows(60, 12, 5), bounds_of({25, 3, 32})};
   EmbeddedTraversal query{unit_rows(40, 12, 6), bounds_of({18, 22})};

@@ -4,6 +4,11 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
 #include "seqmatchnet/data/traversal.h"
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/loss.h"
@@ -67,6 +72,50 @@ TEST(TripletLoss, GradientMatchesFiniteDifferences) {
       }
     }
   }
+}
+
+// train.velocities: the anchor's distance to each reference window is the minimum over the
+// slopes of Eq. 3 along that slope (frames s + round(v t) from s = clamp(i - round(v L/2))),
+// computed here window by window; [1.0] is the default loss exactly.
+TEST(TripletLoss, WithVelocitiesIsTheHingeOfTheMinimumOverSlopes) {
+  const Traversal ref = line_traversal(30, 6, 1), qry = line_traversal(30, 6, 2);
+  const int64_t L = 3;
+  const TrainingSet set = make_training_set(ref, qry, L, /*positive=*/1.0, /*negative=*/5.0);
+  const std::vector<Triplet> batch = {{10, 11, {20, 25, 1}}, {15, 14, {2, 28}}};
+  torch::manual_seed(3);
+  SeqMatchTransform model(6, 4);
+  model->to(torch::kFloat64);
+  const double margin = 0.3;
+  EXPECT_TRUE(torch::equal(batch_loss(model, set, batch, TripletMetric::kSeqMatch, margin, torch::kCPU, {1.0}),
+                           batch_loss(model, set, batch, TripletMetric::kSeqMatch, margin, torch::kCPU)));
+  const std::vector<double> velocities = {1.0, 2.0, 0.5};
+  const torch::NoGradGuard no_grad;
+  const auto window = [&](const Traversal& t, int64_t centre, double v) -> std::optional<torch::Tensor> {
+    const int64_t span = std::llround(v * (L - 1)) + 1;
+    if (span > t.size()) return std::nullopt;
+    const int64_t s = std::clamp<int64_t>(centre - std::llround(v * (L / 2)), 0, t.size() - span);
+    std::vector<int64_t> frames;
+    for (int64_t k = 0; k < L; ++k) frames.push_back(s + std::llround(v * k));
+    return model->forward(t.descriptors.index_select(0, torch::tensor(frames)));
+  };
+  const auto distance = [&](int64_t query, int64_t reference) {
+    const torch::Tensor a = *window(qry, query, 1.0);
+    double best = std::numeric_limits<double>::infinity();
+    for (double v : velocities) {
+      if (const auto r = window(ref, reference, v)) best = std::min(best, (a - *r).norm(2, -1).mean().item<double>());
+    }
+    return best;
+  };
+  double sum = 0;
+  int64_t pairs = 0;
+  for (const Triplet& t : batch) {
+    for (int64_t n : t.negatives) {
+      sum += std::max(distance(t.query, t.positive) - distance(t.query, n) + margin, 0.0);
+      ++pairs;
+    }
+  }
+  EXPECT_NEAR(batch_loss(model, set, batch, TripletMetric::kSeqMatch, margin, torch::kCPU, velocities).item<double>(),
+              sum / static_cast<double>(pairs), 1e-9);
 }
 
 }  // namespace
