@@ -132,9 +132,11 @@ std::string slug(const std::string& name) {
   return out.empty() ? "x" : out;
 }
 
-// One field list for both directions of a cell file.
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(CellResult, row, column, done, reason, test_data, train_data, stand_in, recall,
-                                   radius, num_queries, train_seconds, eval_seconds)
+// One field list for both directions of a cell file; fields a cell file lacks (one written by
+// an earlier version) keep their defaults, so finished cells are not recomputed.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CellResult, row, column, done, reason, test_data, train_data,
+                                                stand_in, recall, radius, num_queries, pr_auc, recall_at_100p,
+                                                train_seconds, eval_seconds)
 
 nlohmann::json CellResult::to_json() const { return *this; }
 
@@ -275,6 +277,10 @@ void evaluate_cell(const Suite& suite, const SuiteCell& cell, const ReproduceOpt
   result.recall = r.recall;
   result.radius = r.radius;
   result.num_queries = r.num_queries;
+  if (r.precision_recall) {
+    result.pr_auc = r.precision_recall->auc;
+    result.recall_at_100p = r.precision_recall->recall_at_100p;
+  }
   result.eval_seconds = seconds_since(start);
 }
 

@@ -47,6 +47,10 @@ struct CellResult {
   std::vector<double> recall;      // Recall@1..100 at the test dataset's radius
   double radius = 0;
   int64_t num_queries = 0;
+  // Precision-recall of accepting each best match by its confidence (eval/precision_recall.h);
+  // -1 in cell files written before they were recorded (the table shows "-").
+  double pr_auc = -1;
+  double recall_at_100p = -1;
   double train_seconds = 0, eval_seconds = 0;
 
   double at(int64_t n) const { return recall.at(static_cast<size_t>(n - 1)); }

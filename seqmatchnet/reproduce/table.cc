@@ -31,7 +31,10 @@ std::string triple(double a, double b, double c, bool sign) {
 
 std::string cell_text(const CellResult* cell, const PublishedRecall* paper) {
   std::string ours = "not run";
-  if (cell && cell->done) ours = triple(cell->at(1), cell->at(5), cell->at(20), false);
+  if (cell && cell->done) {
+    ours = triple(cell->at(1), cell->at(5), cell->at(20), false) +
+           (cell->pr_auc >= 0 ? fmt::format(" (PR-AUC {:.2f})", cell->pr_auc) : std::string(" (PR-AUC -)"));
+  }
   else if (cell && !cell->reason.empty()) ours = "n/a";
   std::string text = "ours " + ours;
   if (paper) {
@@ -48,7 +51,8 @@ std::string format_table_markdown(const Suite& suite, const ReproduceReport& rep
   std::ostringstream s;
   const std::string tag = synthetic ? " (simulated stand-in)" : "";
   s << "# " << suite.title << (synthetic ? " — simulated stand-in, not the paper's data" : "") << "\n\n";
-  s << "Recall@1/5/20 per cell: ours, the published value, and ours minus published.\n\n";
+  s << "Recall@1/5/20 per cell: ours (with the area under our precision-recall curve of accepting each best "
+       "match by its confidence; the paper reports none), the published value, and ours minus published.\n\n";
   s << "| Method |";
   for (const auto& c : suite.columns) s << " " << c.name << " |";
   s << "\n|---|";
@@ -93,7 +97,7 @@ std::string format_table_markdown(const Suite& suite, const ReproduceReport& rep
 std::string format_table_csv(const Suite& suite, const ReproduceReport& report) {
   std::ostringstream s;
   s << "row,column,status,data,stand_in,radius,queries,ours_r1,ours_r5,ours_r20,paper_r1,paper_r5,paper_r20,"
-       "diff_r1,diff_r5,diff_r20,train_seconds,eval_seconds\n";
+       "diff_r1,diff_r5,diff_r20,train_seconds,eval_seconds,pr_auc,recall_at_100p\n";
   const auto quoted = [](const std::string& t) {
     std::string q = "\"";
     for (char c : t) q += c == '"' ? std::string("\"\"") : std::string(1, c);
@@ -111,7 +115,9 @@ std::string format_table_csv(const Suite& suite, const ReproduceReport& report) 
       for (int i = 0; i < 3; ++i) s << "," << (paper ? fmt::format("{:.2f}", (*paper)[i]) : "");
       for (int i = 0; i < 3; ++i) s << "," << (done && paper ? fmt::format("{:+.4f}", cell->at(kTableN[i]) - (*paper)[i]) : "");
       s << "," << (cell ? fmt::format("{:.1f}", cell->train_seconds) : "") << ","
-        << (cell ? fmt::format("{:.1f}", cell->eval_seconds) : "") << "\n";
+        << (cell ? fmt::format("{:.1f}", cell->eval_seconds) : "") << ","
+        << (done && cell->pr_auc >= 0 ? fmt::format("{:.4f}", cell->pr_auc) : "") << ","
+        << (done && cell->recall_at_100p >= 0 ? fmt::format("{:.4f}", cell->recall_at_100p) : "") << "\n";
     }
   }
   return s.str();

@@ -10,11 +10,12 @@
 namespace seqmatchnet {
 
 // Markdown: the title (with "simulated stand-in" when the data was), one line per row, each
-// cell "ours 0.80/0.91/0.97 | paper 0.76/0.89/0.97 | diff +0.04/+0.02/+0.00", then the data
+// cell "ours 0.80/0.91/0.97 (PR-AUC 0.85) | paper 0.76/0.89/0.97 | diff +0.04/+0.02/+0.00", then the data
 // each column used, the rows not implemented and why, and the time taken.
 std::string format_table_markdown(const Suite& suite, const ReproduceReport& report, bool synthetic);
 
-// CSV, one line per cell: row,column,status,data,ours_r1,ours_r5,ours_r20,paper_r1,...,diff_r20,...
+// CSV, one line per cell: row,column,status,data,ours_r1,ours_r5,ours_r20,paper_r1,...,diff_r20,...,
+// pr_auc,recall_at_100p
 std::string format_table_csv(const Suite& suite, const ReproduceReport& report);
 
 // table.md, table.csv and figures/recall_at_n_<column>.png (one curve per row) in `out`.

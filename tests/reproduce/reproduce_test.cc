@@ -138,8 +138,12 @@ TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
   EXPECT_TRUE(contains(table, "simulated stand-in, not the paper's data"));
   EXPECT_TRUE(contains(table, "| Raw (simulated stand-in) |"));
   EXPECT_TRUE(contains(table, "paper 0.50/0.60/0.70"));
-  EXPECT_TRUE(contains(table, fmt::format("ours {:.2f}/{:.2f}/{:.2f}", first.cells[0].at(1), first.cells[0].at(5),
-                                          first.cells[0].at(20))));
+  EXPECT_TRUE(contains(table, fmt::format("ours {:.2f}/{:.2f}/{:.2f} (PR-AUC {:.2f})", first.cells[0].at(1),
+                                          first.cells[0].at(5), first.cells[0].at(20), first.cells[0].pr_auc)));
+  for (const CellResult& c : first.cells) {  // every evaluated cell records its precision-recall
+    EXPECT_GT(c.pr_auc, 0) << c.row << " / " << c.column;
+    EXPECT_LE(c.pr_auc, 1) << c.row << " / " << c.column;
+  }
   EXPECT_TRUE(contains(table, "SeqNet: outside this tool"));
   std::ifstream csv(dir() / "out" / "table.csv");
   int lines = 0;
@@ -152,6 +156,7 @@ TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
   const ReproduceReport second = run_suite(suite, o);
   EXPECT_EQ(second.cells_run, 0);
   for (size_t i = 0; i < 4; ++i) EXPECT_EQ(second.cells[i].recall, first.cells[i].recall);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(second.cells[i].pr_auc, first.cells[i].pr_auc);
   // A lost cell file (interrupted before its evaluation) is recomputed alone, training reused.
   fs::remove(dir() / "out" / "cells" / "trained-on-the-other__b.json");
   const ReproduceReport third = run_suite(suite, o);
