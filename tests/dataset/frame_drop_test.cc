@@ -9,25 +9,16 @@
 
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/traversal.h"
+#include "tests/support/tensor_helpers.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace frame_drop_test {
 
+using test::column;
 using test::contains;
 using test::error_of;
-
-Traversal numbered(int64_t n, const Matrix<int64_t>& bounds = {}) {
-  Matrix<float> d(n, 2, 1.0f);
-  Matrix<double> p(n, 1);
-  for (int64_t i = 0; i < n; ++i) p(i, 0) = static_cast<double>(i);
-  return make_traversal("t", d, p, bounds);
-}
-
-std::vector<int64_t> column(const torch::Tensor& t, int64_t c) {
-  const torch::Tensor col = t.select(1, c).to(torch::kInt64).contiguous();
-  return std::vector<int64_t>(col.data_ptr<int64_t>(), col.data_ptr<int64_t>() + col.numel());
-}
+using test::numbered;
 
 TEST(FrameDrop, DropsAboutTheShareKeepingPositionsInOrderAndIsAFunctionOfTheSeed) {
   const Traversal t = numbered(2000);

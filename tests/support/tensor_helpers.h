@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "seqmatchnet/common/matrix.h"
+#include "seqmatchnet/data/traversal.h"
 #include "seqmatchnet/model/transform.h"
 
 namespace seqmatchnet {
@@ -26,6 +28,21 @@ inline torch::Tensor bounds_of(const std::vector<int64_t>& lengths) {
     begin += len;
   }
   return torch::tensor(flat, torch::kInt64).view({begin, 2});
+}
+
+// A traversal of n frames at positions 0..n-1 with 2-D descriptors and the given bounds (empty:
+// one sequence): frame numbers stay visible through slicing and dropping.
+inline Traversal numbered(int64_t n, const Matrix<int64_t>& bounds = {}) {
+  Matrix<float> d(n, 2, 1.0f);
+  Matrix<double> p(n, 1);
+  for (int64_t i = 0; i < n; ++i) p(i, 0) = static_cast<double>(i);
+  return make_traversal("t", d, p, bounds);
+}
+
+// Column c of a 2-D tensor as int64 values.
+inline std::vector<int64_t> column(const torch::Tensor& t, int64_t c) {
+  const torch::Tensor col = t.select(1, c).to(torch::kInt64).contiguous();
+  return std::vector<int64_t>(col.data_ptr<int64_t>(), col.data_ptr<int64_t>() + col.numel());
 }
 
 }  // namespace test
