@@ -28,12 +28,18 @@ struct EvalOptions {
   ShortlistOptions shortlist;
   // Section eval.hierarchical: HVPR, a sequence-descriptor shortlist re-ranked by this model.
   HierarchicalOptions hierarchical;
+  // Reference frames per query frame tried when matching (match/velocity.h): a window pair's
+  // distance is the minimum over these slopes of the mean frame distance along each. [1.0] is
+  // the paper's Eq. 4 (the L x L identity kernel); e.g. [0.8, 1, 1.25, 1.5, 2] tolerates a query
+  // that drives up to twice as fast as the reference, or drops frames.
+  std::vector<double> velocities = {1.0};
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
     v("seq_len", seq_len);
     v("recall_at", recall_at);
     v("radii", radii);
+    v("velocities", velocities);
     v.section("shortlist", shortlist);
     v.section("hierarchical", hierarchical);
   }

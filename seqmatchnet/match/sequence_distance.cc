@@ -51,20 +51,49 @@ torch::Tensor valid_and_clamped(const torch::Tensor& starts, torch::Tensor* clam
   return valid;
 }
 
+}  // namespace
+
+torch::Tensor slope_aggregate(const torch::Tensor& frame_distances, const SlopeWindow& window, Aggregation aggregation) {
+  const auto seq_len = static_cast<int64_t>(window.offsets.size());
+  if (window.identity()) {
+    return aggregation == Aggregation::kConv2d ? conv2d_identity_aggregate(frame_distances, seq_len)
+                                               : shifted_diagonal_aggregate(frame_distances, seq_len);
+  }
+  if (aggregation == Aggregation::kConv2d) {
+    torch::Tensor kernel = torch::zeros({window.span, seq_len}, frame_distances.options());
+    for (int64_t t = 0; t < seq_len; ++t) kernel[window.offsets[static_cast<size_t>(t)]][t] = 1.0;
+    kernel.div_(static_cast<double>(seq_len));
+    return torch::conv2d(frame_distances.unsqueeze(0).unsqueeze(0), kernel.view({1, 1, window.span, seq_len}))
+        .squeeze(0)
+        .squeeze(0);
+  }
+  const int64_t n = frame_distances.size(0) - window.span + 1, m = frame_distances.size(1) - seq_len + 1;
+  torch::Tensor out = frame_distances.slice(0, 0, n).slice(1, 0, m).clone();
+  for (int64_t t = 1; t < seq_len; ++t) {
+    const int64_t o = window.offsets[static_cast<size_t>(t)];
+    out.add_(frame_distances.slice(0, o, o + n).slice(1, t, t + m));
+  }
+  return out.div_(static_cast<double>(seq_len));
+}
+
+namespace {
+
 std::vector<int64_t> to_vector(const torch::Tensor& t) {
   const torch::Tensor c = t.to(torch::kCPU, torch::kInt64).contiguous();
   return std::vector<int64_t>(c.data_ptr<int64_t>(), c.data_ptr<int64_t>() + c.numel());
 }
 
-// shifted_diagonal_aggregate, the gather of each row's and column's window and the +inf of
+// slope_aggregate of one slope, the gather of each row's and column's window and the +inf of
 // frames without a window, in one pass over a block of frame distances, written straight into
 // `out` (a [N, width] view with unit column stride): the tensor-op form of the same thing makes
 // about a dozen passes over the block and two more block-sized temporaries.
-// out[i, k] = 1/L sum_t frames[row_start[i] + t, col_start[k] + t]; +inf where a start is -1.
-// Sums in the order of shifted_diagonal_aggregate (t = 0, 1, ..., then / L), so the numbers
-// are bitwise the same.
+// out[i, k] = 1/L sum_t frames[row_start[i] + offsets[t], col_start[k] + t]; +inf where a start
+// is -1. Sums in the order of slope_aggregate (t = 0, 1, ..., then / L), so the numbers are
+// bitwise the same.
 void aggregate_windows_into(const torch::Tensor& frames, const std::vector<int64_t>& row_start,
-                            const std::vector<int64_t>& col_start, int64_t seq_len, torch::Tensor& out) {
+                            const std::vector<int64_t>& col_start, const std::vector<int64_t>& offsets,
+                            torch::Tensor& out) {
+  const auto seq_len = static_cast<int64_t>(offsets.size());
   const float* d = frames.data_ptr<float>();
   const int64_t frame_cols = frames.size(1), window_cols = frame_cols - seq_len + 1;
   const int64_t width = out.size(1), out_stride = out.stride(0);
@@ -82,7 +111,7 @@ void aggregate_windows_into(const torch::Tensor& frames, const std::vector<int64
       const float* first = d + row_start[i] * frame_cols;
       std::copy(first, first + window_cols, sums.begin());
       for (int64_t t = 1; t < seq_len; ++t) {
-        const float* shifted = first + t * frame_cols + t;
+        const float* shifted = first + offsets[static_cast<size_t>(t)] * frame_cols + t;
         for (int64_t b = 0; b < window_cols; ++b) sums[b] += shifted[b];
       }
       for (int64_t b = 0; b < window_cols; ++b) sums[b] /= length;
@@ -91,32 +120,46 @@ void aggregate_windows_into(const torch::Tensor& frames, const std::vector<int64
   });
 }
 
-}  // namespace
+// One slope of the matrix: its window and the reference window starts it places.
+struct Slope {
+  SlopeWindow window;
+  torch::Tensor starts;  // [N] int64, -1 where the span does not fit
+};
 
-torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
-                                       const torch::Tensor& reference_starts, const torch::Tensor& query_starts,
-                                       int64_t seq_len, const SequenceMatrixOptions& options) {
+torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& query, const std::vector<Slope>& slopes,
+                           const torch::Tensor& query_starts, int64_t seq_len, const SequenceMatrixOptions& options) {
   const torch::NoGradGuard no_grad;
   const int64_t n = reference.size(0), m = query.size(0);
   const auto device = reference.device();
-  torch::Tensor ref_starts, q_starts;
-  const torch::Tensor ref_valid = valid_and_clamped(reference_starts.to(device), &ref_starts);
+  const float inf = std::numeric_limits<float>::infinity();
+  torch::Tensor q_starts;
   const torch::Tensor q_valid = valid_and_clamped(query_starts.to(torch::kCPU), &q_starts);
+  // Per slope: the rows to gather (clamped into the slope's valid region) and, for the slopes
+  // that do not fit every frame, the frames they do fit.
+  std::vector<torch::Tensor> row_index, fits;
+  for (const Slope& s : slopes) {
+    torch::Tensor clamped;
+    const torch::Tensor valid = valid_and_clamped(s.starts.to(device), &clamped);
+    row_index.push_back(clamped.clamp_max(std::max<int64_t>(0, n - s.window.span)).unsqueeze(1));
+    fits.push_back(valid);
+  }
   torch::Tensor out = torch::empty({n, m}, reference.options());
-  // On the CPU the aggregation is one pass per block (aggregate_windows_into).
-  const bool fused = options.aggregation == Aggregation::kShiftedDiagonal && device.is_cpu() &&
-                     reference.scalar_type() == torch::kFloat32 && n >= seq_len && m >= seq_len;
+  // One slope on the CPU (the paper's v = 1 above all): one pass per block (aggregate_windows_into).
+  const bool fused = slopes.size() == 1 && options.aggregation == Aggregation::kShiftedDiagonal && device.is_cpu() &&
+                     reference.scalar_type() == torch::kFloat32 && n >= slopes[0].window.span && m >= seq_len;
   std::vector<int64_t> row_start, col_start;
   if (fused) {
-    row_start = to_vector(reference_starts);
-    for (int64_t& s : row_start) s = s < 0 ? -1 : std::min(s, n - seq_len);
+    row_start = to_vector(slopes[0].starts);
+    for (int64_t& s : row_start) s = s < 0 ? -1 : std::min(s, n - slopes[0].window.span);
     col_start = to_vector(query_starts);
   }
   // Columns per block: within max_block_elements, and at most an eighth of the output (but not
   // below 256 columns, where the products would get inefficient), so that the two block-sized
-  // temporaries below add at most a quarter of the output's memory.
+  // temporaries below add at most a quarter of the output's memory (half as many columns with
+  // several slopes, which hold two more: one slope's gathered windows and the running minimum).
   const int64_t by_budget = options.max_block_elements / std::max<int64_t>(n, 1) - seq_len + 1;
-  const int64_t block = std::max<int64_t>(1, std::min(by_budget, std::max<int64_t>(256, (m + 7) / 8)));
+  int64_t block = std::max<int64_t>(1, std::min(by_budget, std::max<int64_t>(256, (m + 7) / 8)));
+  if (slopes.size() > 1) block = std::max<int64_t>(1, block / 2);
   for (int64_t j0 = 0; j0 < m; j0 += block) {
     const int64_t j1 = std::min(m, j0 + block);
     // Query frames the windows of columns [j0, j1) touch: starts are monotone within a sequence
@@ -128,26 +171,69 @@ torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const tor
       const torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1)).contiguous();
       std::vector<int64_t> block_start(col_start.begin() + j0, col_start.begin() + j1);
       for (int64_t& s : block_start) s = s < 0 ? -1 : std::min(s - f0, f1 - f0 - seq_len);
-      torch::Tensor block = out.slice(1, j0, j1);
-      aggregate_windows_into(frames, row_start, block_start, seq_len, block);
+      torch::Tensor block_out = out.slice(1, j0, j1);
+      aggregate_windows_into(frames, row_start, block_start, slopes[0].window.offsets, block_out);
       continue;
     }
-    // At most two block-sized temporaries live at once (frames and their aggregate, then the
-    // aggregate and its gathered windows), so memory stays near the output's own size.
-    const torch::Tensor valid = [&] {
-      const torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1));
-      return options.aggregation == Aggregation::kConv2d ? conv2d_identity_aggregate(frames, seq_len)
-                                                         : shifted_diagonal_aggregate(frames, seq_len);
-    }();  // [N-L+1, F-L+1]
-    const torch::Tensor row_index = ref_starts.clamp_max(n - seq_len).unsqueeze(1);
     const torch::Tensor col_index = (cols - f0).clamp_max(f1 - f0 - seq_len).to(device).unsqueeze(0);
-    out.slice(1, j0, j1).copy_(valid.index({row_index, col_index}));
+    torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1));
+    torch::Tensor best;
+    for (size_t s = 0; s < slopes.size(); ++s) {
+      if (slopes[s].window.span > n) continue;  // longer than the whole map: fits nowhere
+      const torch::Tensor valid = slope_aggregate(frames, slopes[s].window, options.aggregation);
+      // One slope: free the frames before the gather, so at most two block-sized temporaries
+      // live at once and memory stays near the output's own size.
+      if (slopes.size() == 1) frames = torch::Tensor();
+      torch::Tensor windows = valid.index({row_index[s], col_index});
+      if (slopes.size() > 1) windows.masked_fill_(~fits[s].unsqueeze(1), inf);
+      best = best.defined() ? torch::minimum(best, windows) : windows;
+    }
+    if (best.defined()) {
+      out.slice(1, j0, j1).copy_(best);
+    } else {
+      out.slice(1, j0, j1).fill_(inf);
+    }
   }
   if (fused) return out;  // +inf is written with the values
-  const float inf = std::numeric_limits<float>::infinity();
-  out.masked_fill_(~ref_valid.unsqueeze(1), inf);
+  if (slopes.size() == 1) out.masked_fill_(~fits[0].unsqueeze(1), inf);
   out.masked_fill_(~q_valid.to(device).unsqueeze(0), inf);
   return out;
+}
+
+// out[i, k] = 1/L sum_t frames[starts[i] + offsets[t], where[k, t]]: the windows' mean frame
+// distances by L gathers (the shifted path of sequence_distance_columns), +inf where !valid.
+torch::Tensor gathered_window_means(const torch::Tensor& frames, const torch::Tensor& where, const torch::Tensor& starts,
+                                    const torch::Tensor& valid, const std::vector<int64_t>& offsets) {
+  const int64_t n = frames.size(0), k = where.size(0);
+  const auto seq_len = static_cast<int64_t>(offsets.size());
+  torch::Tensor out = torch::zeros({n, k}, frames.options());
+  for (int64_t t = 0; t < seq_len; ++t) {
+    const torch::Tensor rows = frames.index_select(0, (starts + offsets[static_cast<size_t>(t)]).clamp_max(n - 1));
+    out.add_(rows.index_select(1, where.select(1, t)));
+  }
+  out.div_(static_cast<double>(seq_len));
+  return out.masked_fill_(~valid.unsqueeze(1), std::numeric_limits<float>::infinity());
+}
+
+}  // namespace
+
+torch::Tensor sequence_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
+                                       const torch::Tensor& reference_starts, const torch::Tensor& query_starts,
+                                       int64_t seq_len, const SequenceMatrixOptions& options) {
+  return slope_matrix(reference, query, {{slope_window(1.0, seq_len), reference_starts}}, query_starts, seq_len,
+                      options);
+}
+
+torch::Tensor velocity_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query,
+                                       const torch::Tensor& reference_bounds, const torch::Tensor& query_starts,
+                                       int64_t seq_len, const std::vector<double>& velocities,
+                                       const SequenceMatrixOptions& options) {
+  std::vector<Slope> slopes;
+  for (SlopeWindow& w : slope_windows(velocities, seq_len)) {
+    torch::Tensor starts = slope_window_starts(reference_bounds, w);
+    slopes.push_back({std::move(w), std::move(starts)});
+  }
+  return slope_matrix(reference, query, slopes, query_starts, seq_len, options);
 }
 
 torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const torch::Tensor& query,
@@ -172,13 +258,32 @@ torch::Tensor sequence_distance_columns(const torch::Tensor& reference, const to
     torch::Tensor out = valid.index_select(1, ref_starts.clamp_max(n - seq_len)).t().contiguous();
     return out.masked_fill_(~ref_valid.unsqueeze(1), std::numeric_limits<float>::infinity());
   }
-  torch::Tensor out = torch::zeros({n, k}, reference.options());
-  for (int64_t t = 0; t < seq_len; ++t) {
-    const torch::Tensor rows = frames.index_select(0, (ref_starts + t).clamp_max(reference.size(0) - 1));
-    out.add_(rows.index_select(1, where.select(1, t)));
+  return gathered_window_means(frames, where, ref_starts, ref_valid, slope_window(1.0, seq_len).offsets);
+}
+
+torch::Tensor velocity_distance_columns(const torch::Tensor& reference, const torch::Tensor& query,
+                                        const torch::Tensor& reference_bounds,
+                                        const torch::Tensor& query_starts_subset, int64_t seq_len,
+                                        const std::vector<double>& velocities, Aggregation aggregation) {
+  const std::vector<SlopeWindow> slopes = slope_windows(velocities, seq_len);
+  const auto device = reference.device();
+  if (slopes.size() == 1 && slopes[0].identity()) {
+    return sequence_distance_columns(reference, query, window_starts(reference_bounds, seq_len).to(device),
+                                     query_starts_subset, seq_len, aggregation);
   }
-  out.div_(static_cast<double>(seq_len));
-  return out.masked_fill_(~ref_valid.unsqueeze(1), std::numeric_limits<float>::infinity());
+  const torch::NoGradGuard no_grad;
+  const torch::Tensor q_frames = window_frames(query_starts_subset, seq_len).to(device);
+  const auto [distinct, position] = at::_unique(q_frames.flatten(), /*sorted=*/true, /*return_inverse=*/true);
+  const torch::Tensor frames = frame_distance_matrix(reference, query.index_select(0, distinct));  // [N, U]
+  const torch::Tensor where = position.view_as(q_frames);                                       // [K, L]
+  torch::Tensor best;
+  for (const SlopeWindow& slope : slopes) {
+    torch::Tensor starts;
+    const torch::Tensor valid = valid_and_clamped(slope_window_starts(reference_bounds, slope).to(device), &starts);
+    const torch::Tensor d = gathered_window_means(frames, where, starts, valid, slope.offsets);
+    best = best.defined() ? torch::minimum(best, d) : d;
+  }
+  return best;
 }
 
 }  // namespace seqmatchnet

@@ -336,7 +336,7 @@ class TrainingRun {
   // The loss of some triplets under the model being trained, for DataParallel::step.
   torch::Tensor batch_loss_of(const std::vector<Triplet>& triplets) {
     return sequence_model_ ? sequence_batch_loss(sequence_model_, set_, triplets, o_.hinge_margin(), in_.device)
-                           : batch_loss(model_, set_, triplets, o_.loss, o_.hinge_margin(), in_.device);
+                           : batch_loss(model_, set_, triplets, o_.loss, o_.hinge_margin(), in_.device, o_.velocities);
   }
 
   void fill_state(const EpochPosition& p) {
