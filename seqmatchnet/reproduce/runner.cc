@@ -143,7 +143,7 @@ std::string slug(const std::string& name) {
 // an earlier version) keep their defaults, so finished cells are not recomputed.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CellResult, row, column, done, reason, test_data, train_data,
                                                 stand_in, recall, radius, num_queries, pr_auc, recall_at_100p,
-                                                train_seconds, eval_seconds)
+                                                pr_precision, pr_recall, train_seconds, eval_seconds)
 
 nlohmann::json CellResult::to_json() const { return *this; }
 
@@ -288,6 +288,8 @@ void evaluate_cell(const Suite& suite, const SuiteCell& cell, const ReproduceOpt
   if (r.precision_recall) {
     result.pr_auc = r.precision_recall->auc;
     result.recall_at_100p = r.precision_recall->recall_at_100p;
+    result.pr_precision = r.precision_recall->precision;
+    result.pr_recall = r.precision_recall->recall;
   }
   result.eval_seconds = seconds_since(start);
 }

@@ -51,6 +51,9 @@ struct CellResult {
   // -1 in cell files written before they were recorded (the table shows "-").
   double pr_auc = -1;
   double recall_at_100p = -1;
+  // Its curve (PrecisionRecall::precision / recall, at most 200 points) for the suite's
+  // figures/pr_curve_<column>.png; empty in older cell files.
+  std::vector<double> pr_precision, pr_recall;
   double train_seconds = 0, eval_seconds = 0;
 
   double at(int64_t n) const { return recall.at(static_cast<size_t>(n - 1)); }

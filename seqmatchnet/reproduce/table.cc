@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "seqmatchnet/common/atomic_file.h"
+#include "seqmatchnet/figures/pr_curves.h"
 #include "seqmatchnet/figures/recall_curves.h"
 
 namespace seqmatchnet {
@@ -135,8 +136,22 @@ void write_suite_outputs(const Suite& suite, const ReproduceReport& report, bool
       curves.push_back(curve);
     }
     if (curves.empty()) continue;
+    const std::string on = c.name + (synthetic ? " (simulated stand-in)" : "");
     write_recall_curves((std::filesystem::path(out) / "figures" / ("recall_at_n_" + slug(c.name) + ".png")).string(),
-                        curves, suite.name + ": Recall@N on " + c.name + (synthetic ? " (simulated stand-in)" : ""));
+                        curves, suite.name + ": Recall@N on " + on);
+    std::vector<PrCurve> pr;
+    for (const CellResult& cell : report.cells) {
+      if (cell.column != c.name || !cell.done || cell.pr_precision.empty()) continue;
+      PrCurve curve{cell.row, {}};
+      curve.pr.auc = cell.pr_auc;
+      curve.pr.recall_at_100p = cell.recall_at_100p;
+      curve.pr.precision = cell.pr_precision;
+      curve.pr.recall = cell.pr_recall;
+      pr.push_back(std::move(curve));
+    }
+    if (pr.empty()) continue;  // cells from files written before the curves were kept
+    write_pr_curves((std::filesystem::path(out) / "figures" / ("pr_curve_" + slug(c.name) + ".png")).string(), pr,
+                    suite.name + ": precision-recall on " + on);
   }
 }
 

@@ -18,7 +18,8 @@ std::string format_table_markdown(const Suite& suite, const ReproduceReport& rep
 // pr_auc,recall_at_100p
 std::string format_table_csv(const Suite& suite, const ReproduceReport& report);
 
-// table.md, table.csv and figures/recall_at_n_<column>.png (one curve per row) in `out`.
+// table.md, table.csv, figures/recall_at_n_<column>.png and figures/pr_curve_<column>.png (one
+// curve per row, the latter with each row's PR-AUC) in `out`.
 void write_suite_outputs(const Suite& suite, const ReproduceReport& report, bool synthetic, const std::string& out);
 
 }  // namespace seqmatchnet

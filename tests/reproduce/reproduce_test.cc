@@ -177,6 +177,8 @@ TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
   for (const CellResult& c : first.cells) {  // every evaluated cell records its precision-recall
     EXPECT_GT(c.pr_auc, 0) << c.row << " / " << c.column;
     EXPECT_LE(c.pr_auc, 1) << c.row << " / " << c.column;
+    EXPECT_FALSE(c.pr_recall.empty()) << c.row << " / " << c.column;
+    EXPECT_EQ(c.pr_recall.size(), c.pr_precision.size());
   }
   EXPECT_TRUE(contains(table, "SeqNet: outside this tool"));
   std::ifstream csv(dir() / "out" / "table.csv");
@@ -185,6 +187,8 @@ TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
   EXPECT_EQ(lines, 5);  // header + 4 cells
   EXPECT_TRUE(fs::exists(dir() / "out" / "figures" / "recall_at_n_a.png"));
   EXPECT_TRUE(fs::exists(dir() / "out" / "figures" / "recall_at_n_b.png"));
+  EXPECT_TRUE(fs::exists(dir() / "out" / "figures" / "pr_curve_a.png"));
+  EXPECT_TRUE(fs::exists(dir() / "out" / "figures" / "pr_curve_b.png"));
 
   // A second run finds every cell done and computes nothing, with the same numbers.
   const ReproduceReport second = run_suite(suite, o);
