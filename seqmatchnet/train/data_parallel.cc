@@ -29,21 +29,6 @@ int64_t pair_count(std::vector<Triplet>::const_iterator begin, std::vector<Tripl
   return n;
 }
 
-// The embedded query traversal as mining reads it: only the frames the windows of `entries`
-// use are transformed (the rest stay zero), as NegativeMiner::refresh does for a whole chunk.
-torch::Tensor embed_query_windows(SeqMatchTransform model, const TrainingSet& set, const std::vector<int64_t>& entries,
-                                  const torch::Device& device) {
-  std::vector<int64_t> centres;
-  centres.reserve(entries.size());
-  for (int64_t k : entries) centres.push_back(set.queries[static_cast<size_t>(k)]);
-  const torch::Tensor starts = set.query_starts.index_select(0, torch::tensor(centres, torch::kInt64));
-  const torch::Tensor used = std::get<0>(at::_unique(window_frames(starts, set.seq_len).flatten(), /*sorted=*/true));
-  const torch::Tensor embedded = embed_frames(model, set.query->descriptors.index_select(0, used), device);
-  torch::Tensor query = torch::zeros({set.query->size(), embedded.size(1)}, embedded.options());
-  query.index_copy_(0, used.to(device), embedded);
-  return query;
-}
-
 // Every rank's new negatives into this rank's cache (its own are there already).
 void merge_negatives(NegativeMiner& miner, const std::vector<Triplet>& triplets) {
   std::map<int64_t, std::vector<int64_t>> cache(miner.negative_cache().begin(), miner.negative_cache().end());

@@ -36,6 +36,11 @@ struct MiningStats {
   int64_t skipped = 0;  // queries without a margin-violating negative
 };
 
+// The query traversal as mining reads it: only the frames the windows of `entries` (indices
+// into set.queries) use are transformed by `model`, the rest stay zero ([M, D']).
+torch::Tensor embed_query_windows(SeqMatchTransform model, const TrainingSet& set, const std::vector<int64_t>& entries,
+                                  const torch::Device& device);
+
 class NegativeMiner {
  public:
   // `aggregation`: how sequence mining sums Eq. 4 (match.aggregation; same numbers either way).
