@@ -105,20 +105,25 @@ TEST(VelocityDistanceMatrix, EqualsItsLoopDefinitionWithBoundsInBothAggregations
   const torch::Tensor ref = unit_rows(50, 6, 1), qry = unit_rows(20, 6, 2);
   const torch::Tensor ref_bounds = bounds_of({22, 6, 4, 18});  // 6 fits v <= 1.25, 4 fits v < 1
   const torch::Tensor q_starts = window_starts(bounds_of({12, 8}), L);
-  const std::vector<double> velocities = {0.7, 1.0, 1.25, 2.0};
-  for (Aggregation aggregation : {Aggregation::kShiftedDiagonal, Aggregation::kConv2d}) {
-    SequenceMatrixOptions options;
-    options.aggregation = aggregation;
-    options.max_block_elements = 50 * 8;  // several column blocks
-    const torch::Tensor got = velocity_distance_matrix(ref, qry, ref_bounds, q_starts, L, velocities, options);
-    for (int64_t i = 0; i < 50; ++i) {
-      for (int64_t j = 0; j < 20; ++j) {
-        const float expected = naive_entry(ref, qry, ref_bounds, q_starts[j].item<int64_t>(), velocities, i);
-        const float value = got[i][j].item<float>();
-        if (std::isinf(expected)) {
-          EXPECT_TRUE(std::isinf(value)) << i << "," << j;
-        } else {
-          ASSERT_NEAR(value, expected, 1e-5) << i << "," << j;
+  // The list, and each slope alone: a single slope on the CPU takes the one-pass aggregation
+  // (aggregate_windows_into) with shifted, the tensor path with conv2d.
+  for (const std::vector<double>& velocities :
+       {std::vector<double>{0.7, 1.0, 1.25, 2.0}, std::vector<double>{0.7}, std::vector<double>{1.25},
+        std::vector<double>{2.0}}) {
+    for (Aggregation aggregation : {Aggregation::kShiftedDiagonal, Aggregation::kConv2d}) {
+      SequenceMatrixOptions options;
+      options.aggregation = aggregation;
+      options.max_block_elements = 50 * 8;  // several column blocks
+      const torch::Tensor got = velocity_distance_matrix(ref, qry, ref_bounds, q_starts, L, velocities, options);
+      for (int64_t i = 0; i < 50; ++i) {
+        for (int64_t j = 0; j < 20; ++j) {
+          const float expected = naive_entry(ref, qry, ref_bounds, q_starts[j].item<int64_t>(), velocities, i);
+          const float value = got[i][j].item<float>();
+          if (std::isinf(expected)) {
+            EXPECT_TRUE(std::isinf(value)) << i << "," << j << " v[0] " << velocities[0];
+          } else {
+            ASSERT_NEAR(value, expected, 1e-5) << i << "," << j << " v[0] " << velocities[0];
+          }
         }
       }
     }
