@@ -35,7 +35,7 @@ int run_eval(const EvalArgs& args) {
   std::vector<InputFile> inputs = {{"config", args.config}};
   if (!args.checkpoint.empty()) inputs.push_back({"checkpoint", args.checkpoint});
   if (!in.shortlist_checkpoint.empty()) inputs.push_back({"shortlist", in.shortlist_checkpoint});
-  const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), ""});
+  const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), "", nullptr});
   const RecallReport report = evaluate_inputs(in, o, setup.device);
   nlohmann::json metrics = report.to_json();
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);

@@ -88,7 +88,7 @@ int run_figures(const FiguresArgs& args) {
   open_run_folder(setup, args.out, "figures", RunFolderUse::kResults);
   std::vector<InputFile> inputs = {{"config", args.config}};
   if (model) inputs.push_back({"checkpoint", args.checkpoint});
-  const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), ""});
+  const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), "", nullptr});
   const auto file = [&](const std::string& name) { return setup.run->file(name + "." + args.format); };
   write_distance_profile(file("distance_profile"), profile, who);
   write_matrix_figure(file("distance_matrix"), matrix, who);

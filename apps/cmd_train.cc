@@ -88,8 +88,9 @@ int run_train(const TrainArgs& args) {
   const Dataset data = load_dataset(setup.options.data);
   setup.options.data = data.options;  // config.yaml shows a release's splits and radii
   open_run_folder(setup, out, "train", use);
-  const nlohmann::json provenance =
-      record_run_provenance(*setup.run, {&setup.options.data, {{"config", args.config}}, setup.device.str(), ""});
+  const nlohmann::json job = {{"workers", world.size}, {"workers_per_machine", world.local_size}};
+  const nlohmann::json provenance = record_run_provenance(
+      *setup.run, {&setup.options.data, {{"config", args.config}}, setup.device.str(), "", job});
   std::optional<Communicator> comm;
   if (world.distributed()) comm.emplace(world, comm_options);
   TrainerInputs inputs = trainer_inputs(setup.options, data, setup.device, setup.run->dir(), resume);

@@ -114,6 +114,7 @@ nlohmann::json record_provenance(const std::string& dir, const ProvenanceRequest
   p["started_at"] = now_utc();
   p["software"] = software_json();
   p["machine"] = machine_json(request.device);
+  if (!request.job.is_null()) p["job"] = request.job;
   if (request.data) p["data"] = data_description(*request.data);
 
   std::vector<InputFile> files = request.inputs;

@@ -49,6 +49,9 @@ struct ProvenanceRequest {
   std::vector<InputFile> inputs;      // files beyond the data: config, checkpoint, suite
   std::string device = "cpu";
   std::string hash_cache;             // the hash cache file; "" = <dir>/.hash-cache.json
+  // The job the run belongs to, e.g. {"workers": 2, "workers_per_machine": 2} for data-parallel
+  // training (machine.threads is then each worker's); null = not recorded.
+  nlohmann::json job;
 };
 
 // Collects the provenance (hashing every input, through the cache), logs what hashing cost,

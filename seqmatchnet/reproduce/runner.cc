@@ -94,7 +94,7 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   run.write_config(resolved_config_yaml(o));
   // One hash cache for the suite (out/.hash-cache.json): its runs share datasets.
   const std::string suite_cache = (fs::path(dir).parent_path().parent_path() / ".hash-cache.json").string();
-  const nlohmann::json provenance = record_run_provenance(run, {&o.data, {}, device.str(), suite_cache});
+  const nlohmann::json provenance = record_run_provenance(run, {&o.data, {}, device.str(), suite_cache, nullptr});
   TrainerInputs inputs = trainer_inputs(o, data, device, dir, resume);
   inputs.provenance_json = training_provenance_json(provenance, resolved_config_yaml(o));
   const TrainReport report = train_model(inputs);
@@ -303,7 +303,7 @@ ReproduceReport run_suite(const Suite& suite, const ReproduceOptions& options) {
   const fs::path out(options.out);
   fs::create_directories(out / "cells");
   ReproduceReport report;
-  record_provenance(out.string(), {nullptr, {{"suite", suite.file}}, "cpu", ""});  // train/*/ record their own data
+  record_provenance(out.string(), {nullptr, {{"suite", suite.file}}, "cpu", "", nullptr});  // train/*/ record their own data
   Progress progress("reproduce " + suite.name, static_cast<int64_t>(suite.rows.size() * suite.columns.size()), "cells");
   for (const SuiteRow& row : suite.rows) {
     for (const SuiteColumn& column : suite.columns) {

@@ -125,6 +125,10 @@ TEST_F(CliDistributed, TwoWorkersTrainAsOneProcessEpochByEpochAndResumeWithAnoth
   ASSERT_EQ(run("train '" + config(1) + "' --out two --nproc 2", &log), 0) << log;
   EXPECT_LT(max_abs_difference(last("one"), last("two")), 1e-5);
   EXPECT_EQ(last("two").state.epoch, 1);
+  // provenance.json says how the run was spread.
+  const nlohmann::json job_two = nlohmann::json::parse(test::read_file((dir() / "two" / "provenance.json").string()))["job"];
+  EXPECT_EQ(job_two.value("workers", 0), 2) << job_two;
+  EXPECT_EQ(nlohmann::json::parse(test::read_file((dir() / "one" / "provenance.json").string()))["job"].value("workers", 0), 1);
   for (const auto& [from, to] : {std::pair<const char*, const char*>{"two", "two_then_one"}, {"one", "one_then_two"}}) {
     fs::copy(dir() / from, dir() / to, fs::copy_options::recursive);
     fs::remove(dir() / to / ".lock");
