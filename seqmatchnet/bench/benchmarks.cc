@@ -337,15 +337,22 @@ void bench_online_localisation(Bench& bench) {
             matvec, fmt::format("map of {} frames, L={}, transform + match; floor: the matrix-vector product", n, o.seq_len));
 }
 
-}  // namespace
-
-BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
+// What every benchmark run starts with: checked options, a fixed seed, and the report's
+// threads and device.
+BenchReport start_report(const BenchOptions& o, const torch::Device& device) {
   o.check("bench");
   torch::manual_seed(0);
-  const torch::NoGradGuard no_grad;
   BenchReport report;
   report.threads = torch::get_num_threads();
   report.device = device.str();
+  return report;
+}
+
+}  // namespace
+
+BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
+  const torch::NoGradGuard no_grad;
+  BenchReport report = start_report(o, device);
   measure_machine(o, device, report);
   Bench bench(o, device, report);
 
@@ -371,12 +378,8 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
 }
 
 BenchReport run_product_benchmark(const BenchOptions& o, const torch::Device& device) {
-  o.check("bench");
-  torch::manual_seed(0);
   const torch::NoGradGuard no_grad;
-  BenchReport report;
-  report.threads = torch::get_num_threads();
-  report.device = device.str();
+  BenchReport report = start_report(o, device);
   const torch::Tensor ref = unit_rows(o.n_ref, o.dim, device), qry = unit_rows(o.n_query, o.dim, device);
   torch::Tensor product = torch::mm(ref, qry.t());  // warm-up: faults the output's memory in
   synchronise(device);

@@ -27,23 +27,10 @@ class MatrixIoTest : public test::TempFolderTest {
   MatrixIoTest() : TempFolderTest("seqmatchnet_matrix_io_") {}
 };
 
-// A .npy file as numpy.save writes it (format 1.0).
+// A .npy file of dtype `descr` and shape `shape` (a Python tuple), as numpy.save writes it.
 void write_raw_npy(const std::string& path, const std::string& descr, const std::string& shape,
                    const std::string& data) {
-  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
-  header += std::string((64 - (10 + header.size() + 1) % 64) % 64, ' ') + "\n";
-  std::string bytes = "\x93NUMPY\x01";
-  bytes += '\0';
-  bytes += static_cast<char>(header.size() & 0xff);
-  bytes += static_cast<char>(header.size() >> 8);
-  std::ofstream(path, std::ios::binary) << bytes << header << data;
-}
-
-template <typename T>
-std::string raw(const std::vector<T>& values) {
-  std::string bytes(values.size() * sizeof(T), '\0');
-  std::memcpy(bytes.data(), values.data(), bytes.size());
-  return bytes;
+  test::write_raw_npy(path, "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }", data);
 }
 
 template <typename T>
@@ -79,12 +66,12 @@ TEST_F(MatrixIoTest, DescriptorsFromHdf5) {
 }
 
 TEST_F(MatrixIoTest, DescriptorsFromFloat16Npy) {
-  write_raw_npy(path("h.npy"), "<f2", "(1, 2)", raw(std::vector<uint16_t>{0x3C00, 0xC100}));
+  write_raw_npy(path("h.npy"), "<f2", "(1, 2)", test::raw_bytes_of(std::vector<uint16_t>{0x3C00, 0xC100}));
   EXPECT_EQ(read_descriptor_matrix(path("h.npy")).values, (std::vector<float>{1.0f, -2.5f}));
 }
 
 TEST_F(MatrixIoTest, DescriptorsMustBeFloat) {
-  write_raw_npy(path("q.npy"), "<i4", "(1, 2)", raw(std::vector<int32_t>{1, 2}));
+  write_raw_npy(path("q.npy"), "<i4", "(1, 2)", test::raw_bytes_of(std::vector<int32_t>{1, 2}));
   const std::string message = error_of([&] { read_descriptor_matrix(path("q.npy")); });
   EXPECT_TRUE(contains(message, path("q.npy") + ": expected a float16/float32/float64 array, found dtype '<i4'"));
 }
@@ -112,7 +99,7 @@ TEST_F(MatrixIoTest, DescriptorRowWithInfIsNamed) {
 }
 
 TEST_F(MatrixIoTest, OneDimensionalDescriptorsAreRejected) {
-  write_raw_npy(path("v.npy"), "<f4", "(3,)", raw(std::vector<float>{1, 2, 3}));
+  write_raw_npy(path("v.npy"), "<f4", "(3,)", test::raw_bytes_of(std::vector<float>{1, 2, 3}));
   const std::string message = error_of([&] { read_descriptor_matrix(path("v.npy")); });
   EXPECT_TRUE(contains(message, path("v.npy") + ": expected a 2-D [N, D] array, found 1-D [3]"));
 }
@@ -189,7 +176,7 @@ TEST_F(MatrixIoTest, DescriptorsIntoDestinationFromNpyAndHdf5) {
 }
 
 TEST_F(MatrixIoTest, DescriptorsIntoDestinationRefuseTheShapeBeforeAskingForMemory) {
-  write_raw_npy(path("v.npy"), "<f4", "(3,)", raw(std::vector<float>{1, 2, 3}));
+  write_raw_npy(path("v.npy"), "<f4", "(3,)", test::raw_bytes_of(std::vector<float>{1, 2, 3}));
   DescriptorsInto into;
   EXPECT_TRUE(contains(error_of([&] { into.read(path("v.npy")); }),
                        path("v.npy") + ": expected a 2-D [N, D] array, found 1-D [3]"));
@@ -239,7 +226,7 @@ TEST_F(MatrixIoTest, PositionsFromEveryFormat) {
 }
 
 TEST_F(MatrixIoTest, IntegerFrameIndicesAreOneColumnPositions) {
-  write_raw_npy(path("idx.npy"), "<i8", "(3,)", raw(std::vector<int64_t>{0, 5, 9}));
+  write_raw_npy(path("idx.npy"), "<i8", "(3,)", test::raw_bytes_of(std::vector<int64_t>{0, 5, 9}));
   const Matrix<double> m = read_position_matrix(path("idx.npy"));
   EXPECT_EQ(m.rows, 3);
   EXPECT_EQ(m.cols, 1);
@@ -295,7 +282,7 @@ TEST_F(MatrixIoTest, SeqBoundsMustHaveTwoColumns) {
   write_matrix(path("b.npy"), Matrix<int64_t>(3, 3, 1));
   EXPECT_TRUE(contains(error_of([&] { read_seq_bounds_matrix(path("b.npy")); }),
                        path("b.npy") + ": expected [N, 2] sequence bounds (start, end) with N >= 1, found [3, 3]"));
-  write_raw_npy(path("v.npy"), "<i8", "(2,)", raw(std::vector<int64_t>{0, 2}));
+  write_raw_npy(path("v.npy"), "<i8", "(2,)", test::raw_bytes_of(std::vector<int64_t>{0, 2}));
   EXPECT_TRUE(contains(error_of([&] { read_seq_bounds_matrix(path("v.npy")); }), "found 1-D [2]"));
 }
 

@@ -58,7 +58,7 @@ TEST(FrameDrop, SelectSplitDropsQueryFramesOnlyAfterTheRangesInFileNumbering) {
   o.query = {"q.npy", "q_pos.npy", ""};
   o.splits.test = {{100, 400}, {100, 400}};
   o.query_frame_drop = 0.3;
-  Dataset data{numbered(500), numbered(500)};
+  Dataset data{numbered(500), numbered(500), DataOptions{}};
   data.options = o;
   const SplitData s = *select_split(data, SplitName::kTest, false, 5);
   EXPECT_EQ(s.reference.size(), 300);

@@ -27,22 +27,7 @@ class TensorIoTest : public test::TempFolderTest {
   TensorIoTest() : TempFolderTest("seqmatchnet_tensor_io_") {}
 };
 
-// A .npy file with any header and data, as numpy.save lays it out (format 1.0).
-void write_raw_npy(const std::string& path, const std::string& dict, const std::string& data) {
-  std::string header = dict + std::string((64 - (10 + dict.size() + 1) % 64) % 64, ' ') + "\n";
-  std::string bytes = "\x93NUMPY\x01";
-  bytes += '\0';
-  bytes += static_cast<char>(header.size() & 0xff);
-  bytes += static_cast<char>(header.size() >> 8);
-  std::ofstream(path, std::ios::binary) << bytes << header << data;
-}
-
-template <typename T>
-std::string raw(const std::vector<T>& values) {
-  std::string bytes(values.size() * sizeof(T), '\0');
-  std::memcpy(bytes.data(), values.data(), bytes.size());
-  return bytes;
-}
+using test::write_raw_npy;
 
 std::vector<float> values_of(const torch::Tensor& t) {
   const torch::Tensor c = t.contiguous();
@@ -52,9 +37,9 @@ std::vector<float> values_of(const torch::Tensor& t) {
 TEST_F(TensorIoTest, DescriptorTensorHoldsWhatTheMatrixReaderReads) {
   // float32 C order (read in one piece), float64 Fortran order (converted), HDF5 (copied).
   const std::vector<float> row_major = {0.5f, -1, 0, 0, 2, 3};
-  write_raw_npy(path("c.npy"), "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }", raw(row_major));
+  write_raw_npy(path("c.npy"), "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }", test::raw_bytes_of(row_major));
   write_raw_npy(path("f.npy"), "{'descr': '<f8', 'fortran_order': True, 'shape': (3, 2), }",
-                raw(std::vector<double>{0.5, 0, 2, -1, 0, 3}));
+                test::raw_bytes_of(std::vector<double>{0.5, 0, 2, -1, 0, 3}));
   Matrix<float> m(3, 2);
   m.values = row_major;
   write_matrix(path("d.h5") + ":/desc", m);

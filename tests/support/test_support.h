@@ -7,12 +7,14 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #include "seqmatchnet/common/error.h"
 
@@ -102,6 +104,26 @@ inline uint32_t big_endian(const std::string& bytes, size_t at) {
 inline ::testing::AssertionResult contains(const std::string& text, const std::string& part) {
   if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
+}
+
+// Writes a .npy file with the header dictionary `dict` (e.g. "{'descr': '<f4', 'fortran_order':
+// False, 'shape': (3, 2), }") and the bytes `data`, laid out as numpy.save does (format 1.0):
+// for dtypes and layouts our writer does not produce.
+inline void write_raw_npy(const std::string& path, const std::string& dict, const std::string& data) {
+  std::string header = dict + std::string((64 - (10 + dict.size() + 1) % 64) % 64, ' ') + "\n";
+  std::string bytes = "\x93NUMPY\x01";
+  bytes += '\0';
+  bytes += static_cast<char>(header.size() & 0xff);
+  bytes += static_cast<char>(header.size() >> 8);
+  std::ofstream(path, std::ios::binary) << bytes << header << data;
+}
+
+// The bytes of `values` as they lie in memory.
+template <typename T>
+std::string raw_bytes_of(const std::vector<T>& values) {
+  std::string bytes(values.size() * sizeof(T), '\0');
+  std::memcpy(bytes.data(), values.data(), bytes.size());
+  return bytes;
 }
 
 }  // namespace test
