@@ -1,6 +1,7 @@
 #include "seqmatchnet/data/simulator.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <vector>
 
@@ -98,6 +99,7 @@ void SimulatorOptions::check(const std::string& prefix) const {
   require_integer(condition_rank, 0, max_rank, p, "condition_rank",
                   "[0, min(dim, latent_dim) / 2 = " + std::to_string(max_rank) + "]");
   require_number(condition_strength, 0.0, 100.0, false, p, "condition_strength");
+  require_number(city_condition_share, 0.0, 1.0, false, p, "city_condition_share");
   require_knot_length(condition_length, frame_spacing, p, "condition_length");
   require_number(appearance_change, 0.0, 100.0, false, p, "appearance_change");
   require_number(distortion, 0.0, 1.0, false, p, "distortion");
@@ -137,10 +139,23 @@ SimulatedRoute simulate_route(const SimulatorOptions& options) {
   const int64_t world_seed = o.world_seed != 0 ? o.world_seed : o.seed;
   sim::Rng basis_rng = sim::make_stream(world_seed, Stream::kConditionBasis);
   const Eigen::MatrixXd condition_basis = sim::random_orthonormal(latent, o.condition_rank, basis_rng);
+  // In a world of its own every condition direction is the city's already.
+  const bool own_world = world_seed == o.seed;
+  const double city_share = own_world ? 0.0 : o.city_condition_share;
+  const double shared_strength = o.condition_strength * std::sqrt(1.0 - city_share);
   sim::Rng reference_condition_rng = sim::make_stream(o.seed, Stream::kReferenceCondition);
   sim::Rng query_condition_rng = sim::make_stream(o.seed, Stream::kQueryCondition);
-  const sim::ConditionModel reference_condition(condition_basis, o, reference_condition_rng);
-  const sim::ConditionModel query_condition(condition_basis, o, query_condition_rng);
+  sim::ConditionModel reference_condition(condition_basis, shared_strength, o, reference_condition_rng);
+  sim::ConditionModel query_condition(condition_basis, shared_strength, o, query_condition_rng);
+  if (city_share > 0.0) {
+    sim::Rng city_basis_rng = sim::make_stream(o.seed, Stream::kCityConditionBasis);
+    const Eigen::MatrixXd city_basis = sim::random_orthonormal(latent, o.condition_rank, city_basis_rng);
+    const double city_strength = o.condition_strength * std::sqrt(city_share);
+    sim::Rng reference_city_rng = sim::make_stream(o.seed, Stream::kReferenceCityCondition);
+    sim::Rng query_city_rng = sim::make_stream(o.seed, Stream::kQueryCityCondition);
+    reference_condition.add_city_part(city_basis, city_strength, o, reference_city_rng);
+    query_condition.add_city_part(city_basis, city_strength, o, query_city_rng);
+  }
 
   sim::Rng embedding_rng = sim::make_stream(world_seed, Stream::kEmbedding);
   const Eigen::MatrixXd embedding = sim::random_orthonormal(o.dim, latent, embedding_rng);

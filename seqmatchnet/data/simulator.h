@@ -81,6 +81,13 @@ struct SimulatorOptions {
   // 0 = `seed`. Routes ("cities") simulated with one world_seed and different seeds share what
   // a camera and NetVLAD share across cities, so a transform learnt on one applies to another.
   int64_t world_seed = 0;
+  // Share (of its energy) of the condition component that lies in a subspace of this city's own
+  // (condition_rank directions drawn from `seed`), the rest in the world's shared subspace: a
+  // transform learnt on another city of the same world removes only the shared part, as
+  // night-time in Brisbane is not night-time in Oxford. Used only when world_seed names a world
+  // other than `seed` (otherwise every direction is the city's own already, and the data are
+  // as without it). 0 = cross-city transfer of the condition is free.
+  double city_condition_share = 0.5;
   std::string positions = "metres";  // metres: 2-D UTM-like; frames: 1-D distance along the route in frame spacings (Nordland-like)
 
   template <class Visitor>
@@ -109,6 +116,7 @@ struct SimulatorOptions {
     v("corrupt_prob", corrupt_prob);
     v("num_sequences", num_sequences);
     v("world_seed", world_seed);
+    v("city_condition_share", city_condition_share);
     v("positions", positions);
   }
 

@@ -81,16 +81,26 @@ void PlaceModel::evaluate(double s, double* out) const {
   for (int64_t c = 0; c < latent_; ++c) out[c] = own * out[c] + weight * copy[c];
 }
 
-ConditionModel::ConditionModel(const Eigen::MatrixXd& basis, const SimulatorOptions& options, Rng& rng)
+ConditionModel::ConditionModel(const Eigen::MatrixXd& basis, double strength, const SimulatorOptions& options,
+                               Rng& rng)
     : basis_(basis) {
   const int64_t rank = basis.cols();
   const int64_t latent = basis.rows();
   if (rank > 0) {
     coefficients_ = SmoothField(0.0, options.route_length(), options.condition_length, rank,
-                                options.condition_strength / std::sqrt(static_cast<double>(rank)), rng);
+                                strength / std::sqrt(static_cast<double>(rank)), rng);
   }
   change_ = SmoothField(0.0, options.route_length(), options.appearance_length, latent,
                         options.appearance_change / std::sqrt(static_cast<double>(latent)), rng);
+}
+
+void ConditionModel::add_city_part(const Eigen::MatrixXd& city_basis, double strength,
+                                   const SimulatorOptions& options, Rng& rng) {
+  const int64_t rank = city_basis.cols();
+  if (rank == 0) return;
+  city_basis_ = city_basis;
+  city_coefficients_ = SmoothField(0.0, options.route_length(), options.condition_length, rank,
+                                   strength / std::sqrt(static_cast<double>(rank)), rng);
 }
 
 void ConditionModel::add(double s, double* out) const {
@@ -103,6 +113,9 @@ void ConditionModel::add(double s, double* out) const {
   if (rank == 0) return;
   coefficients_.evaluate(s, v.data());
   z += basis_ * v.head(rank);
+  if (city_basis_.cols() == 0) return;
+  city_coefficients_.evaluate(s, v.data());
+  z += city_basis_ * v.head(city_basis_.cols());
 }
 
 // CholeskyQR2 (Q = G R^-1 with R^T R = G^T G, done twice for accuracy): orthonormal to ~1e-14

@@ -57,18 +57,28 @@ class PlaceModel {
 //    per traversal, drifting every condition_length metres: what a linear map can project out;
 //  * a smaller full-rank component, drawn per traversal, changing as fast as places do
 //    (objects moved, vegetation): what no linear map can undo.
+//  * optionally, a second low-rank component in a subspace of the city's own (see
+//    SimulatorOptions::city_condition_share): what a map learnt in another city leaves in.
 class ConditionModel {
  public:
-  // basis: K x condition_rank, orthonormal columns.
-  ConditionModel(const Eigen::MatrixXd& basis, const SimulatorOptions& options, Rng& rng);
+  // basis: K x condition_rank, orthonormal columns; strength: relative norm of the component in
+  // it (condition_strength, less the city's own share).
+  ConditionModel(const Eigen::MatrixXd& basis, double strength, const SimulatorOptions& options, Rng& rng);
+
+  // Adds the component in the city's own subspace (K x condition_rank, orthonormal columns),
+  // of relative norm `strength`, drifting as the shared one does; its draws come from `rng`
+  // alone, so the other components are unchanged by it.
+  void add_city_part(const Eigen::MatrixXd& city_basis, double strength, const SimulatorOptions& options, Rng& rng);
 
   // out[0..K) += condition at arc length s.
   void add(double s, double* out) const;
 
  private:
   Eigen::MatrixXd basis_;
-  SmoothField coefficients_;  // condition_rank components
-  SmoothField change_;        // K components
+  SmoothField coefficients_;       // condition_rank components
+  SmoothField change_;             // K components
+  Eigen::MatrixXd city_basis_;     // K x condition_rank, or empty
+  SmoothField city_coefficients_;  // condition_rank components, when city_basis_ is set
 };
 
 // A random rows x cols matrix with orthonormal columns (cols <= rows).

@@ -30,6 +30,9 @@ enum class Stream : uint64_t {
   kQueryNoise = 11,
   kReferenceCorruption = 12,
   kQueryCorruption = 13,
+  kCityConditionBasis = 14,
+  kReferenceCityCondition = 15,
+  kQueryCityCondition = 16,
 };
 
 // The generator of one stream of the route simulated from `seed`.

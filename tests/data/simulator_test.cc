@@ -417,6 +417,7 @@ TEST(SimulatorTest, CheckRejectsEachBadValueNamingItsKey) {
   expect_rejected<int64_t>("condition_rank", &O::condition_rank, 33);  // > min(128, 64) / 2
   expect_rejected<int64_t>("condition_rank", &O::condition_rank, -1);
   expect_rejected<double>("condition_strength", &O::condition_strength, -0.5);
+  expect_rejected<double>("city_condition_share", &O::city_condition_share, 1.5);
   expect_rejected<double>("condition_length", &O::condition_length, 0.2);
   expect_rejected<double>("appearance_change", &O::appearance_change, -0.1);
   expect_rejected<double>("distortion", &O::distortion, 1.5);
@@ -489,6 +490,59 @@ TEST(SimulatorTest, WorldSeedSharesTheDescriptorSpaceAndFramesGiveOneDPositions)
   EXPECT_DOUBLE_EQ(frames.reference.positions(10, 0), 10.0);
   a.positions = "feet";
   EXPECT_THROW(simulate_route(a), UserError);
+}
+
+// Two cities of one world: B's condition lies in A's condition subspace only as far as
+// city_condition_share leaves it there. The condition dominates (strength 4, nothing else
+// varies but place appearance), so A's top principal directions are its condition subspace
+// (shared + its own); the share of B's query-minus-reference energy they hold is what a map
+// learnt on A could remove from B.
+TEST(SimulatorTest, CityConditionShareKeepsPartOfACitysConditionOutOfTheSharedSubspace) {
+  const auto removable_share = [](double city_share) {
+    SimulatorOptions a = clean_options();
+    a.condition_strength = 4.0;
+    a.condition_length = 20.0;
+    a.world_seed = 500;
+    a.city_condition_share = city_share;
+    SimulatorOptions b = a;
+    b.seed = 2;
+    const SimulatedRoute ra = simulate_route(a), rb = simulate_route(b);
+    RowMatrixXf all_a(ra.reference.descriptors.rows + ra.query.descriptors.rows, a.dim);
+    all_a << to_eigen(ra.reference.descriptors), to_eigen(ra.query.descriptors);
+    all_a.rowwise() -= all_a.colwise().mean();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(all_a.cast<double>(), Eigen::ComputeThinV);
+    const Eigen::MatrixXd top = svd.matrixV().leftCols(2 * a.condition_rank);
+    // B's condition change between traversals: query frame minus the reference frame nearest
+    // along the route (place appearance nearly cancels: clean_options, 2 m apart at most).
+    const int64_t n = std::min<int64_t>(rb.query.descriptors.rows, 1500);
+    Eigen::MatrixXd diff(n, b.dim);
+    for (int64_t j = 0; j < n; ++j) {
+      int64_t best = 0;
+      for (int64_t i = 1; i < rb.reference.positions.rows; ++i)
+        if (position_distance(rb.reference.positions, i, rb.query.positions, j) <
+            position_distance(rb.reference.positions, best, rb.query.positions, j))
+          best = i;
+      for (int64_t c = 0; c < b.dim; ++c)
+        diff(j, c) = static_cast<double>(rb.query.descriptors(j, c)) - rb.reference.descriptors(best, c);
+    }
+    return (diff * top).squaredNorm() / diff.squaredNorm();
+  };
+  const double shared_only = removable_share(0.0);
+  const double half_own = removable_share(0.5);
+  RecordProperty("removable_share_0", std::to_string(shared_only));
+  RecordProperty("removable_share_0.5", std::to_string(half_own));
+  EXPECT_GT(shared_only, 0.8);
+  EXPECT_LT(half_own, shared_only - 0.25);
+
+  // In a world of its own (world_seed 0 = seed) the share changes nothing.
+  SimulatorOptions own = small_options();
+  own.city_condition_share = 0.0;
+  const SimulatedRoute x = simulate_route(own);
+  own.city_condition_share = 0.9;
+  const SimulatedRoute y = simulate_route(own);
+  EXPECT_EQ(x.query.descriptors.values, y.query.descriptors.values);
+  own.city_condition_share = 1.5;
+  EXPECT_THROW(simulate_route(own), UserError);
 }
 
 TEST(SimulatorTest, VisitFieldsListsEveryKeyOnce) {

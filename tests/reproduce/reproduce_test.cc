@@ -226,7 +226,7 @@ TEST_F(Reproduce, WithoutSyntheticUnreleasedDataIsSkippedWithTheReason) {
 }
 
 TEST(Suite, ShippedSuitesParseAndTheirStandInsExist) {
-  for (const char* name : {"table1", "table2", "table3", "table4"}) {
+  for (const char* name : {"table1", "table2", "table3", "table4", "calibration"}) {
     const std::string file = std::string(SEQMATCHNET_SOURCE_DIR) + "/configs/paper/" + name + ".yaml";
     const Suite suite = load_suite(file);
     EXPECT_FALSE(suite.rows.empty()) << name;
