@@ -37,11 +37,7 @@ class ReleaseDataset : public test::TempFolderTest {
 
   // Writes ROOT/descData/netvlad-pytorch/<name>: `rows` random 8-D float32 descriptors.
   void write_descriptors(const std::string& name, int64_t rows) {
-    std::mt19937 rng(static_cast<unsigned>(rows));
-    std::normal_distribution<float> normal;
-    Matrix<float> m(rows, 8);
-    for (float& v : m.values) v = normal(rng);
-    write_npy((dir() / "descData/netvlad-pytorch" / name).string(), m);
+    test::write_random_descriptors((dir() / "descData/netvlad-pytorch" / name).string(), rows);
   }
 
   DataOptions options(const std::string& dataset) const {

@@ -9,11 +9,9 @@
 #include <torch/torch.h>
 
 #include <filesystem>
-#include <random>
 #include <string>
 #include <utility>
 
-#include "seqmatchnet/data/npy.h"
 #include "seqmatchnet/reproduce/runner.h"
 #include "seqmatchnet/reproduce/suite.h"
 #include "tests/support/release_data.h"
@@ -40,11 +38,7 @@ class ReproduceRelease : public test::TempFolderTest {
   }
 
   void write_descriptors(const std::string& name, int64_t rows) {
-    std::mt19937 rng(static_cast<unsigned>(rows));
-    std::normal_distribution<float> normal;
-    Matrix<float> m(rows, 8);
-    for (float& v : m.values) v = normal(rng);
-    write_npy((dir() / "release/descData/netvlad-pytorch" / name).string(), m);
+    test::write_random_descriptors((dir() / "release/descData/netvlad-pytorch" / name).string(), rows);
   }
 
   ReproduceReport run(const std::string& table) {
@@ -100,8 +94,11 @@ TEST_F(ReproduceRelease, Table2TrainsOnReleasedCitiesAndTestsOnEveryReleasedCity
     EXPECT_TRUE(c.done) << c.reason;
     EXPECT_FALSE(c.stand_in);
     EXPECT_TRUE(contains(c.test_data, "authors' release")) << c.test_data;
-    if (c.row == "Oxford") EXPECT_EQ(c.train_data, "authors' release: oxford-v1.0");
-    if (c.row == "MSLS-Melbourne") EXPECT_EQ(c.train_data, "authors' release: msls-melbourne");
+    if (c.row == "Oxford") {
+      EXPECT_EQ(c.train_data, "authors' release: oxford-v1.0");
+    } else if (c.row == "MSLS-Melbourne") {
+      EXPECT_EQ(c.train_data, "authors' release: msls-melbourne");
+    }
     trained += !c.train_data.empty();
   }
   EXPECT_EQ(trained, 4);  // {Oxford, MSLS-Melbourne} x {Oxford, MSLS-Amman}

@@ -5,8 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
+#include <random>
 #include <string>
+
+#include "seqmatchnet/data/npy.h"
 
 namespace seqmatchnet {
 namespace test {
@@ -15,6 +19,16 @@ namespace test {
 inline std::string release_root() { return std::string(SEQMATCHNET_SOURCE_DIR) + "/../shared/data/seqnet-release"; }
 inline std::string release_struct(const std::string& name) { return release_root() + "/structFiles/" + name; }
 inline bool have_release() { return std::filesystem::is_directory(release_root() + "/structFiles"); }
+
+// Writes `path`: `rows` random 8-D float32 descriptors (seeded by `rows`), standing in for one of
+// the release's NetVLAD files, which ../shared does not ship.
+inline void write_random_descriptors(const std::string& path, int64_t rows) {
+  std::mt19937 rng(static_cast<unsigned>(rows));
+  std::normal_distribution<float> normal;
+  Matrix<float> m(rows, 8);
+  for (float& v : m.values) v = normal(rng);
+  write_npy(path, m);
+}
 
 }  // namespace test
 }  // namespace seqmatchnet
