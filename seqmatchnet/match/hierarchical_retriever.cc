@@ -5,12 +5,14 @@
 
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/descriptor_retriever.h"
+#include "seqmatchnet/match/frame_distance.h"
 
 namespace seqmatchnet {
 
 namespace {
 
-// Queries re-ranked per call of sequence_distance_columns: bounds its [N_ref, chunk] output.
+// Queries re-ranked per call of sequence_distance_columns (the kConv2d path): bounds its
+// [N_ref, chunk] output.
 constexpr int64_t kRerankQueryChunk = 256;
 
 class HierarchicalRetriever : public Retriever {
@@ -26,11 +28,78 @@ class HierarchicalRetriever : public Retriever {
     const Retrieval first = make_descriptor_retriever({options_.seq_len, {}})
                                 ->retrieve(shortlist_reference_, shortlist_query_, std::max(k_, shortlist_k_));
     const torch::Tensor candidates = first.indices.slice(1, 0, shortlist_k_).to(torch::kCPU);  // [M, k]
-    // Stage 2: exact sequence distances of the candidates, by chunks of queries.
+    // Stage 2: exact sequence distances of the candidates.
     const torch::Tensor ref_starts = window_starts(reference.seq_bounds, options_.seq_len);
     const torch::Tensor query_starts = window_starts(query.seq_bounds, options_.seq_len);
+    const torch::Tensor rerank = options_.aggregation == Aggregation::kConv2d
+                                     ? rerank_by_columns(reference, query, ref_starts, query_starts, candidates)
+                                     : rerank_by_pairs(reference, query, ref_starts, query_starts, candidates);
+    // Ties broken by the smaller reference index, as the shortlist does: sort by index first.
+    const auto [by_index, index_order] = candidates.sort(1);
+    const torch::Tensor d_by_index = rerank.gather(1, index_order);
+    const auto [sorted, order] = d_by_index.sort(/*stable=*/true, 1, /*descending=*/false);
+    torch::Tensor indices = by_index.gather(1, order).masked_fill_(sorted.isinf(), -1);
+    torch::Tensor distances = sorted;
+    if (k_ > shortlist_k_) {  // ranks beyond the shortlist keep the first stage's order
+      indices = torch::cat({indices, first.indices.slice(1, shortlist_k_, k_).to(torch::kCPU)}, 1);
+      distances = torch::cat({distances, torch::full({m, k_ - shortlist_k_}, std::numeric_limits<float>::infinity())}, 1);
+    }
+    return {indices.slice(1, 0, k_).contiguous(), distances.slice(1, 0, k_).contiguous()};
+  }
+
+  nlohmann::json parameters_used() const override {
+    return {{"mode", "hierarchical"},
+            {"seq_len", options_.seq_len},
+            {"k", k_},
+            {"shortlist_k", shortlist_k_},
+            {"aggregation", choice_name(options_.aggregation)}};
+  }
+
+ private:
+  // [M, k] sequence distances of each query's candidate windows (+inf where a query or a
+  // candidate has no window), computed from the candidates' L frame pairs alone: M k L D
+  // multiply-adds instead of the N M D of the full matrix, which is what makes the second stage
+  // cheap. Mean of the order-aligned unit distances: Eq. 3 as the shifted aggregation sums it.
+  torch::Tensor rerank_by_pairs(const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
+                                const torch::Tensor& ref_starts, const torch::Tensor& query_starts,
+                                const torch::Tensor& candidates) const {
+    const int64_t m = candidates.size(0), k = candidates.size(1), L = options_.seq_len;
+    const int64_t d = reference.frames.size(1);
     const float inf = std::numeric_limits<float>::infinity();
-    torch::Tensor rerank = torch::full({m, shortlist_k_}, inf);
+    torch::Tensor rerank = torch::full({m, k}, inf);
+    const torch::Tensor offsets = torch::arange(L, torch::kLong);
+    // Queries per batch: the gathered candidate frames ([R, L, k, D] floats) stay near 64 MB.
+    const int64_t chunk = std::max<int64_t>(1, (int64_t{16} << 20) / std::max<int64_t>(1, k * L * d));
+    for (int64_t j0 = 0; j0 < m; j0 += chunk) {
+      const int64_t j1 = std::min(m, j0 + chunk);
+      const torch::Tensor starts = query_starts.slice(0, j0, j1);
+      const torch::Tensor rows = (starts >= 0).nonzero().flatten();  // within the chunk
+      const int64_t r = rows.size(0);
+      if (r == 0) continue;
+      const torch::Tensor cand = candidates.slice(0, j0, j1).index_select(0, rows);             // [R, k]
+      const torch::Tensor cand_starts = ref_starts.index_select(0, cand.clamp_min(0).flatten()).view({r, k});
+      const torch::Tensor missing = (cand < 0).logical_or(cand_starts < 0);
+      const torch::Tensor ref_frames = (cand_starts.clamp_min(0).unsqueeze(1) + offsets.view({1, L, 1}));  // [R, L, k]
+      const torch::Tensor query_frames = starts.index_select(0, rows).unsqueeze(1) + offsets.view({1, L});   // [R, L]
+      const torch::Tensor refs =
+          reference.frames.index_select(0, ref_frames.flatten().to(reference.frames.device())).view({r * L, k, d});
+      const torch::Tensor queries =
+          query.frames.index_select(0, query_frames.flatten().to(query.frames.device())).view({r * L, d, 1});
+      const torch::Tensor dot = torch::bmm(refs, queries).view({r, L, k});
+      const torch::Tensor distance = unit_distance_from_dot(dot).sum(1).div_(static_cast<double>(L)).to(torch::kCPU);
+      rerank.index_copy_(0, rows + j0, distance.masked_fill_(missing, inf));
+    }
+    return rerank;
+  }
+
+  // The same numbers through the full [N, R] columns of each chunk of queries, aggregated as
+  // options_.aggregation says (kConv2d: the paper's convolution), then the candidates gathered.
+  torch::Tensor rerank_by_columns(const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
+                                  const torch::Tensor& ref_starts, const torch::Tensor& query_starts,
+                                  const torch::Tensor& candidates) const {
+    const int64_t m = candidates.size(0);
+    const float inf = std::numeric_limits<float>::infinity();
+    torch::Tensor rerank = torch::full({m, candidates.size(1)}, inf);
     for (int64_t j0 = 0; j0 < m; j0 += kRerankQueryChunk) {
       const int64_t j1 = std::min(m, j0 + kRerankQueryChunk);
       const torch::Tensor starts = query_starts.slice(0, j0, j1);
@@ -45,28 +114,9 @@ class HierarchicalRetriever : public Retriever {
       const torch::Tensor d = columns.t().gather(1, cand.clamp_min(0)).masked_fill_(cand < 0, inf);
       rerank.index_copy_(0, rows + j0, d);
     }
-    // Ties broken by the smaller reference index, as the shortlist does: sort by index first.
-    const auto [by_index, index_order] = candidates.sort(1);
-    const torch::Tensor d_by_index = rerank.gather(1, index_order);
-    const auto [sorted, order] = d_by_index.sort(/*stable=*/true, 1, /*descending=*/false);
-    torch::Tensor indices = by_index.gather(1, order).masked_fill_(sorted.isinf(), -1);
-    torch::Tensor distances = sorted;
-    if (k_ > shortlist_k_) {  // ranks beyond the shortlist keep the first stage's order
-      indices = torch::cat({indices, first.indices.slice(1, shortlist_k_, k_).to(torch::kCPU)}, 1);
-      distances = torch::cat({distances, torch::full({m, k_ - shortlist_k_}, inf)}, 1);
-    }
-    return {indices.slice(1, 0, k_).contiguous(), distances.slice(1, 0, k_).contiguous()};
+    return rerank;
   }
 
-  nlohmann::json parameters_used() const override {
-    return {{"mode", "hierarchical"},
-            {"seq_len", options_.seq_len},
-            {"k", k_},
-            {"shortlist_k", shortlist_k_},
-            {"aggregation", choice_name(options_.aggregation)}};
-  }
-
- private:
   EmbeddedTraversal shortlist_reference_, shortlist_query_;
   HierarchicalRetrieverOptions options_;
   int64_t k_ = 0, shortlist_k_ = 0;

@@ -8,6 +8,11 @@
 // ranks beyond k (when more are asked for) keep the shortlist model's order, with distance +inf
 // (they were never matched). With k >= N_ref every reference window is re-ranked, so the result
 // is the re-ranking model's own exhaustive ranking.
+//
+// Cost: the re-ranking reads only the candidates' order-aligned frame pairs (M k L D
+// multiply-adds, against N M D for the full sequence matrix), so after the shortlist it is
+// nearly free; with aggregation kConv2d it goes through the full columns instead (the paper's
+// convolution, for those who ask for it), the same numbers to float rounding.
 
 #include <memory>
 

@@ -60,6 +60,33 @@ TEST(HierarchicalRetriever, KAtLeastNIsTheReRankerAlone) {
   EXPECT_EQ(h->parameters_used()["shortlist_k"], 60);
 }
 
+// The candidates' frame pairs (the default) and the full columns convolved (kConv2d) rank alike.
+TEST(HierarchicalRetriever, PairsAndFullColumnsGiveTheSameReRanking) {
+  const Case c;
+  for (const int64_t k : {int64_t{7}, int64_t{60}}) {
+    HierarchicalRetrieverOptions o;
+    o.k = k;
+    o.seq_len = kL;
+    const Retrieval pairs = make_hierarchical_retriever(c.shortlist_reference, c.shortlist_query, o)
+                                ->retrieve(c.reference, c.query, 10);
+    o.aggregation = Aggregation::kConv2d;
+    const Retrieval columns = make_hierarchical_retriever(c.shortlist_reference, c.shortlist_query, o)
+                                  ->retrieve(c.reference, c.query, 10);
+    EXPECT_TRUE(torch::equal(pairs.distances.isinf(), columns.distances.isinf())) << "k " << k;
+    const torch::Tensor finite = pairs.distances.isfinite();
+    EXPECT_TRUE(torch::allclose(pairs.distances.masked_select(finite), columns.distances.masked_select(finite), 1e-5,
+                                1e-6))
+        << "k " << k;
+    // The same windows in the same order (frames whose windows were shifted inward to one start
+    // are one window and tie, in any order).
+    const torch::Tensor starts = window_starts(c.reference.seq_bounds, kL);
+    const auto start_of = [&](const torch::Tensor& idx) {
+      return starts.index_select(0, idx.clamp_min(0).flatten()).view_as(idx).masked_fill_(idx < 0, -2);
+    };
+    EXPECT_TRUE(torch::equal(start_of(pairs.indices), start_of(columns.indices))) << "k " << k;
+  }
+}
+
 TEST(HierarchicalRetriever, SmallKReRanksTheShortlistAndKeepsItsOrderBeyond) {
   const Case c;
   const Retrieval first = make_descriptor_retriever({kL, {}})->retrieve(c.shortlist_reference, c.shortlist_query, 8);
