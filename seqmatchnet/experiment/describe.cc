@@ -84,18 +84,21 @@ json describe_checkpoint(const std::string& path) {
 }
 
 json describe_export(const std::string& path) {
-  const TorchScriptTransform t(path);
-  const ExportMetadata& md = t.metadata();
+  const ExportSummary summary = inspect_export(path);
+  const ExportMetadata& md = summary.metadata;
   const json provenance = parse_or_empty(md.provenance.provenance_json);
   const json training = provenance.contains("training") ? provenance["training"].value("run", json::object()) : json::object();
   json j = file_identity(path, "export");
   j["checksum"] = md.verified ? "verified" : "none";
-  j["model"] = {{"in_dim", md.in_dim}, {"out_dim", md.out_dim}, {"seq_len", md.seq_len},
+  j["model"] = {{"kind", summary.kind}, {"in_dim", md.in_dim}, {"out_dim", md.out_dim}, {"seq_len", md.seq_len},
                 {"best_epoch", md.provenance.best_epoch}};
+  if (summary.kernel_size > 0) j["model"]["kernel_size"] = summary.kernel_size;
   j["seqmatchnet_version"] = md.seqmatchnet_version;
   j["git_commit"] = md.git_commit;
   j["checkpoint"] = provenance.contains("training") ? provenance["training"].value("checkpoint", json::object()) : json::object();
-  j["trained_on"] = trained_on_line(training.empty() ? std::string() : training.dump());
+  const bool fixed = summary.kind == "smoothing" || summary.kind == "delta";
+  j["trained_on"] = fixed ? "none: a fixed descriptor, nothing is trained"
+                          : trained_on_line(training.empty() ? std::string() : training.dump());
   j["training"] = training;
   j["results"] = json::object();
   if (!md.provenance.val_recall.empty()) j["results"]["val"] = recall_object(md.provenance.val_recall);
@@ -269,8 +272,11 @@ std::string format_model_file(const json& d) {
                        m["in_dim"].get<int64_t>(), m["out_dim"].get<int64_t>(), m["seq_len"].get<int64_t>(),
                        m["epoch"].get<int64_t>(), m["best_epoch"].get<int64_t>(), m["optimizer"].get<std::string>());
   } else {
-    out << fmt::format("  model:     {} -> {} dims, sequence length {}, exported by seqmatchnet {}\n", m["in_dim"].get<int64_t>(),
-                       m["out_dim"].get<int64_t>(), m["seq_len"].get<int64_t>(), d.value("seqmatchnet_version", "?"));
+    const std::string kind = m.value("kind", "transform");
+    out << fmt::format("  model:     {}{}, {} -> {} dims, sequence length {}, exported by seqmatchnet {}\n", kind,
+                       m.contains("kernel_size") ? fmt::format(" (kernel {})", m["kernel_size"].get<int64_t>()) : "",
+                       m["in_dim"].get<int64_t>(), m["out_dim"].get<int64_t>(), m["seq_len"].get<int64_t>(),
+                       d.value("seqmatchnet_version", "?"));
     const json& c = d["checkpoint"];
     if (!c.empty()) {
       out << fmt::format("  from:      {} (epoch {}, sha256 {})\n", c.value("path", "?"), c.value("epoch", int64_t{0}),
@@ -334,7 +340,7 @@ json describe(const std::string& path) {
     throw UserError(path + ": not a seqmatchnet checkpoint or export");
   }
   if (peek.hasattr("seqmatchnet_checkpoint")) return describe_checkpoint(path);
-  if (peek.hasattr("seq_len") && peek.find_method("match")) return describe_export(path);
+  if (peek.hasattr("seq_len") && (peek.find_method("match") || peek.hasattr("kind"))) return describe_export(path);
   throw UserError(path + ": not a seqmatchnet checkpoint or export (a LibTorch file of another program)");
 }
 

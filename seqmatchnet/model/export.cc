@@ -237,7 +237,7 @@ void verify_export(const std::string& path, torch::jit::Module& m, ExportMetadat
     return;
   }
   const std::map<std::string, std::string> expected = string_map_attr(m, "parameter_sha256");
-  for (const auto& p : m.named_parameters(/*recurse=*/false)) {
+  for (const auto& p : m.named_parameters(/*recurse=*/true)) {  // a SeqNet's are conv.weight, conv.bias
     const auto it = expected.find(p.name);
     if (it == expected.end()) throw UserError(path + ": damaged: parameter " + p.name + " has no checksum");
     if (tensor_sha256(p.value) != it->second) throw UserError(path + ": damaged: checksum mismatch in " + p.name);
@@ -256,28 +256,32 @@ struct TorchScriptTransform::Impl {
   ExportMetadata metadata;
 };
 
-TorchScriptTransform::TorchScriptTransform(const std::string& path) : impl_(std::make_unique<Impl>()) {
+namespace {
+
+// Loads a seqmatchnet export of any kind and verifies it: one-line UserError naming the file when
+// it is missing, damaged, a training checkpoint, or not a seqmatchnet export.
+torch::jit::Module load_verified_export(const std::string& path, ExportMetadata& metadata) {
   if (!std::filesystem::is_regular_file(path)) throw UserError(path + ": TorchScript model not found");
   // Before LibTorch parses anything: damaged TorchScript source or pickles can crash its parser.
   const std::vector<std::string> damaged_tensors = require_sound_zip(path, "a seqmatchnet TorchScript export");
+  torch::jit::Module m;
   try {
-    impl_->module = torch::jit::load(path, torch::kCPU);
+    m = torch::jit::load(path, torch::kCPU);
   } catch (const std::exception& e) {  // c10::Error, and torch::jit::ErrorReport for damaged code/
     throw UserError(path + ": not a seqmatchnet TorchScript export, or damaged (LibTorch cannot read it: " +
                     export_error_line(e) + ")");
   }
-  torch::jit::Module& m = impl_->module;
   if (m.hasattr("seqmatchnet_checkpoint")) {
     throw UserError(path + ": a training checkpoint, not a TorchScript export (make one with `seqmatchnet export`, "
                            "or pass it as --checkpoint)");
   }
-  if (!m.hasattr("seq_len") || !m.hasattr("in_dim") || !m.find_method("match")) {
+  if (!m.hasattr("seq_len") || !m.hasattr("in_dim") || !(m.find_method("match") || m.hasattr("kind"))) {
     throw UserError(path + ": not a seqmatchnet TorchScript export (expected a file written by `seqmatchnet export`)");
   }
   try {
-    impl_->metadata = read_metadata(m);
-    verify_export(path, m, impl_->metadata);
-    if (!impl_->metadata.verified && !damaged_tensors.empty()) {
+    metadata = read_metadata(m);
+    verify_export(path, m, metadata);
+    if (!metadata.verified && !damaged_tensors.empty()) {
       throw UserError(path + ": damaged: " + damaged_tensors.front() + " fails its CRC-32 check");
     }
   } catch (const UserError&) {
@@ -286,6 +290,32 @@ TorchScriptTransform::TorchScriptTransform(const std::string& path) : impl_(std:
     throw UserError(path + ": damaged: " + export_error_line(e));
   }
   m.eval();
+  return m;
+}
+
+// Exports written before `kind` existed are transforms.
+std::string export_kind(const torch::jit::Module& m) {
+  const std::string kind = string_attr(m, "kind");
+  return kind.empty() ? "transform" : kind;
+}
+
+}  // namespace
+
+TorchScriptTransform::TorchScriptTransform(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->module = load_verified_export(path, impl_->metadata);
+  if (!impl_->module.find_method("match")) {
+    throw UserError(path + ": a " + export_kind(impl_->module) +
+                    " export (one descriptor per window of frames), not a frame transform: this takes a transform "
+                    "export (SeqMatchNet's); evaluate a sequence descriptor with `seqmatchnet eval --checkpoint`");
+  }
+}
+
+ExportSummary inspect_export(const std::string& path) {
+  ExportSummary s;
+  const torch::jit::Module m = load_verified_export(path, s.metadata);
+  s.kind = export_kind(m);
+  s.kernel_size = m.hasattr("kernel_size") && s.kind == "seqnet" ? m.attr("kernel_size").toInt() : 0;
+  return s;
 }
 
 TorchScriptTransform::~TorchScriptTransform() = default;

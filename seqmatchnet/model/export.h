@@ -88,4 +88,14 @@ class TorchScriptTransform {
   std::unique_ptr<Impl> impl_;
 };
 
+// What an export of any kind is (`seqmatchnet info`): a transform's (export.h) or a sequence
+// descriptor's (export_sequence.h), loaded and verified as TorchScriptTransform verifies a
+// transform, with the same one-line errors.
+struct ExportSummary {
+  std::string kind;         // transform | smoothing | delta | seqnet
+  int64_t kernel_size = 0;  // seqnet's w; 0 for the other kinds
+  ExportMetadata metadata;
+};
+ExportSummary inspect_export(const std::string& path);
+
 }  // namespace seqmatchnet

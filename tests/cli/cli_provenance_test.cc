@@ -210,6 +210,41 @@ TEST_F(CliProvenance, TruncatedForeignAndMisplacedFilesGiveOneLine) {
                         "best.pt: a training checkpoint, not a TorchScript export");
 }
 
+// Exports of the sequence descriptors: info says what they are (a damaged SeqNet names its
+// conv.weight); match --model, which takes a frame transform, says why it refuses them.
+TEST_F(CliProvenance, InfoDescribesSequenceDescriptorExportsAndMatchRefusesThem) {
+  ASSERT_EQ(run("export --fixed delta --dim 16 --seq-len 3 --out delta.pt").exit_code, 0);
+  RunResult r = run("info delta.pt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(test::contains(r.output, "delta.pt: seqmatchnet TorchScript export, checksums verified")) << r.output;
+  EXPECT_TRUE(test::contains(r.output, "model:     delta, 16 -> 16 dims, sequence length 3")) << r.output;
+  EXPECT_TRUE(test::contains(r.output, "data:      none: a fixed descriptor, nothing is trained")) << r.output;
+  expect_one_line_error(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
+                            "--model delta.pt --out m.npy"),
+                        "delta.pt: a delta export (one descriptor per window of frames), not a frame transform");
+
+  r = run("train files.yaml --out s3 --set model.kind=seqnet --set model.kernel_size=2 --set train.epochs=1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(run("export --checkpoint s3/checkpoints/best.pt --out s3.pt").exit_code, 0);
+  r = run("info s3.pt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(test::contains(r.output, "model:     seqnet (kernel 2), 16 -> 16 dims, sequence length 3")) << r.output;
+  EXPECT_TRUE(test::contains(r.output, "recall:    val R@1")) << r.output;
+  const json j = json::parse(run("info s3.pt --json").output);
+  EXPECT_EQ(j["model"]["kind"], "seqnet");
+  EXPECT_EQ(j["model"]["kernel_size"], 2);
+  EXPECT_EQ(j["results"]["test"], read_json(root / "s3/metrics.json")["test"]["recall"]);
+
+  std::string bytes = test::read_file((root / "s3.pt").string());
+  const std::string needle =
+      raw_bytes(load_checkpoint((root / "s3/checkpoints/best.pt").string()).sequence_model->conv()->weight);
+  const size_t at = bytes.find(needle);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + needle.size() / 2] ^= 0x5a;
+  std::ofstream(root / "damaged_s3.pt", std::ios::binary) << bytes;
+  expect_one_line_error(run("info damaged_s3.pt"), "damaged_s3.pt: damaged: checksum mismatch in conv.weight");
+}
+
 TEST_F(CliProvenance, ExportCarriesProvenanceAndInfoDescribesEachKind) {
   ASSERT_EQ(run("export --checkpoint run/checkpoints/best.pt --out model.pt").exit_code, 0);
   const json train_metrics = read_json(root / "run/metrics.json");
