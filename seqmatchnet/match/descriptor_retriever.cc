@@ -14,12 +14,16 @@ class DescriptorRetriever : public Retriever {
  public:
   explicit DescriptorRetriever(DescriptorRetrieverOptions options) : options_(std::move(options)) {}
 
-  Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) override {
+  Retrieval retrieve_rows(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k,
+                          QueryRows rows) override {
     const torch::Tensor ref_valid = window_starts(reference.seq_bounds, options_.seq_len) >= 0;
-    const torch::Tensor query_valid = window_starts(query.seq_bounds, options_.seq_len) >= 0;
+    // One vector per window: the rows' own descriptors are all they need.
+    const torch::Tensor query_valid =
+        (window_starts(query.seq_bounds, options_.seq_len) >= 0).slice(0, rows.begin, rows.end);
+    const torch::Tensor frames = query.frames.slice(0, rows.begin, rows.end);
     k_ = std::min(k, reference.frames.size(0));
-    Retrieval top = options_.shortlist.enabled ? search_index(reference.frames, query.frames, ref_valid)
-                                               : search_exhaustive(reference.frames, query.frames, ref_valid, query_valid);
+    Retrieval top = options_.shortlist.enabled ? search_index(reference.frames, frames, ref_valid)
+                                               : search_exhaustive(reference.frames, frames, ref_valid, query_valid);
     // Queries without a window match nothing.
     const torch::Tensor no_window = ~query_valid.to(top.indices.device()).unsqueeze(1);
     top.indices.masked_fill_(no_window, -1);
@@ -38,7 +42,14 @@ class DescriptorRetriever : public Retriever {
   Retrieval search_exhaustive(const torch::Tensor& reference, const torch::Tensor& query, const torch::Tensor& ref_valid,
                               const torch::Tensor& query_valid) {
     const torch::NoGradGuard no_grad;
-    torch::Tensor d = frame_distance_matrix(reference, query);
+    // In blocks of kQueryRowBlock query columns, so that a share's products are the whole
+    // batch's (retrieval.h).
+    const int64_t m = query.size(0);
+    torch::Tensor d = torch::empty({reference.size(0), m}, reference.options());
+    for (int64_t j0 = 0; j0 < m; j0 += kQueryRowBlock) {
+      const int64_t j1 = std::min(m, j0 + kQueryRowBlock);
+      d.slice(1, j0, j1).copy_(frame_distance_matrix(reference, query.slice(0, j0, j1)));
+    }
     const float inf = std::numeric_limits<float>::infinity();
     d.masked_fill_(~ref_valid.to(d.device()).unsqueeze(1), inf);
     d.masked_fill_(~query_valid.to(d.device()).unsqueeze(0), inf);

@@ -10,25 +10,27 @@ namespace seqmatchnet {
 
 namespace {
 
-// Queries re-ranked per call of sequence_distance_columns: bounds its [N_ref, chunk] output.
-constexpr int64_t kRerankQueryChunk = 256;
+// Queries re-ranked per call of sequence_distance_columns: bounds its [N_ref, chunk] output;
+// kQueryRowBlock, so that a share's chunks are the whole batch's (retrieval.h).
+constexpr int64_t kRerankQueryChunk = kQueryRowBlock;
 
 class HierarchicalRetriever : public Retriever {
  public:
   HierarchicalRetriever(EmbeddedTraversal reference, EmbeddedTraversal query, HierarchicalRetrieverOptions options)
       : shortlist_reference_(std::move(reference)), shortlist_query_(std::move(query)), options_(options) {}
 
-  Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) override {
-    const int64_t n = reference.frames.size(0), m = query.frames.size(0);
+  Retrieval retrieve_rows(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k,
+                          QueryRows rows) override {
+    const int64_t n = reference.frames.size(0), m = rows.size();
     k_ = std::min(k, n);
     shortlist_k_ = std::min(options_.k, n);
-    // Stage 1: the shortlist model's ranking, as deep as either stage needs.
+    // Stage 1: the shortlist model's ranking of the rows, as deep as either stage needs.
     const Retrieval first = make_descriptor_retriever({options_.seq_len, {}})
-                                ->retrieve(shortlist_reference_, shortlist_query_, std::max(k_, shortlist_k_));
-    const torch::Tensor candidates = first.indices.slice(1, 0, shortlist_k_).to(torch::kCPU);  // [M, k]
+                                ->retrieve_rows(shortlist_reference_, shortlist_query_, std::max(k_, shortlist_k_), rows);
+    const torch::Tensor candidates = first.indices.slice(1, 0, shortlist_k_).to(torch::kCPU);  // [m, k]
     // Stage 2: exact sequence distances of the candidates, by chunks of queries.
     const torch::Tensor ref_starts = window_starts(reference.seq_bounds, options_.seq_len);
-    const torch::Tensor query_starts = window_starts(query.seq_bounds, options_.seq_len);
+    const torch::Tensor query_starts = window_starts(query.seq_bounds, options_.seq_len).slice(0, rows.begin, rows.end);
     const float inf = std::numeric_limits<float>::infinity();
     torch::Tensor rerank = torch::full({m, shortlist_k_}, inf);
     for (int64_t j0 = 0; j0 < m; j0 += kRerankQueryChunk) {
@@ -36,14 +38,14 @@ class HierarchicalRetriever : public Retriever {
       const torch::Tensor starts = query_starts.slice(0, j0, j1);
       const torch::Tensor has_window = starts >= 0;
       if (!has_window.any().item<bool>()) continue;
-      const torch::Tensor rows = has_window.nonzero().flatten();  // within the chunk
+      const torch::Tensor windowed = has_window.nonzero().flatten();  // within the chunk
       const torch::Tensor columns = sequence_distance_columns(reference.frames, query.frames, ref_starts,
-                                                              starts.index_select(0, rows), options_.seq_len,
+                                                              starts.index_select(0, windowed), options_.seq_len,
                                                               options_.aggregation)
                                         .to(torch::kCPU);  // [N, R]
-      const torch::Tensor cand = candidates.slice(0, j0, j1).index_select(0, rows);  // [R, k]
+      const torch::Tensor cand = candidates.slice(0, j0, j1).index_select(0, windowed);  // [R, k]
       const torch::Tensor d = columns.t().gather(1, cand.clamp_min(0)).masked_fill_(cand < 0, inf);
-      rerank.index_copy_(0, rows + j0, d);
+      rerank.index_copy_(0, windowed + j0, d);
     }
     // Ties broken by the smaller reference index, as the shortlist does: sort by index first.
     const auto [by_index, index_order] = candidates.sort(1);

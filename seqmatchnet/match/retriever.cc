@@ -12,11 +12,14 @@
 namespace seqmatchnet {
 
 torch::Tensor exhaustive_distances(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t seq_len,
-                                   Aggregation aggregation, const std::vector<double>& velocities) {
+                                   Aggregation aggregation, const std::vector<double>& velocities,
+                                   std::optional<QueryRows> rows) {
   SequenceMatrixOptions options;
   options.aggregation = aggregation;
-  return velocity_distance_matrix(reference.frames, query.frames, reference.seq_bounds,
-                                  window_starts(query.seq_bounds, seq_len), seq_len, velocities, options);
+  torch::Tensor starts = window_starts(query.seq_bounds, seq_len);
+  if (rows) starts = starts.slice(0, rows->begin, rows->end);
+  return velocity_distance_matrix(reference.frames, query.frames, reference.seq_bounds, starts, seq_len, velocities,
+                                  options);
 }
 
 namespace {
@@ -29,9 +32,11 @@ class ExhaustiveRetriever : public Retriever {
  public:
   explicit ExhaustiveRetriever(RetrieverOptions options) : options_(std::move(options)) {}
 
-  Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) override {
+  Retrieval retrieve_rows(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k,
+                          QueryRows rows) override {
     k_ = std::min(k, reference.frames.size(0));
-    return retrieve_top_k(exhaustive_distances(reference, query, options_.seq_len, options_.aggregation, options_.velocities), k_);
+    return retrieve_top_k(
+        exhaustive_distances(reference, query, options_.seq_len, options_.aggregation, options_.velocities, rows), k_);
   }
 
   nlohmann::json parameters_used() const override {
@@ -49,7 +54,8 @@ class ShortlistRetriever : public Retriever {
  public:
   explicit ShortlistRetriever(RetrieverOptions options) : options_(std::move(options)) {}
 
-  Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) override {
+  Retrieval retrieve_rows(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k,
+                          QueryRows rows) override {
     // The configured k sets how many single-frame candidates each query frame gets (and so the
     // re-ranked list's length); a caller asking for more ranks widens it.
     ShortlistOptions shortlist = options_.shortlist;
@@ -57,8 +63,8 @@ class ShortlistRetriever : public Retriever {
     shortlist.k = std::max(shortlist.k, k);
     Retrieval top = shortlist_retrieve(reference.frames.to(torch::kCPU), query.frames.to(torch::kCPU),
                                        reference.seq_bounds, query.seq_bounds, options_.seq_len, shortlist, &stats_,
-                                       options_.velocities);
-    queries_ = query.frames.size(0);
+                                       options_.velocities, rows);
+    queries_ = rows.size();
     used_k_ = shortlist.k;
     // The exhaustive shape: k columns, at most N_ref.
     k_ = std::min(k, reference.frames.size(0));
@@ -98,21 +104,26 @@ class OnlineRetriever : public Retriever {
  public:
   explicit OnlineRetriever(RetrieverOptions options) : options_(std::move(options)) {}
 
-  Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) override {
+  Retrieval retrieve_rows(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k,
+                          QueryRows rows) override {
     OnlineLocalizer localizer(reference.frames, reference.seq_bounds, options_.seq_len, options_.velocities);
-    const int64_t m = query.frames.size(0);
     k_ = std::min(k, reference.frames.size(0));
-    torch::Tensor indices = torch::empty({m, k_}, torch::kLong), distances = torch::empty({m, k_});
+    torch::Tensor indices = torch::empty({rows.size(), k_}, torch::kLong), distances = torch::empty({rows.size(), k_});
     const torch::Tensor bounds = query.seq_bounds.to(torch::kCPU, torch::kLong).contiguous();
     const auto query_bounds = bounds.accessor<int64_t, 2>();
     latency_ms_.clear();
-    latency_ms_.reserve(static_cast<size_t>(m));
-    for (int64_t j = 0; j < m; ++j) {
-      if (j > 0 && query_bounds[j][0] == j) localizer.reset();  // a new query sequence starts here
+    latency_ms_.reserve(static_cast<size_t>(rows.size()));
+    // A window holds the last L frames of its sequence: starting L - 1 frames before the rows (or
+    // at their sequence's start) leaves the localiser as a pass over everything would.
+    const int64_t first = rows.size() > 0 ? std::max(rows.begin - (options_.seq_len - 1), query_bounds[rows.begin][0])
+                                          : rows.begin;
+    for (int64_t j = first; j < rows.end; ++j) {
+      if (j > first && query_bounds[j][0] == j) localizer.reset();  // a new query sequence starts here
       const auto start = std::chrono::steady_clock::now();
       const OnlineMatch match = localizer.localize(query.frames[j], k_);
-      indices[j].copy_(match.indices);
-      distances[j].copy_(match.distances);
+      if (j < rows.begin) continue;  // warming up
+      indices[j - rows.begin].copy_(match.indices);
+      distances[j - rows.begin].copy_(match.distances);
       latency_ms_.push_back(1000.0 * seconds_since(start));
     }
     return {indices, distances};

@@ -8,6 +8,7 @@
 
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/frame_distance.h"
+#include "seqmatchnet/match/retrieval.h"
 
 namespace seqmatchnet {
 
@@ -129,7 +130,8 @@ struct Slope {
 torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& query, const std::vector<Slope>& slopes,
                            const torch::Tensor& query_starts, int64_t seq_len, const SequenceMatrixOptions& options) {
   const torch::NoGradGuard no_grad;
-  const int64_t n = reference.size(0), m = query.size(0);
+  // m columns (one per query start), whose windows read query frames of [0, frames).
+  const int64_t n = reference.size(0), m = query_starts.size(0), frames_total = query.size(0);
   const auto device = reference.device();
   const float inf = std::numeric_limits<float>::infinity();
   torch::Tensor q_starts;
@@ -146,19 +148,22 @@ torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& 
   torch::Tensor out = torch::empty({n, m}, reference.options());
   // One slope on the CPU (the paper's v = 1 above all): one pass per block (aggregate_windows_into).
   const bool fused = slopes.size() == 1 && options.aggregation == Aggregation::kShiftedDiagonal && device.is_cpu() &&
-                     reference.scalar_type() == torch::kFloat32 && n >= slopes[0].window.span && m >= seq_len;
+                     reference.scalar_type() == torch::kFloat32 && n >= slopes[0].window.span &&
+                     frames_total >= seq_len;
   std::vector<int64_t> row_start, col_start;
   if (fused) {
     row_start = to_vector(slopes[0].starts);
     for (int64_t& s : row_start) s = s < 0 ? -1 : std::min(s, n - slopes[0].window.span);
     col_start = to_vector(query_starts);
   }
-  // Columns per block: within max_block_elements, and at most an eighth of the output (but not
-  // below 256 columns, where the products would get inefficient), so that the two block-sized
-  // temporaries below add at most a quarter of the output's memory (half as many columns with
-  // several slopes, which hold two more: one slope's gathered windows and the running minimum).
+  // Columns per block: kQueryRowBlock (retrieval.h: the blocks do not depend on m, so a run of
+  // columns starting at a multiple of it is computed in the whole matrix's blocks), or the largest
+  // power of two within max_block_elements below it (which still tiles it); half as many with
+  // several slopes, which hold two more block-sized temporaries (one slope's gathered windows and
+  // the running minimum). The block and its temporaries stay well below the output's memory.
   const int64_t by_budget = options.max_block_elements / std::max<int64_t>(n, 1) - seq_len + 1;
-  int64_t block = std::max<int64_t>(1, std::min(by_budget, std::max<int64_t>(256, (m + 7) / 8)));
+  int64_t block = kQueryRowBlock;
+  while (block > 1 && block > by_budget) block /= 2;
   if (slopes.size() > 1) block = std::max<int64_t>(1, block / 2);
   for (int64_t j0 = 0; j0 < m; j0 += block) {
     const int64_t j1 = std::min(m, j0 + block);
@@ -166,7 +171,7 @@ torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& 
     // but not across bounds, so take the min/max.
     const auto cols = q_starts.slice(0, j0, j1);
     const int64_t f0 = cols.min().item<int64_t>();
-    const int64_t f1 = std::min(m, cols.max().item<int64_t>() + seq_len);
+    const int64_t f1 = std::min(frames_total, cols.max().item<int64_t>() + seq_len);
     if (fused) {  // one block-sized temporary: the frame distances
       const torch::Tensor frames = frame_distance_matrix(reference, query.slice(0, f0, f1)).contiguous();
       std::vector<int64_t> block_start(col_start.begin() + j0, col_start.begin() + j1);

@@ -47,9 +47,10 @@ struct SequenceMatrixOptions {
 };
 
 // The sequence distance matrix between every reference window and every query window.
-// reference: [N, D], query: [M, D] L2-normalised rows. reference_starts: [N], query_starts: [M]
-// int64 window starts (data/windows.h), -1 for frames without a window.
-// Returns [N, M] float: out[i, j] = 1/L sum_t ||r_{s_i+t} - q_{s_j+t}||, i.e. Eq. 4 with the
+// reference: [N, D], query: [M, D] L2-normalised rows. reference_starts: [N], query_starts: [M']
+// int64 window starts (data/windows.h), -1 for frames without a window: one per query frame
+// (M' = M), or those of a run of query frames (a worker's share of a distributed evaluation,
+// whose windows may read any of the M frames). Returns [N, M'] float: out[i, j] = 1/L sum_t ||r_{s_i+t} - q_{s_j+t}||, i.e. Eq. 4 with the
 // release's border behaviour (rows/columns near a bound take the nearest window that fits);
 // +inf where either frame has no window. Computed in blocks of query columns (one batched
 // product and one aggregation per block), so memory beyond the output stays bounded. On the

@@ -31,8 +31,9 @@ void ShortlistOptions::check(const std::string& p) const {
 namespace {
 
 // Query windows handled per FAISS search call: bounds the search results held at once
-// (kQueryChunk * k labels and scores) while keeping FAISS's blocked products efficient.
-constexpr int64_t kQueryChunk = 4096;
+// (kQueryChunk * k labels and scores) while keeping FAISS's blocked products efficient; the
+// chunks of a run of rows that starts at a multiple of it are the whole batch's (retrieval.h).
+constexpr int64_t kQueryChunk = kQueryRowBlock;
 
 // One slope of the re-ranking: its offsets and the window start it gives each reference frame.
 struct RerankSlope {
@@ -102,7 +103,7 @@ float slope_distance(const RerankInputs& in, int64_t i, int64_t qs) {
 Retrieval shortlist_retrieve(const torch::Tensor& reference, const torch::Tensor& query,
                              const torch::Tensor& reference_bounds, const torch::Tensor& query_bounds,
                              int64_t seq_len, const ShortlistOptions& options, ShortlistStats* stats,
-                             const std::vector<double>& velocities) {
+                             const std::vector<double>& velocities, std::optional<QueryRows> rows) {
   options.check("eval.shortlist");
   check_velocities(velocities, "eval", "velocities");
   const torch::NoGradGuard no_grad;
@@ -116,7 +117,9 @@ Retrieval shortlist_retrieve(const torch::Tensor& reference, const torch::Tensor
     slope_offsets.push_back(torch::tensor(w.offsets, torch::kInt64));
   }
   const torch::Tensor q_starts = window_starts(query_bounds.to(torch::kCPU, torch::kInt64), seq_len).contiguous();
-  const int64_t n = ref.size(0), m = qry.size(0), k = options.k;
+  // The query frames answered, [first, first + m); output row j - first.
+  const QueryRows answered = rows.value_or(QueryRows{0, qry.size(0)});
+  const int64_t n = ref.size(0), m = answered.size(), first = answered.begin, k = options.k;
   const int64_t search_k = std::min(k, n);
   ShortlistStats local;
   ShortlistStats& s = stats ? *stats : local;
@@ -134,7 +137,7 @@ Retrieval shortlist_retrieve(const torch::Tensor& reference, const torch::Tensor
   s.output_bytes = m * k * static_cast<int64_t>(sizeof(int64_t) + sizeof(float));
   int64_t* out_index = indices.data_ptr<int64_t>();
   float* out_distance = distances.data_ptr<float>();
-  const int64_t* qs_all = q_starts.data_ptr<int64_t>();
+  const int64_t* qs_all = q_starts.data_ptr<int64_t>() + first;  // indexed by output row
   std::atomic<int64_t> candidates{0};
 
   RerankInputs in{ref.data_ptr<float>(), qry.data_ptr<float>(), {}, ref_bounds.data_ptr<int64_t>(),

@@ -26,6 +26,7 @@
 // frame is a candidate and the result equals exhaustive top-k.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -109,10 +110,14 @@ struct ShortlistStats {
 // (ascending). Rows with fewer than k candidates, and query frames without a window, are padded
 // with index -1 and distance +inf. Reference frames without a window are never returned.
 // Calls options.check("eval.shortlist") first; `stats`, when given, receives sizes and timings.
-// velocities: reference frames per query frame (velocity.h); [1.0] = Eq. 4.
+// velocities: reference frames per query frame (velocity.h); [1.0] = Eq. 4. `rows`, when given,
+// answers only those query frames ([rows.size(), k]; their windows may read any query frame):
+// a worker's share of a distributed evaluation. Every query's list depends on its own window's
+// search results alone, so a share's rows are those of the whole batch.
 Retrieval shortlist_retrieve(const torch::Tensor& reference, const torch::Tensor& query,
                              const torch::Tensor& reference_bounds, const torch::Tensor& query_bounds,
                              int64_t seq_len, const ShortlistOptions& options, ShortlistStats* stats = nullptr,
-                             const std::vector<double>& velocities = {1.0});
+                             const std::vector<double>& velocities = {1.0},
+                             std::optional<QueryRows> rows = std::nullopt);
 
 }  // namespace seqmatchnet
