@@ -216,21 +216,35 @@ void Communicator::publish(const std::string& key, const std::string& value) {
 
 std::string Communicator::wait_for_rank0(const std::string& key) {
   if (!group_) return "";
-  const std::string full = "seqmatchnet/" + key;
-  const Peer& rank0 = group_->peers.front();
+  return wait_for_key("seqmatchnet/" + key, 0, "the wait for rank 0's " + key);
+}
+
+std::string Communicator::wait_for_key(const std::string& full, int64_t from, const std::string& what) {
+  const Peer& peer = group_->peers[static_cast<size_t>(from)];
   for (;;) {
     const auto start = Clock::now();
     try {
       group_->store->wait({full}, std::chrono::milliseconds(1000));
       return text(group_->store->get(full));
     } catch (const std::exception& e) {
-      // A wait that ran its second is rank 0 still at work; one that failed sooner is a store
+      // A wait that ran its second is the peer still at work; one that failed sooner is a store
       // that went away with rank 0 (the TCPStore is served by rank 0's process).
       const bool store_gone = Clock::now() - start < std::chrono::milliseconds(900);
-      if (store_gone || (rank0.host == group_->host && !process_runs(rank0.pid))) {
-        lost("the wait for rank 0's " + key, reason_of(e));
-      }
+      if (store_gone || (peer.host == group_->host && !process_runs(peer.pid))) lost(what, reason_of(e));
     }
+  }
+}
+
+void Communicator::wait_for_all(const std::string& what) {
+  if (!group_) return;
+  const std::string meeting = fmt::format("seqmatchnet/meeting/{}/", meetings_++);
+  try {
+    group_->store->set(meeting + std::to_string(world_.rank), bytes("here"));
+  } catch (const std::exception& e) {
+    lost(what, reason_of(e));
+  }
+  for (int64_t r = 0; r < world_.size; ++r) {
+    if (r != world_.rank) wait_for_key(meeting + std::to_string(r), r, what);
   }
 }
 

@@ -67,13 +67,23 @@ class Communicator {
   std::string wait_for_rank0(const std::string& key);
   void publish(const std::string& key, const std::string& value);  // rank 0
 
+  // Every rank: waits, without a deadline, until every rank has called it (the n-th call of each
+  // rank meets the n-th of the others), with wait_for_rank0's check every second that the ranks
+  // it waits for are alive; DistributedError naming `what` and the lost rank otherwise. Before a
+  // collective that ends work whose shares may finish far apart (an evaluation's), so that the
+  // collective's own timeout only covers the transfer.
+  void wait_for_all(const std::string& what);
+
  private:
   [[noreturn]] void lost(const std::string& operation, const std::string& reason) const;
+  // The value of store key `full` once rank `from` has set it (see wait_for_rank0).
+  std::string wait_for_key(const std::string& full, int64_t from, const std::string& what);
 
   struct Group;
   World world_;
   CommunicatorOptions options_;
   std::unique_ptr<Group> group_;  // null in a world of one
+  int64_t meetings_ = 0;          // wait_for_all calls so far: the key of the next
 };
 
 }  // namespace seqmatchnet

@@ -45,13 +45,6 @@ void merge_negatives(NegativeMiner& miner, const std::vector<Triplet>& triplets)
 
 }  // namespace
 
-Shard shard_of(size_t n, int64_t rank, int64_t size) {
-  const size_t r = static_cast<size_t>(rank), s = static_cast<size_t>(size);
-  const size_t base = n / s, extra = n % s;
-  const size_t begin = r * base + std::min(r, extra);
-  return {begin, begin + base + (r < extra ? 1 : 0)};
-}
-
 std::vector<int64_t> epoch_order(size_t n, uint64_t seed, int64_t epoch) {
   std::vector<int64_t> order(n);
   std::iota(order.begin(), order.end(), 0);

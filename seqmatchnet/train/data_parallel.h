@@ -26,19 +26,12 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/distributed/communicator.h"
+#include "seqmatchnet/distributed/shard.h"
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/mining.h"
 #include "seqmatchnet/train/training_set.h"
 
 namespace seqmatchnet {
-
-// The contiguous share [begin, end) of `n` items that rank `rank` of `size` takes: the first
-// n % size ranks take one more.
-struct Shard {
-  size_t begin = 0, end = 0;
-  size_t size() const { return end - begin; }
-};
-Shard shard_of(size_t n, int64_t rank, int64_t size);
 
 // A permutation of 0..n-1 keyed by (seed, epoch).
 std::vector<int64_t> epoch_order(size_t n, uint64_t seed, int64_t epoch);
