@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "seqmatchnet/data/windows.h"
+#include "seqmatchnet/eval/shared_retrieval.h"
 
 namespace seqmatchnet {
 
@@ -55,22 +56,24 @@ PrecisionRecall best_match_precision_recall(const Retrieval& top, const SplitDat
 }  // namespace
 
 RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const EvalOptions& options, double radius,
-                      const torch::Device& device, const MatchOptions& match) {
+                      const torch::Device& device, const MatchOptions& match, Communicator* comm) {
   const std::unique_ptr<Retriever> retriever = make_retriever(eval_retriever_options(options, match));
   return evaluate_retrieval(*retriever, embed_traversal(model, split.reference, device),
-                            embed_traversal(model, split.query, device), split, options, radius);
+                            embed_traversal(model, split.query, device), split, options, radius, comm);
 }
 
 RecallReport evaluate_retrieval(Retriever& retriever, const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
-                                const SplitData& split, const EvalOptions& options, double radius) {
-  const Retrieval top = retriever.retrieve(reference, query, options.recall_at.back());
+                                const SplitData& split, const EvalOptions& options, double radius,
+                                Communicator* comm) {
+  nlohmann::json used;
+  const Retrieval top = retrieve_shared(retriever, reference, query, options.recall_at.back(), comm, &used);
   const torch::Tensor has_window = window_starts(split.query.seq_bounds, options.seq_len) >= 0;
   RecallReport report = compute_recall(top.indices, split.reference.positions, split.query.positions, has_window,
                                        options.recall_at, radius, options.radii);
   report.precision_recall = best_match_precision_recall(top, split, has_window, radius, report.num_queries);
   report.split = choice_name(split.name);
   report.seq_len = options.seq_len;
-  report.retrieval = retriever.parameters_used();
+  report.retrieval = std::move(used);
   spdlog::debug("{} split, L = {}: retrieval {}", report.split, report.seq_len, report.retrieval.dump());
   return report;
 }

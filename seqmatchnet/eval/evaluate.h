@@ -9,6 +9,7 @@
 
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/distributed/communicator.h"
 #include "seqmatchnet/eval/hierarchical_options.h"
 #include "seqmatchnet/eval/recall.h"
 #include "seqmatchnet/match/match_options.h"
@@ -55,13 +56,18 @@ RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchO
 
 // Recall@N and precision-recall of `retriever` matching the embedded `reference` and `query`
 // traversals of `split` (evaluate() and the sequence-descriptor evaluation share it).
+//
+// Every evaluation takes `comm`, the distributed job this process is a worker of (null = one
+// process): every rank then calls it with the same inputs, retrieves its share of the queries
+// (eval/shared_retrieval.h) and returns the same report, the one a single process computes.
 RecallReport evaluate_retrieval(Retriever& retriever, const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
-                                const SplitData& split, const EvalOptions& options, double radius);
+                                const SplitData& split, const EvalOptions& options, double radius,
+                                Communicator* comm = nullptr);
 
 // Evaluates `model` (or the raw descriptors when empty) on `split` with localisation radius
 // `radius`, through the retriever eval_retriever_options() picks; the report's `retrieval` says
 // what it used.
 RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const EvalOptions& options, double radius,
-                      const torch::Device& device, const MatchOptions& match = {});
+                      const torch::Device& device, const MatchOptions& match = {}, Communicator* comm = nullptr);
 
 }  // namespace seqmatchnet

@@ -20,11 +20,12 @@ std::unique_ptr<Retriever> sequence_model_retriever(SequenceDescriptor model, co
 }
 
 RecallReport evaluate_sequence_model(SequenceDescriptor model, const SplitData& split, const EvalOptions& options,
-                                     double radius, const torch::Device& device, const MatchOptions& match) {
+                                     double radius, const torch::Device& device, const MatchOptions& match,
+                                     Communicator* comm) {
   const std::unique_ptr<Retriever> retriever = sequence_model_retriever(model, options, match);
   RecallReport report =
       evaluate_retrieval(*retriever, describe_traversal(model, split.reference, options.seq_len, device),
-                         describe_traversal(model, split.query, options.seq_len, device), split, options, radius);
+                         describe_traversal(model, split.query, options.seq_len, device), split, options, radius, comm);
   report.retrieval["model_kind"] = choice_name(model->kind());
   if (model->kind() == ModelKind::kSeqNet) report.retrieval["kernel_size"] = model->kernel_size();
   return report;
@@ -32,7 +33,8 @@ RecallReport evaluate_sequence_model(SequenceDescriptor model, const SplitData& 
 
 RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, SeqMatchTransform transform,
                                    SequenceDescriptor frame_model, const SplitData& split, const EvalOptions& options,
-                                   double radius, const torch::Device& device, const MatchOptions& match) {
+                                   double radius, const torch::Device& device, const MatchOptions& match,
+                                   Communicator* comm) {
   const auto frames = [&](const Traversal& t) -> EmbeddedTraversal {
     if (frame_model) return {describe_frames(frame_model, t.descriptors, device), t.seq_bounds};
     return embed_traversal(transform, t, device);
@@ -44,7 +46,8 @@ RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, SeqMatchTransfo
   const std::unique_ptr<Retriever> retriever =
       make_hierarchical_retriever(describe_traversal(shortlist, split.reference, options.seq_len, device),
                                   describe_traversal(shortlist, split.query, options.seq_len, device), o);
-  RecallReport report = evaluate_retrieval(*retriever, frames(split.reference), frames(split.query), split, options, radius);
+  RecallReport report =
+      evaluate_retrieval(*retriever, frames(split.reference), frames(split.query), split, options, radius, comm);
   report.retrieval["shortlist_model"] = choice_name(shortlist->kind());
   report.retrieval["reranking_model"] =
       frame_model ? std::string("seqnet S1") : transform ? std::string("transform") : std::string("raw descriptors");

@@ -23,14 +23,17 @@ std::unique_ptr<Retriever> sequence_model_retriever(SequenceDescriptor model, co
 
 // Evaluates `model` on `split` at windows of eval.seq_len frames; the report's retrieval says
 // how ("mode": "descriptor" with the model's kind, or the sequence-matching retriever for S1).
+// `comm`: evaluate_retrieval's (shares of the queries over a distributed job's ranks).
 RecallReport evaluate_sequence_model(SequenceDescriptor model, const SplitData& split, const EvalOptions& options,
-                                     double radius, const torch::Device& device, const MatchOptions& match = {});
+                                     double radius, const torch::Device& device, const MatchOptions& match = {},
+                                     Communicator* comm = nullptr);
 
 // Hierarchical retrieval (HVPR): the top eval.hierarchical.k windows by `shortlist` (a
 // sequence-descriptor model) re-ranked by sequence matching at eval.seq_len of the frame model:
 // `frame_model` (S1) when given, else `transform` (the raw descriptors when empty too).
 RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, SeqMatchTransform transform,
                                    SequenceDescriptor frame_model, const SplitData& split, const EvalOptions& options,
-                                   double radius, const torch::Device& device, const MatchOptions& match = {});
+                                   double radius, const torch::Device& device, const MatchOptions& match = {},
+                                   Communicator* comm = nullptr);
 
 }  // namespace seqmatchnet

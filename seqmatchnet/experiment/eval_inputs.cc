@@ -46,17 +46,19 @@ void load_shortlist_model(const ExperimentOptions& options, const torch::Device&
 
 }  // namespace
 
-RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& o, const torch::Device& device) {
+RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& o, const torch::Device& device,
+                             Communicator* comm) {
   const double radius = in.data.options.radius.eval;
   if (in.shortlist_model) {
     if (in.sequence_model && !in.sequence_model->describes_frames()) {
       throw UserError("eval.hierarchical: the re-ranking model must match frames (a transform, SeqNet S1 or the raw "
                       "descriptors), not " + choice_name(in.sequence_model->kind()) + " descriptors");
     }
-    return evaluate_hierarchical(in.shortlist_model, in.model, in.sequence_model, in.split, o.eval, radius, device, o.match);
+    return evaluate_hierarchical(in.shortlist_model, in.model, in.sequence_model, in.split, o.eval, radius, device,
+                                 o.match, comm);
   }
-  if (in.sequence_model) return evaluate_sequence_model(in.sequence_model, in.split, o.eval, radius, device, o.match);
-  return evaluate(in.model, in.split, o.eval, radius, device, o.match);
+  if (in.sequence_model) return evaluate_sequence_model(in.sequence_model, in.split, o.eval, radius, device, o.match, comm);
+  return evaluate(in.model, in.split, o.eval, radius, device, o.match, comm);
 }
 
 namespace {

@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/distributed/communicator.h"
 #include "seqmatchnet/experiment/experiment_options.h"
 #include "seqmatchnet/model/sequence_descriptor.h"
 #include "seqmatchnet/model/transform.h"
@@ -41,8 +42,11 @@ EvalInputs eval_inputs_for(const ExperimentOptions& options, const Dataset& data
 
 // Evaluates what `in` holds on in.split, as options.eval says: hierarchical retrieval when
 // eval.hierarchical is on, a sequence-descriptor model by its descriptors, else the transform (or
-// the raw descriptors) by sequence matching.
-RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& options, const torch::Device& device);
+// the raw descriptors) by sequence matching. With `comm` (a worker of a distributed job), the
+// queries are shared among its ranks and every rank returns the whole report
+// (eval/shared_retrieval.h).
+RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& options, const torch::Device& device,
+                             Communicator* comm = nullptr);
 
 // The model of `checkpoint` on `device` for data of dimension `data_dim` (empty when
 // `checkpoint` is empty): load_model plus the dimension check.
