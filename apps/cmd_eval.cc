@@ -1,15 +1,27 @@
-// seqmatchnet eval CONFIG [--checkpoint FILE] [--split train|val|test] [--set ...] [--out DIR]
+// seqmatchnet eval CONFIG [--checkpoint FILE] [--split train|val|test] [--set ...] [--out DIR] [--nproc N]
+//
+// Distributed evaluation (eval/shared_retrieval.h): with --nproc N this process launches N local
+// workers (local_workers.h), as train does; a worker, or a process torchrun / a scheduler started
+// with RANK and WORLD_SIZE set, retrieves its share of the query frames, and every rank gets the
+// whole report. Rank 0 alone writes the run folder and prints the result.
 
+#include <chrono>
 #include <iostream>
+#include <optional>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
+#include "apps/local_workers.h"
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/distributed/communicator.h"
+#include "seqmatchnet/distributed/world.h"
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/experiment/eval_inputs.h"
 #include "seqmatchnet/experiment/model_provenance.h"
+#include "seqmatchnet/provenance/host_info.h"
 #include "seqmatchnet/provenance/run_provenance.h"
 
 namespace seqmatchnet::cli {
@@ -22,9 +34,38 @@ struct EvalArgs {
   std::string split = "test";
   std::vector<std::string> overrides;
   std::string out;
+  int nproc = 1;                     // local workers to launch
+  int64_t rendezvous_timeout = 300;  // seconds
+  int64_t collective_timeout = 60;   // seconds
 };
 
+// A worker of a distributed evaluation other than rank 0: the same inputs, its share of the
+// queries, no output (rank 0 writes the run folder).
+int run_eval_worker(const EvalArgs& args, const World& world, const CommunicatorOptions& comm_options) {
+  spdlog::default_logger()->set_level(spdlog::level::warn);  // rank 0 says it all once
+  ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
+  const EvalInputs in = load_eval_inputs(setup.options, setup.device, args.checkpoint,
+                                         parse_choice_or_throw<SplitName>(args.split, "--split"));
+  Communicator comm(world, comm_options);
+  evaluate_inputs(in, setup.options, setup.device, &comm);
+  return 0;
+}
+
 int run_eval(const EvalArgs& args) {
+  const World world = world_from_environment();
+  if (args.nproc > 1) {
+    if (world.distributed()) {
+      throw UserError("--nproc: RANK and WORLD_SIZE are set, so this process already is a worker of a job "
+                      "(torchrun or a scheduler started it): leave --nproc out");
+    }
+    LocalLaunch launch;
+    launch.workers = args.nproc;
+    launch.arguments = arguments_without_nproc(command_line());
+    return run_local_workers(launch);
+  }
+  const CommunicatorOptions comm_options{std::chrono::seconds(args.rendezvous_timeout),
+                                         std::chrono::seconds(args.collective_timeout)};
+  if (!world.is_writer()) return run_eval_worker(args, world, comm_options);
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   check_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
   ExperimentOptions& o = setup.options;
@@ -35,8 +76,11 @@ int run_eval(const EvalArgs& args) {
   std::vector<InputFile> inputs = {{"config", args.config}};
   if (!args.checkpoint.empty()) inputs.push_back({"checkpoint", args.checkpoint});
   if (!in.shortlist_checkpoint.empty()) inputs.push_back({"shortlist", in.shortlist_checkpoint});
-  const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), "", nullptr});
-  const RecallReport report = evaluate_inputs(in, o, setup.device);
+  const nlohmann::json job = {{"workers", world.size}, {"workers_per_machine", world.local_size}};
+  const nlohmann::json provenance = record_run_provenance(*setup.run, {&o.data, inputs, setup.device.str(), "", job});
+  std::optional<Communicator> comm;
+  if (world.distributed()) comm.emplace(world, comm_options);
+  const RecallReport report = evaluate_inputs(in, o, setup.device, comm ? &*comm : nullptr);
   nlohmann::json metrics = report.to_json();
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
   if (!args.checkpoint.empty()) metrics["model"] = model_origin_json(args.checkpoint, in.model_provenance, provenance);
@@ -68,6 +112,20 @@ void add_eval_command(CLI::App& root, Action* selected) {
   cmd->add_option("--set", args->overrides, "Override a config key: --set eval.seq_len=10 (repeatable)")
       ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows
   cmd->add_option("--out", args->out, "Run folder (default runs/<name>/eval-<split>)");
+  cmd->add_option("--nproc", args->nproc,
+                  "Workers to start on this machine, each retrieving a contiguous share of the query frames (with "
+                  "threads = cores / N unless `threads` is set); the metrics of one process")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  cmd->add_option("--rendezvous-timeout", args->rendezvous_timeout,
+                  "Seconds a worker waits for all the others to join (torchrun / SLURM jobs too)")
+      ->check(CLI::Range(1, 86400))
+      ->capture_default_str();
+  cmd->add_option("--collective-timeout", args->collective_timeout,
+                  "Seconds a worker waits in a gather for a peer that does not answer (the shares themselves "
+                  "are waited for without a deadline)")
+      ->check(CLI::Range(1, 86400))
+      ->capture_default_str();
   cmd->callback([args, selected] { *selected = [args] { return run_eval(*args); }; });
 }
 

@@ -51,12 +51,14 @@ std::unique_ptr<torch::optim::Optimizer> make_optimizer(const TrainOptions& o, c
 }
 
 // Recall of a trained model of either kind: the transform by sequence matching, a SeqNet by
-// its descriptors (S1 by sequence matching of its frame outputs).
+// its descriptors (S1 by sequence matching of its frame outputs). In a data-parallel job every
+// rank calls it with the same model and retrieves its share of the queries
+// (eval/shared_retrieval.h); all get the whole report.
 RecallReport evaluate_trained(SeqMatchTransform transform, SequenceDescriptor sequence, const SplitData& split,
                               const TrainerInputs& in) {
   const double radius = in.data->options.radius.eval;
-  if (sequence) return evaluate_sequence_model(sequence, split, in.eval, radius, in.device, in.match);
-  return evaluate(transform, split, in.eval, radius, in.device, in.match);
+  if (sequence) return evaluate_sequence_model(sequence, split, in.eval, radius, in.device, in.match, in.comm);
+  return evaluate(transform, split, in.eval, radius, in.device, in.match, in.comm);
 }
 
 void set_learning_rate(torch::optim::Optimizer& optimizer, double lr) {
@@ -228,16 +230,42 @@ class TrainingRun {
   }
 
   // Phase 3. Validates epoch `epoch`, records it, and writes best.pt (when it is the best so far)
-  // and last.pt; says whether training goes on. In a data-parallel job rank 0 does this alone
-  // while the others wait for its verdict.
+  // and last.pt; says whether training goes on. In a data-parallel job every rank validates its
+  // share of the val queries (they hold the same model); rank 0 then records and checkpoints
+  // alone while the others wait for its verdict.
   EpochOutcome validate_and_checkpoint(int64_t epoch, const EpochPosition& p, const std::optional<SplitData>& val) {
+    const auto start = std::chrono::steady_clock::now();
+    std::optional<RecallReport> recall;
+    if (val) {
+      module().eval();
+      recall = evaluate_trained(model_, sequence_model_, *val, in_);
+    }
     const std::string verdict_key = fmt::format("epoch-{}-verdict", epoch);
     if (!writer()) {
       return static_cast<EpochOutcome>(std::stoi(in_.comm->wait_for_rank0(verdict_key)));
     }
-    const EpochOutcome outcome = validate_and_checkpoint_alone(epoch, p, val);
+    const EpochOutcome outcome = record_and_checkpoint(epoch, p, recall, start);
     if (in_.comm) in_.comm->publish(verdict_key, std::to_string(static_cast<int>(outcome)));
     return outcome;
+  }
+
+  // The best epoch's model, on every rank: rank 0 reads best.pt; in a data-parallel job the
+  // others take its parameters into their own model (training is over; they may not see the
+  // run folder's disk).
+  LoadedCheckpoint best_model() {
+    LoadedCheckpoint best;
+    if (writer()) {
+      best = load_model(best_path_, in_.device);
+    } else {
+      best.model = model_;
+      best.sequence_model = sequence_model_;
+      module().eval();
+    }
+    if (parallel_.size() > 1) {
+      in_.comm->wait_for_all("the read of best.pt");  // rank 0 reads it while the others wait
+      parallel_.synchronise(best.model ? best.model->parameters() : best.sequence_model->parameters());
+    }
+    return best;
   }
 
   double seconds_per_epoch() const { return epochs_run_ > 0 ? seconds_ / static_cast<double>(epochs_run_) : 0.0; }
@@ -251,14 +279,15 @@ class TrainingRun {
   std::string interrupted_at;
 
  private:
-  EpochOutcome validate_and_checkpoint_alone(int64_t epoch, const EpochPosition& p, const std::optional<SplitData>& val) {
+  // Rank 0's part of phase 3: the history entry (`recall`: the val report, when there is a val
+  // split; `start`: when validation began), the best score, the checkpoints, the verdict.
+  EpochOutcome record_and_checkpoint(int64_t epoch, const EpochPosition& p, const std::optional<RecallReport>& recall,
+                                     std::chrono::steady_clock::time_point start) {
     nlohmann::json entry = {{"epoch", epoch}, {"loss", mean_loss(p)}, {"lr", learning_rate(epoch)},
                             {"triplets", p.mined},   {"skipped", p.skipped}};
-    const auto start = std::chrono::steady_clock::now();
     double score = static_cast<double>(epoch);  // without val, the newest epoch is the best
-    if (val) {
-      module().eval();
-      const RecallReport v = evaluate_trained(model_, sequence_model_, *val, in_);
+    if (recall) {
+      const RecallReport& v = *recall;
       entry["val"] = v.to_json()["recall"];
       score = v.at(5);
       spdlog::info("epoch {}: loss {:.4f}, val {}", epoch, mean_loss(p), v.summary());
@@ -390,10 +419,11 @@ class TrainingRun {
   int64_t epochs_run_ = 0;
 };
 
-// Phase 4: the best checkpoint on val and test, and the raw descriptors as the baseline.
-void final_report(const TrainerInputs& in, const Splits& splits, const TrainingRun& run, TrainReport* report) {
+// Phase 4: the best checkpoint on val and test, and the raw descriptors as the baseline. In a
+// data-parallel job every rank evaluates its share of each (the report is rank 0's to use).
+void final_report(const TrainerInputs& in, const Splits& splits, TrainingRun& run, TrainReport* report) {
   const double radius = in.data->options.radius.eval;
-  const LoadedCheckpoint best = load_model(run.best_path(), in.device);
+  const LoadedCheckpoint best = run.best_model();
   report->best_epoch = run.state().best_epoch;
   report->best_val_recall5 = splits.val ? run.state().best_score : -1.0;
   if (splits.val) report->val = evaluate_trained(best.model, best.sequence_model, *splits.val, in);
@@ -402,8 +432,8 @@ void final_report(const TrainerInputs& in, const Splits& splits, const TrainingR
   if (final_split) {
     EvalOptions single = in.eval;
     single.seq_len = 1;
-    report->raw_single_test = evaluate(nullptr, *final_split, single, radius, in.device, in.match);
-    report->raw_sequence_test = evaluate(nullptr, *final_split, in.eval, radius, in.device, in.match);
+    report->raw_single_test = evaluate(nullptr, *final_split, single, radius, in.device, in.match, in.comm);
+    report->raw_sequence_test = evaluate(nullptr, *final_split, in.eval, radius, in.device, in.match, in.comm);
   }
 }
 
@@ -442,8 +472,7 @@ TrainReport train_model(const TrainerInputs& in) {
   }
   report.history = run.history();
   report.seconds_per_epoch = run.seconds_per_epoch();
-  if (!run.writer()) return report;  // rank 0 evaluates and reports
-  final_report(in, splits, run, &report);
+  final_report(in, splits, run, &report);  // every rank its share; rank 0 reports
   return report;
 }
 

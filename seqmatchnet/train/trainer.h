@@ -36,8 +36,9 @@ struct TrainerInputs {
   bool resume = false;  // continue from run_dir/checkpoints/last.pt
   std::string provenance_json;  // stored in every checkpoint (provenance/run_provenance.h); "" = none
   // The data-parallel job this process is a worker of (train/data_parallel.h); null = one
-  // process. Rank 0 alone writes checkpoints and evaluates; the others return a report with the
-  // history only.
+  // process. Every rank validates and evaluates its share of the queries
+  // (eval/shared_retrieval.h); rank 0 alone writes checkpoints and its report is the one to use
+  // (the others' holds the same recall, but not the history or the best epoch).
   Communicator* comm = nullptr;
 };
 

@@ -1,5 +1,6 @@
 // Data-parallel training with the real binary: `train --nproc 2` (two worker processes meeting
-// through c10d on this machine) gives the weights and metrics of one process, epoch by epoch; a
+// through c10d on this machine) gives the weights and metrics of one process, epoch by epoch
+// (validation and the final evaluations shared by both); `eval --nproc 2` the metrics of one; a
 // run resumes with another worker count; a killed worker ends the job within seconds with a
 // line naming it, and --resume then continues; a worker that cannot reach its rendezvous says
 // so in one line.
@@ -153,13 +154,81 @@ TEST_F(CliDistributed, TwoWorkersTrainAsOneProcessEpochByEpochAndResumeWithAnoth
     EXPECT_EQ(a["history"][e]["val"], b["history"][e]["val"]) << e;
     EXPECT_NEAR(a["history"][e]["loss"].get<double>(), b["history"][e]["loss"].get<double>(), 1e-6) << e;
   }
-  EXPECT_EQ(a["test"]["recall"], b["test"]["recall"]);
+  // Validation and the final evaluations ran in shares on both workers. The raw baselines (no
+  // weights) are the same to the bit; the trained model's reports too, recall, PR-AUC, max F1 and
+  // the curve's precision and recall, but for the curve's thresholds (match confidences): the
+  // weights differ in the float summation order of the gradients, well within 1e-6.
+  EXPECT_EQ(a["raw_baseline"], b["raw_baseline"]);
+  for (const char* split : {"val", "test"}) {
+    nlohmann::json ra = a[split], rb = b[split];
+    const std::vector<double> ta = ra["precision_recall"]["curve"]["threshold"],
+                              tb = rb["precision_recall"]["curve"]["threshold"];
+    ASSERT_EQ(ta.size(), tb.size()) << split;
+    for (size_t i = 0; i < ta.size(); ++i) EXPECT_NEAR(ta[i], tb[i], 1e-6) << split << " threshold " << i;
+    ra["precision_recall"]["curve"].erase("threshold");
+    rb["precision_recall"]["curve"].erase("threshold");
+    EXPECT_EQ(ra, rb) << split;
+  }
   EXPECT_EQ(a["best"], b["best"]);
   // Rank 0 alone logs into the run folder: one "training on" line per command, two commands.
   const std::string run_log = test::read_file((dir() / "two/log.txt").string());
   size_t starts = 0;
   for (size_t at = run_log.find("training on"); at != std::string::npos; at = run_log.find("training on", at + 1)) ++starts;
   EXPECT_EQ(starts, 2u) << run_log;
+}
+
+// metrics.json without what differs between runs: the provenance (command line, times, job)
+// and the retrieval's wall time.
+nlohmann::json results_of(nlohmann::json m) {
+  m.erase("provenance");
+  if (m.contains("retrieval")) m["retrieval"].erase("seconds");
+  return m;
+}
+
+// The line of `log` that holds `text`, "" when none does.
+std::string line_with(const std::string& log, const std::string& text) {
+  const size_t at = log.find(text);
+  if (at == std::string::npos) return "";
+  const size_t begin = log.rfind('\n', at) == std::string::npos ? 0 : log.rfind('\n', at) + 1;
+  return log.substr(begin, log.find('\n', at) - begin);
+}
+
+TEST_F(CliDistributed, EvalWithTwoWorkersWritesTheMetricsOfOneProcess) {
+  // The train split as the evaluated one: 1200 queries, several column blocks per share.
+  const std::string cfg = config(1);
+  const struct {
+    const char* name;
+    const char* set;
+  } modes[] = {
+      {"exhaustive", ""},
+      {"shortlist", "--set eval.shortlist.enabled=true"},
+      {"velocities", "--set eval.velocities=[1,1.5] --set eval.shortlist.enabled=true --set eval.shortlist.index=ivf"},
+      {"hierarchical", "--set eval.hierarchical.shortlist=smoothing"},
+  };
+  for (const auto& mode : modes) {
+    const std::string one = std::string(mode.name) + "_one", two = std::string(mode.name) + "_two";
+    std::string log_one, log_two;
+    ASSERT_EQ(run("eval '" + cfg + "' --split train " + mode.set + " --out " + one, &log_one), 0) << log_one;
+    ASSERT_EQ(run("eval '" + cfg + "' --split train " + mode.set + " --out " + two + " --nproc 2", &log_two), 0)
+        << log_two;
+    // Every value, exactly: recall, precision-recall (its curve too), the retriever's parameters.
+    const nlohmann::json a = metrics(one), b = metrics(two);
+    EXPECT_EQ(results_of(a), results_of(b)) << mode.name;
+    EXPECT_GT(a["recall"]["1"].get<double>(), 0.1) << mode.name;
+    EXPECT_EQ(b["provenance"]["job"]["workers"], 2);
+    // Rank 0 alone speaks: the same result line, once; one "output folder" line.
+    const std::string result = line_with(log_one, " split, L=5, ");
+    ASSERT_FALSE(result.empty()) << log_one;
+    EXPECT_EQ(line_with(log_two, " split, L=5, "), result) << log_two;
+    EXPECT_EQ(log_two.find(" split, L=5, "), log_two.rfind(" split, L=5, ")) << log_two;
+    EXPECT_EQ(log_two.find("output folder"), log_two.rfind("output folder")) << log_two;
+  }
+}
+
+TEST_F(CliDistributed, EvalNprocInsideAWorkerIsRefused) {
+  std::string log;
+  EXPECT_EQ(run("eval '" + config(1) + "' --nproc 2", &log, "RANK=0 WORLD_SIZE=2"), 2) << log;
+  EXPECT_TRUE(test::contains(log, "--nproc: RANK and WORLD_SIZE are set")) << log;
 }
 
 // The pid of the worker of launcher `launcher` whose environment says RANK=<rank>; 0 if none yet.
