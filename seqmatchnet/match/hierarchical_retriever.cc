@@ -10,9 +10,10 @@ namespace seqmatchnet {
 
 namespace {
 
-// Queries re-ranked per call of sequence_distance_columns: bounds its [N_ref, chunk] output;
-// kQueryRowBlock, so that a share's chunks are the whole batch's (retrieval.h).
-constexpr int64_t kRerankQueryChunk = kQueryRowBlock;
+// Queries re-ranked per call of sequence_distance_columns: bounds its [N_ref, chunk] output; a
+// divisor of kQueryRowBlock, so that a share's chunks are the whole batch's (retrieval.h).
+constexpr int64_t kRerankQueryChunk = 256;
+static_assert(kQueryRowBlock % kRerankQueryChunk == 0, "a share's chunks must be the whole batch's");
 
 class HierarchicalRetriever : public Retriever {
  public:

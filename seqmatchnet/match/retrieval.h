@@ -22,13 +22,14 @@ struct QueryRows {
 };
 
 // Query rows (columns of the [N_ref, M] matrix) that the retrievers compute together, at most,
-// in one product or one FAISS search: in blocks of this many starting at row 0, or at the first
-// row of a QueryRows that starts at a multiple of it. A distributed evaluation's shares do
-// (eval/shared_retrieval.h), so every product of a share is one of the whole batch, of the same
-// shape and inputs, and rounds the same: the shares' rows are the whole batch's, bit for bit. A
-// product of another shape may round its sums differently. 256 columns keep the products
-// efficient (and the block's temporaries far below an N x M output).
-constexpr int64_t kQueryRowBlock = 256;
+// in one product or one FAISS search: in blocks of this many (or of a power-of-two divisor of
+// it) from row 0, or from the first row of a QueryRows that starts at a multiple of it. A
+// distributed evaluation's shares do (eval/shared_retrieval.h), so every product of a share is
+// one of the whole batch, of the same shape and inputs, and rounds the same: the shares' rows
+// are the whole batch's, bit for bit. A product of another shape may round its sums differently.
+// 1024 columns keep the products efficient (each re-reads the reference frames once) and the
+// block's temporaries far below an N x M output.
+constexpr int64_t kQueryRowBlock = 1024;
 
 // distances: [N_ref, M_query]. Returns the K smallest per query column (K clipped to N_ref).
 Retrieval retrieve_top_k(const torch::Tensor& distances, int64_t k);

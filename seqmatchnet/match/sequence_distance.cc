@@ -160,7 +160,8 @@ torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& 
   // columns starting at a multiple of it is computed in the whole matrix's blocks), or the largest
   // power of two within max_block_elements below it (which still tiles it); half as many with
   // several slopes, which hold two more block-sized temporaries (one slope's gathered windows and
-  // the running minimum). The block and its temporaries stay well below the output's memory.
+  // the running minimum). The block and its temporaries stay well below the output's memory
+  // (2 x 64 MiB at most with the default max_block_elements, against 900 MB for 15000 x 15000).
   const int64_t by_budget = options.max_block_elements / std::max<int64_t>(n, 1) - seq_len + 1;
   int64_t block = kQueryRowBlock;
   while (block > 1 && block > by_budget) block /= 2;

@@ -23,13 +23,14 @@ using test::unit_rows;
 
 constexpr int64_t kL = 5;
 
-// Short sequences (one shorter than L: frames without a window), and a query long enough for
-// several column blocks of the exhaustive matrix (256 columns each at least).
+// Short sequences (one shorter than L: frames without a window), and a query of three blocks of
+// rows (kQueryRowBlock, 1024), whose share bounds fall near a sequence's start (1024) and
+// inside one (2048).
 struct SharedCase {
   EmbeddedTraversal reference{unit_rows(90, 16, 1), bounds_of({40, 3, 47})};
-  EmbeddedTraversal query{unit_rows(700, 16, 2), bounds_of({300, 2, 18, 380})};
+  EmbeddedTraversal query{unit_rows(2300, 16, 2), bounds_of({1000, 2, 18, 1280})};
   EmbeddedTraversal reference_windows{unit_rows(90, 8, 3), bounds_of({40, 3, 47})};
-  EmbeddedTraversal query_windows{unit_rows(700, 8, 4), bounds_of({300, 2, 18, 380})};
+  EmbeddedTraversal query_windows{unit_rows(2300, 8, 4), bounds_of({1000, 2, 18, 1280})};
 };
 
 // The rows of `make()`'s retriever for the shares of `workers` workers, concatenated; and its
@@ -124,13 +125,14 @@ TEST(SharedRetrieval, DescriptorAndHierarchicalSharesAreTheirWholeBatch) {
 }
 
 TEST(SharedRetrieval, SharesAreWholeBlocksOfRowsTheFirstRanksTakingTheRest) {
-  // 700 rows: blocks [0, 256), [256, 512), [512, 700).
-  EXPECT_EQ(share_rows(700, 0, 2).begin, 0);
-  EXPECT_EQ(share_rows(700, 0, 2).end, 512);
-  EXPECT_EQ(share_rows(700, 1, 2).begin, 512);
-  EXPECT_EQ(share_rows(700, 1, 2).end, 700);
-  EXPECT_EQ(share_rows(700, 2, 3).begin, 512);
-  EXPECT_EQ(share_rows(700, 0, 1).size(), 700);
+  // 2300 rows: blocks [0, 1024), [1024, 2048), [2048, 2300).
+  ASSERT_EQ(kQueryRowBlock, 1024);
+  EXPECT_EQ(share_rows(2300, 0, 2).begin, 0);
+  EXPECT_EQ(share_rows(2300, 0, 2).end, 2048);
+  EXPECT_EQ(share_rows(2300, 1, 2).begin, 2048);
+  EXPECT_EQ(share_rows(2300, 1, 2).end, 2300);
+  EXPECT_EQ(share_rows(2300, 2, 3).begin, 2048);
+  EXPECT_EQ(share_rows(2300, 0, 1).size(), 2300);
   // Fewer blocks than ranks: the last take none.
   EXPECT_EQ(share_rows(100, 0, 2).size(), 100);
   EXPECT_EQ(share_rows(100, 1, 2).size(), 0);

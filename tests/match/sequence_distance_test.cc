@@ -10,6 +10,7 @@
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/frame_distance.h"
 #include "seqmatchnet/match/sequence_distance.h"
+#include "seqmatchnet/match/retrieval.h"
 #include "seqmatchnet/model/transform.h"
 
 namespace seqmatchnet {
@@ -198,13 +199,19 @@ TEST(SequenceMatrix, PeakTensorMemoryStaysWithinOneAndAHalfOutputs) {
   const double ratio = static_cast<double>(tensor_bytes_peak() - before) / output_bytes;
   EXPECT_GE(ratio, 1.0);
   EXPECT_LE(ratio, 1.5);
-  // The default options keep the bound too, with the same numbers.
+  // The default options, with the same numbers.
   const torch::Tensor held = out.clone();
+  const torch::Tensor by_default = sequence_distance_matrix(r, q, rs, qs, L);
+  EXPECT_TRUE(torch::allclose(held, by_default, 1e-6, 1e-6));
+  // They keep the bound too once the output is more than a few blocks of kQueryRowBlock columns
+  // (match/retrieval.h: the default blocks do not depend on M).
+  const int64_t wide = 6 * kQueryRowBlock;
+  const torch::Tensor qw = random_unit_rows(wide, 16, 13);
+  const torch::Tensor qws = window_starts(single_sequence_bounds(wide), L);
   const size_t before_default = tensor_bytes_now();
   reset_tensor_peak();
-  const torch::Tensor by_default = sequence_distance_matrix(r, q, rs, qs, L);
-  EXPECT_LE(static_cast<double>(tensor_bytes_peak() - before_default) / output_bytes, 1.5);
-  EXPECT_TRUE(torch::allclose(held, by_default, 1e-6, 1e-6));
+  const torch::Tensor wide_out = sequence_distance_matrix(r, qw, rs, qws, L);
+  EXPECT_LE(static_cast<double>(tensor_bytes_peak() - before_default) / (4.0 * n * wide), 1.5);
 }
 
 TEST(FrameDistance, IdenticalAndZeroRowsGiveNoNaN) {
