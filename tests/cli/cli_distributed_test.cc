@@ -119,6 +119,22 @@ class CliDistributed : public test::TempFolderTest {
   }
 };
 
+// The train metrics `a` (one process) and `b` (two workers): raw baselines to the bit; the
+// trained model's val and test reports too but for the precision-recall thresholds, within 1e-6.
+void expect_same_reports(const nlohmann::json& a, const nlohmann::json& b) {
+  EXPECT_EQ(a["raw_baseline"], b["raw_baseline"]);
+  for (const char* split : {"val", "test"}) {
+    nlohmann::json ra = a[split], rb = b[split];
+    const std::vector<double> ta = ra["precision_recall"]["curve"]["threshold"],
+                              tb = rb["precision_recall"]["curve"]["threshold"];
+    ASSERT_EQ(ta.size(), tb.size()) << split;
+    for (size_t i = 0; i < ta.size(); ++i) EXPECT_NEAR(ta[i], tb[i], 1e-6) << split << " threshold " << i;
+    ra["precision_recall"]["curve"].erase("threshold");
+    rb["precision_recall"]["curve"].erase("threshold");
+    EXPECT_EQ(ra, rb) << split;
+  }
+}
+
 TEST_F(CliDistributed, TwoWorkersTrainAsOneProcessEpochByEpochAndResumeWithAnotherCount) {
   std::string log;
   // Epoch 1 with one process and with two workers.
@@ -158,17 +174,7 @@ TEST_F(CliDistributed, TwoWorkersTrainAsOneProcessEpochByEpochAndResumeWithAnoth
   // weights) are the same to the bit; the trained model's reports too, recall, PR-AUC, max F1 and
   // the curve's precision and recall, but for the curve's thresholds (match confidences): the
   // weights differ in the float summation order of the gradients, well within 1e-6.
-  EXPECT_EQ(a["raw_baseline"], b["raw_baseline"]);
-  for (const char* split : {"val", "test"}) {
-    nlohmann::json ra = a[split], rb = b[split];
-    const std::vector<double> ta = ra["precision_recall"]["curve"]["threshold"],
-                              tb = rb["precision_recall"]["curve"]["threshold"];
-    ASSERT_EQ(ta.size(), tb.size()) << split;
-    for (size_t i = 0; i < ta.size(); ++i) EXPECT_NEAR(ta[i], tb[i], 1e-6) << split << " threshold " << i;
-    ra["precision_recall"]["curve"].erase("threshold");
-    rb["precision_recall"]["curve"].erase("threshold");
-    EXPECT_EQ(ra, rb) << split;
-  }
+  expect_same_reports(a, b);
   EXPECT_EQ(a["best"], b["best"]);
   // Rank 0 alone logs into the run folder: one "training on" line per command, two commands.
   const std::string run_log = test::read_file((dir() / "two/log.txt").string());
@@ -191,6 +197,18 @@ std::string line_with(const std::string& log, const std::string& text) {
   if (at == std::string::npos) return "";
   const size_t begin = log.rfind('\n', at) == std::string::npos ? 0 : log.rfind('\n', at) + 1;
   return log.substr(begin, log.find('\n', at) - begin);
+}
+
+TEST_F(CliDistributed, ASeqNetTrainedByTwoWorkersValidatesAndEvaluatesAsOneProcess) {
+  // Its validation and final evaluations share the descriptor retrieval among the workers.
+  std::string log;
+  const std::string seqnet = "--set model.kind=seqnet --set model.kernel_size=3";
+  ASSERT_EQ(run("train '" + config(1) + "' " + seqnet + " --out s_one", &log), 0) << log;
+  ASSERT_EQ(run("train '" + config(1) + "' " + seqnet + " --out s_two --nproc 2", &log), 0) << log;
+  const nlohmann::json a = metrics("s_one"), b = metrics("s_two");
+  EXPECT_EQ(a["test"]["retrieval"]["model_kind"], "seqnet");
+  EXPECT_EQ(a["history"][0]["val"], b["history"][0]["val"]);
+  expect_same_reports(a, b);
 }
 
 TEST_F(CliDistributed, EvalWithTwoWorkersWritesTheMetricsOfOneProcess) {
