@@ -12,25 +12,30 @@ namespace seqmatchnet {
 namespace {
 
 // Queries re-ranked per call of sequence_distance_columns (the kConv2d path): bounds its
-// [N_ref, chunk] output.
+// [N_ref, chunk] output; a divisor of kQueryRowBlock, so that a share's chunks are the whole
+// batch's (retrieval.h). The pairs path needs no such care: each query's candidates are its own
+// products, whatever the chunk.
 constexpr int64_t kRerankQueryChunk = 256;
+static_assert(kQueryRowBlock % kRerankQueryChunk == 0, "a share's chunks must be the whole batch's");
 
 class HierarchicalRetriever : public Retriever {
  public:
   HierarchicalRetriever(EmbeddedTraversal reference, EmbeddedTraversal query, HierarchicalRetrieverOptions options)
       : shortlist_reference_(std::move(reference)), shortlist_query_(std::move(query)), options_(options) {}
 
-  Retrieval retrieve(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k) override {
-    const int64_t n = reference.frames.size(0), m = query.frames.size(0);
+  Retrieval retrieve_rows(const EmbeddedTraversal& reference, const EmbeddedTraversal& query, int64_t k,
+                          QueryRows rows) override {
+    const int64_t n = reference.frames.size(0), m = rows.size();
     k_ = std::min(k, n);
     shortlist_k_ = std::min(options_.k, n);
-    // Stage 1: the shortlist model's ranking, as deep as either stage needs.
+    // Stage 1: the shortlist model's ranking of the rows, as deep as either stage needs.
     const Retrieval first = make_descriptor_retriever({options_.seq_len, {}})
-                                ->retrieve(shortlist_reference_, shortlist_query_, std::max(k_, shortlist_k_));
-    const torch::Tensor candidates = first.indices.slice(1, 0, shortlist_k_).to(torch::kCPU);  // [M, k]
-    // Stage 2: exact sequence distances of the candidates.
+                                ->retrieve_rows(shortlist_reference_, shortlist_query_, std::max(k_, shortlist_k_), rows);
+    const torch::Tensor candidates = first.indices.slice(1, 0, shortlist_k_).to(torch::kCPU);  // [m, k]
+    // Stage 2: exact sequence distances of the candidates. query_starts: the rows' window starts,
+    // indices into all of query.frames.
     const torch::Tensor ref_starts = window_starts(reference.seq_bounds, options_.seq_len);
-    const torch::Tensor query_starts = window_starts(query.seq_bounds, options_.seq_len);
+    const torch::Tensor query_starts = window_starts(query.seq_bounds, options_.seq_len).slice(0, rows.begin, rows.end);
     const torch::Tensor rerank = options_.aggregation == Aggregation::kConv2d
                                      ? rerank_by_columns(reference, query, ref_starts, query_starts, candidates)
                                      : rerank_by_pairs(reference, query, ref_starts, query_starts, candidates);
