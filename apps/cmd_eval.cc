@@ -14,6 +14,7 @@
 
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
+#include "apps/job_options.h"
 #include "apps/local_workers.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/distributed/communicator.h"
@@ -34,9 +35,7 @@ struct EvalArgs {
   std::string split = "test";
   std::vector<std::string> overrides;
   std::string out;
-  int nproc = 1;                     // local workers to launch
-  int64_t rendezvous_timeout = 300;  // seconds
-  int64_t collective_timeout = 60;   // seconds
+  JobArgs job;                     // --nproc and the workers' timeouts
 };
 
 // A worker of a distributed evaluation other than rank 0: the same inputs, its share of the
@@ -53,18 +52,10 @@ int run_eval_worker(const EvalArgs& args, const World& world, const Communicator
 
 int run_eval(const EvalArgs& args) {
   const World world = world_from_environment();
-  if (args.nproc > 1) {
-    if (world.distributed()) {
-      throw UserError("--nproc: RANK and WORLD_SIZE are set, so this process already is a worker of a job "
-                      "(torchrun or a scheduler started it): leave --nproc out");
-    }
-    LocalLaunch launch;
-    launch.workers = args.nproc;
-    launch.arguments = arguments_without_nproc(command_line());
-    return run_local_workers(launch);
+  if (const std::optional<int> launched = run_local_workers_for_nproc(args.job.nproc, world.distributed())) {
+    return *launched;
   }
-  const CommunicatorOptions comm_options{std::chrono::seconds(args.rendezvous_timeout),
-                                         std::chrono::seconds(args.collective_timeout)};
+  const CommunicatorOptions comm_options = args.job.communicator();
   if (!world.is_writer()) return run_eval_worker(args, world, comm_options);
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   check_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
@@ -112,20 +103,11 @@ void add_eval_command(CLI::App& root, Action* selected) {
   cmd->add_option("--set", args->overrides, "Override a config key: --set eval.seq_len=10 (repeatable)")
       ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows
   cmd->add_option("--out", args->out, "Run folder (default runs/<name>/eval-<split>)");
-  cmd->add_option("--nproc", args->nproc,
+  add_job_options(cmd, args->job,
                   "Workers to start on this machine, each retrieving a contiguous share of the query frames (with "
-                  "threads = cores / N unless `threads` is set); the metrics of one process")
-      ->check(CLI::Range(1, 1024))
-      ->capture_default_str();
-  cmd->add_option("--rendezvous-timeout", args->rendezvous_timeout,
-                  "Seconds a worker waits for all the others to join (torchrun / SLURM jobs too)")
-      ->check(CLI::Range(1, 86400))
-      ->capture_default_str();
-  cmd->add_option("--collective-timeout", args->collective_timeout,
+                  "threads = cores / N unless `threads` is set); the metrics of one process",
                   "Seconds a worker waits in a gather for a peer that does not answer (the shares themselves "
-                  "are waited for without a deadline)")
-      ->check(CLI::Range(1, 86400))
-      ->capture_default_str();
+                  "are waited for without a deadline)");
   cmd->callback([args, selected] { *selected = [args] { return run_eval(*args); }; });
 }
 

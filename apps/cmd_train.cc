@@ -14,6 +14,7 @@
 
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
+#include "apps/job_options.h"
 #include "apps/local_workers.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/stop_request.h"
@@ -34,9 +35,7 @@ struct TrainArgs {
   std::string out;
   std::string resume;
   bool overwrite = false;
-  int nproc = 1;                   // local workers to launch
-  int64_t rendezvous_timeout = 300;  // seconds
-  int64_t collective_timeout = 60;   // seconds
+  JobArgs job;                     // --nproc and the workers' timeouts
 };
 
 // A worker of a data-parallel job other than rank 0: the same inputs, its share of the
@@ -58,18 +57,10 @@ int run_train_worker(const TrainArgs& args, const World& world, const Communicat
 
 int run_train(const TrainArgs& args) {
   const World world = world_from_environment();
-  if (args.nproc > 1) {
-    if (world.distributed()) {
-      throw UserError("--nproc: RANK and WORLD_SIZE are set, so this process already is a worker of a job "
-                      "(torchrun or a scheduler started it): leave --nproc out");
-    }
-    LocalLaunch launch;
-    launch.workers = args.nproc;
-    launch.arguments = arguments_without_nproc(command_line());
-    return run_local_workers(launch);
+  if (const std::optional<int> launched = run_local_workers_for_nproc(args.job.nproc, world.distributed())) {
+    return *launched;
   }
-  const CommunicatorOptions comm_options{std::chrono::seconds(args.rendezvous_timeout),
-                                         std::chrono::seconds(args.collective_timeout)};
+  const CommunicatorOptions comm_options = args.job.communicator();
   if (!world.is_writer()) return run_train_worker(args, world, comm_options);
   const bool resume = !args.resume.empty();
   if (resume) {
@@ -128,19 +119,10 @@ void add_train_command(CLI::App& root, Action* selected) {
                 "Replace the run already in the run folder: remove its checkpoints/, metrics.json, config.yaml and "
                 "log.txt first (without it, train refuses a folder that holds a run)")
       ->excludes(resume);
-  cmd->add_option("--nproc", args->nproc,
+  add_job_options(cmd, args->job,
                   "Data-parallel workers to start on this machine (each with threads = cores / N unless `threads` "
-                  "is set); the same results as one process")
-      ->check(CLI::Range(1, 1024))
-      ->capture_default_str();
-  cmd->add_option("--rendezvous-timeout", args->rendezvous_timeout,
-                  "Seconds a worker waits for all the others to join (torchrun / SLURM jobs too)")
-      ->check(CLI::Range(1, 86400))
-      ->capture_default_str();
-  cmd->add_option("--collective-timeout", args->collective_timeout,
-                  "Seconds a worker waits in an all-reduce for a peer that does not answer")
-      ->check(CLI::Range(1, 86400))
-      ->capture_default_str();
+                  "is set); the same results as one process",
+                  "Seconds a worker waits in an all-reduce for a peer that does not answer");
   cmd->callback([args, selected] { *selected = [args] { return run_train(*args); }; });
 }
 

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/provenance/host_info.h"
 
 namespace seqmatchnet::cli {
 
@@ -147,6 +148,18 @@ int run_local_workers(const LocalLaunch& launch) {
   std::filesystem::remove_all(folder, ec);
   if (failed) return result;
   return stopped > 0 ? kInterruptedExitCode : 0;
+}
+
+std::optional<int> run_local_workers_for_nproc(int nproc, bool in_job) {
+  if (nproc <= 1) return std::nullopt;
+  if (in_job) {
+    throw UserError("--nproc: RANK and WORLD_SIZE are set, so this process already is a worker of a job "
+                    "(torchrun or a scheduler started it): leave --nproc out");
+  }
+  LocalLaunch launch;
+  launch.workers = nproc;
+  launch.arguments = arguments_without_nproc(command_line());
+  return run_local_workers(launch);
 }
 
 }  // namespace seqmatchnet::cli

@@ -11,6 +11,7 @@
 // SIGKILL after `deadline`. It never waits without a bound for a worker that has lost a peer.
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,5 +31,11 @@ int run_local_workers(const LocalLaunch& launch);
 
 // A command line (program first) without the program and the option `--nproc N` / `--nproc=N`.
 std::vector<std::string> arguments_without_nproc(const std::vector<std::string>& command_line);
+
+// A command's `--nproc N` (train, eval): with N > 1, runs N local workers of this process's
+// command line (less --nproc) and returns run_local_workers' exit code; with N <= 1, nothing
+// (the caller goes on, as a worker of a job when RANK and WORLD_SIZE are set). UserError when
+// N > 1 and `in_job` (torchrun or a scheduler already started this process as a worker).
+std::optional<int> run_local_workers_for_nproc(int nproc, bool in_job);
 
 }  // namespace seqmatchnet::cli
