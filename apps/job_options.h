@@ -3,6 +3,7 @@
 // to start, and how long a worker waits for the others. The help texts say what a worker of
 // that command does and what it waits for.
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 

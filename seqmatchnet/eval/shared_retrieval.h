@@ -6,7 +6,7 @@
 // traversal every rank holds. The shares' top-k rows are then all-gathered in rank order, so
 // every rank holds the whole [M, k] retrieval and computes the same Recall@N and precision-
 // recall a single process would (rank 0 writes them). The shares are whole blocks of
-// kQueryRowBlock (256) rows, the blocks every retriever computes its products in
+// kQueryRowBlock (1024) rows, the blocks every retriever computes its products in
 // (match/retrieval.h), so a share's rows are bit for bit the whole batch's: the same metrics.json.
 //
 // Only the [M, k] rankings travel (12 bytes per entry), never the [N, M] matrix: every metric

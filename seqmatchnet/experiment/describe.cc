@@ -340,7 +340,7 @@ json describe(const std::string& path) {
     throw UserError(path + ": not a seqmatchnet checkpoint or export");
   }
   if (peek.hasattr("seqmatchnet_checkpoint")) return describe_checkpoint(path);
-  if (peek.hasattr("seq_len") && (peek.find_method("match") || peek.hasattr("kind"))) return describe_export(path);
+  if (is_seqmatchnet_export(peek)) return describe_export(path);
   throw UserError(path + ": not a seqmatchnet checkpoint or export (a LibTorch file of another program)");
 }
 

@@ -36,12 +36,10 @@ class HierarchicalRetriever : public Retriever {
     // indices into all of query.frames.
     const torch::Tensor ref_starts = window_starts(reference.seq_bounds, options_.seq_len);
     const torch::Tensor query_starts = window_starts(query.seq_bounds, options_.seq_len).slice(0, rows.begin, rows.end);
-    const torch::Tensor rerank = options_.aggregation == Aggregation::kConv2d
-                                     ? rerank_by_columns(reference, query, ref_starts, query_starts, candidates)
-                                     : rerank_by_pairs(reference, query, ref_starts, query_starts, candidates);
+    const torch::Tensor reranked = rerank(reference, query, ref_starts, query_starts, candidates);
     // Ties broken by the smaller reference index, as the shortlist does: sort by index first.
     const auto [by_index, index_order] = candidates.sort(1);
-    const torch::Tensor d_by_index = rerank.gather(1, index_order);
+    const torch::Tensor d_by_index = reranked.gather(1, index_order);
     const auto [sorted, order] = d_by_index.sort(/*stable=*/true, 1, /*descending=*/false);
     torch::Tensor indices = by_index.gather(1, order).masked_fill_(sorted.isinf(), -1);
     torch::Tensor distances = sorted;
@@ -61,65 +59,69 @@ class HierarchicalRetriever : public Retriever {
   }
 
  private:
-  // [M, k] sequence distances of each query's candidate windows (+inf where a query or a
-  // candidate has no window), computed from the candidates' L frame pairs alone: M k L D
-  // multiply-adds instead of the N M D of the full matrix, which is what makes the second stage
-  // cheap. Mean of the order-aligned unit distances: Eq. 3 as the shifted aggregation sums it.
-  torch::Tensor rerank_by_pairs(const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
-                                const torch::Tensor& ref_starts, const torch::Tensor& query_starts,
-                                const torch::Tensor& candidates) const {
-    const int64_t m = candidates.size(0), k = candidates.size(1), L = options_.seq_len;
-    const int64_t d = reference.frames.size(1);
-    const float inf = std::numeric_limits<float>::infinity();
-    torch::Tensor rerank = torch::full({m, k}, inf);
-    const torch::Tensor offsets = torch::arange(L, torch::kLong);
-    // Queries per batch: the gathered candidate frames ([R, L, k, D] floats) stay near 64 MB.
-    const int64_t chunk = std::max<int64_t>(1, (int64_t{16} << 20) / std::max<int64_t>(1, k * L * d));
+  // [m, k] sequence distances of each query's candidate windows (+inf where a query or a
+  // candidate has no window), by chunks of the queries that have a window: from the candidates'
+  // L frame pairs alone (candidate_pair_distances), or through the full columns when
+  // aggregation is kConv2d (candidate_column_distances).
+  torch::Tensor rerank(const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
+                       const torch::Tensor& ref_starts, const torch::Tensor& query_starts,
+                       const torch::Tensor& candidates) const {
+    const bool by_pairs = options_.aggregation != Aggregation::kConv2d;
+    const int64_t m = candidates.size(0), k = candidates.size(1);
+    // By pairs, queries per chunk such that the gathered candidate frames ([R, L, k, D] floats)
+    // stay near 64 MB.
+    const int64_t chunk =
+        by_pairs ? std::max<int64_t>(1, (int64_t{16} << 20) / std::max<int64_t>(1, k * options_.seq_len *
+                                                                                     reference.frames.size(1)))
+                 : kRerankQueryChunk;
+    torch::Tensor out = torch::full({m, k}, std::numeric_limits<float>::infinity());
     for (int64_t j0 = 0; j0 < m; j0 += chunk) {
       const int64_t j1 = std::min(m, j0 + chunk);
       const torch::Tensor starts = query_starts.slice(0, j0, j1);
       const torch::Tensor rows = (starts >= 0).nonzero().flatten();  // within the chunk
-      const int64_t r = rows.size(0);
-      if (r == 0) continue;
-      const torch::Tensor cand = candidates.slice(0, j0, j1).index_select(0, rows);             // [R, k]
-      const torch::Tensor cand_starts = ref_starts.index_select(0, cand.clamp_min(0).flatten()).view({r, k});
-      const torch::Tensor missing = (cand < 0).logical_or(cand_starts < 0);
-      const torch::Tensor ref_frames = (cand_starts.clamp_min(0).unsqueeze(1) + offsets.view({1, L, 1}));  // [R, L, k]
-      const torch::Tensor query_frames = starts.index_select(0, rows).unsqueeze(1) + offsets.view({1, L});   // [R, L]
-      const torch::Tensor refs =
-          reference.frames.index_select(0, ref_frames.flatten().to(reference.frames.device())).view({r * L, k, d});
-      const torch::Tensor queries =
-          query.frames.index_select(0, query_frames.flatten().to(query.frames.device())).view({r * L, d, 1});
-      const torch::Tensor dot = torch::bmm(refs, queries).view({r, L, k});
-      const torch::Tensor distance = unit_distance_from_dot(dot).sum(1).div_(static_cast<double>(L)).to(torch::kCPU);
-      rerank.index_copy_(0, rows + j0, distance.masked_fill_(missing, inf));
+      if (rows.size(0) == 0) continue;
+      const torch::Tensor row_starts = starts.index_select(0, rows);                  // [R]
+      const torch::Tensor cand = candidates.slice(0, j0, j1).index_select(0, rows);  // [R, k]
+      out.index_copy_(0, rows + j0,
+                      by_pairs ? candidate_pair_distances(reference, query, ref_starts, row_starts, cand)
+                               : candidate_column_distances(reference, query, ref_starts, row_starts, cand));
     }
-    return rerank;
+    return out;
   }
 
-  // The same numbers through the full [N, R] columns of each chunk of queries, aggregated as
-  // options_.aggregation says (kConv2d: the paper's convolution), then the candidates gathered.
-  torch::Tensor rerank_by_columns(const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
-                                  const torch::Tensor& ref_starts, const torch::Tensor& query_starts,
-                                  const torch::Tensor& candidates) const {
-    const int64_t m = candidates.size(0);
-    const float inf = std::numeric_limits<float>::infinity();
-    torch::Tensor rerank = torch::full({m, candidates.size(1)}, inf);
-    for (int64_t j0 = 0; j0 < m; j0 += kRerankQueryChunk) {
-      const int64_t j1 = std::min(m, j0 + kRerankQueryChunk);
-      const torch::Tensor starts = query_starts.slice(0, j0, j1);
-      const torch::Tensor has_window = starts >= 0;
-      if (!has_window.any().item<bool>()) continue;
-      const torch::Tensor rows = has_window.nonzero().flatten();  // within the chunk
-      const torch::Tensor columns = sequence_distance_columns(reference.frames, query.frames, ref_starts,
-                                                              starts.index_select(0, rows), options_.seq_len,
-                                                              options_.aggregation)
-                                        .to(torch::kCPU);  // [N, R]
-      const torch::Tensor cand = candidates.slice(0, j0, j1).index_select(0, rows);  // [R, k]
-      const torch::Tensor d = columns.t().gather(1, cand.clamp_min(0)).masked_fill_(cand < 0, inf);
-      rerank.index_copy_(0, rows + j0, d);
-    }
-    return rerank;
+  // [R, k] from the candidates' L order-aligned frame pairs: R k L D multiply-adds instead of the
+  // N R D of full columns, which is what makes the second stage cheap. The mean of the unit
+  // distances: Eq. 3 as the shifted aggregation sums it.
+  torch::Tensor candidate_pair_distances(const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
+                                         const torch::Tensor& ref_starts, const torch::Tensor& row_starts,
+                                         const torch::Tensor& cand) const {
+    const int64_t r = cand.size(0), k = cand.size(1), L = options_.seq_len, d = reference.frames.size(1);
+    const torch::Tensor offsets = torch::arange(L, torch::kLong);
+    const torch::Tensor cand_starts = ref_starts.index_select(0, cand.clamp_min(0).flatten()).view({r, k});
+    const torch::Tensor missing = (cand < 0).logical_or(cand_starts < 0);
+    const torch::Tensor ref_frames = cand_starts.clamp_min(0).unsqueeze(1) + offsets.view({1, L, 1});  // [R, L, k]
+    const torch::Tensor query_frames = row_starts.unsqueeze(1) + offsets.view({1, L});               // [R, L]
+    const torch::Tensor refs =
+        reference.frames.index_select(0, ref_frames.flatten().to(reference.frames.device())).view({r * L, k, d});
+    const torch::Tensor queries =
+        query.frames.index_select(0, query_frames.flatten().to(query.frames.device())).view({r * L, d, 1});
+    const torch::Tensor dot = torch::bmm(refs, queries).view({r, L, k});
+    return unit_distance_from_dot(dot)
+        .sum(1)
+        .div_(static_cast<double>(L))
+        .to(torch::kCPU)
+        .masked_fill_(missing, std::numeric_limits<float>::infinity());
+  }
+
+  // [R, k] gathered from the full [N, R] columns of the rows, aggregated as options_.aggregation
+  // says (kConv2d: the paper's convolution).
+  torch::Tensor candidate_column_distances(const EmbeddedTraversal& reference, const EmbeddedTraversal& query,
+                                           const torch::Tensor& ref_starts, const torch::Tensor& row_starts,
+                                           const torch::Tensor& cand) const {
+    const torch::Tensor columns = sequence_distance_columns(reference.frames, query.frames, ref_starts, row_starts,
+                                                            options_.seq_len, options_.aggregation)
+                                      .to(torch::kCPU);  // [N, R]
+    return columns.t().gather(1, cand.clamp_min(0)).masked_fill_(cand < 0, std::numeric_limits<float>::infinity());
   }
 
   EmbeddedTraversal shortlist_reference_, shortlist_query_;

@@ -275,7 +275,7 @@ torch::jit::Module load_verified_export(const std::string& path, ExportMetadata&
     throw UserError(path + ": a training checkpoint, not a TorchScript export (make one with `seqmatchnet export`, "
                            "or pass it as --checkpoint)");
   }
-  if (!m.hasattr("seq_len") || !m.hasattr("in_dim") || !(m.find_method("match") || m.hasattr("kind"))) {
+  if (!is_seqmatchnet_export(m)) {
     throw UserError(path + ": not a seqmatchnet TorchScript export (expected a file written by `seqmatchnet export`)");
   }
   try {
@@ -308,6 +308,10 @@ TorchScriptTransform::TorchScriptTransform(const std::string& path) : impl_(std:
                     " export (one descriptor per window of frames), not a frame transform: this takes a transform "
                     "export (SeqMatchNet's); evaluate a sequence descriptor with `seqmatchnet eval --checkpoint`");
   }
+}
+
+bool is_seqmatchnet_export(const torch::jit::Module& m) {
+  return m.hasattr("seq_len") && m.hasattr("in_dim") && (m.find_method("match") || m.hasattr("kind"));
 }
 
 ExportSummary inspect_export(const std::string& path) {

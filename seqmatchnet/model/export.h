@@ -33,6 +33,10 @@
 
 #include "seqmatchnet/model/transform.h"
 
+namespace torch::jit {
+struct Module;  // <torch/script.h>, which only export.cc needs
+}  // namespace torch::jit
+
 namespace seqmatchnet {
 
 // Where an exported model came from (the attributes above).
@@ -97,5 +101,10 @@ struct ExportSummary {
   ExportMetadata metadata;
 };
 ExportSummary inspect_export(const std::string& path);
+
+// Whether a loaded TorchScript module carries what every seqmatchnet export has (seq_len,
+// in_dim, and match() for a transform or `kind` for a sequence descriptor); the test every
+// reader of exports applies before verifying one.
+bool is_seqmatchnet_export(const torch::jit::Module& module);
 
 }  // namespace seqmatchnet
