@@ -24,6 +24,16 @@ find_package(faiss REQUIRED)   # shortlist mode (libfaiss-dev)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)           # the authors' .db struct files
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++ plplot)  # figures (plsabort is C only)
+# Images and videos in (describe): OpenCV's core, imgproc, imgcodecs and videoio modules alone.
+# Debian ships OpenCVConfig.cmake only in libopencv-dev, which pulls in every module (VTK and MPI
+# among their needs); the four modules' -dev packages have headers and libraries but no config.
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+add_library(seqmatchnet_opencv INTERFACE)
+target_include_directories(seqmatchnet_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+foreach(module core imgproc imgcodecs videoio)
+  find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
+  target_link_libraries(seqmatchnet_opencv INTERFACE ${OPENCV_${module}_LIBRARY})
+endforeach()
 
 add_compile_options(-Wall -Wextra)
 

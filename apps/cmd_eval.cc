@@ -24,6 +24,7 @@
 #include "seqmatchnet/experiment/model_provenance.h"
 #include "seqmatchnet/provenance/host_info.h"
 #include "seqmatchnet/provenance/run_provenance.h"
+#include "seqmatchnet/report/run_report.h"
 
 namespace seqmatchnet::cli {
 
@@ -76,6 +77,7 @@ int run_eval(const EvalArgs& args) {
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
   if (!args.checkpoint.empty()) metrics["model"] = model_origin_json(args.checkpoint, in.model_provenance, provenance);
   setup.run->write_metrics(metrics);
+  const std::string page = report::write_run_report(setup.run->dir());
   std::cout << fmt::format("{} ({} split, L={}, {} queries, radius {}): {}  PR-AUC {:.3f}  R@100%P {:.3f}\n",
                            in.shortlist_model ? "hierarchical"
                            : in.sequence_model ? choice_name(in.sequence_model->kind())
@@ -89,6 +91,7 @@ int run_eval(const EvalArgs& args) {
                              metrics["model"]["same_data_as_this_run"].get<bool>() ? "the data of this eval"
                                                                                     : "not the data of this eval");
   }
+  std::cout << "the run on one page: " << page << "\n" << std::flush;
   return 0;
 }
 

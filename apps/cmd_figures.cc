@@ -23,6 +23,7 @@
 #include "seqmatchnet/figures/recall_curves.h"
 #include "seqmatchnet/experiment/model_provenance.h"
 #include "seqmatchnet/provenance/run_provenance.h"
+#include "seqmatchnet/report/run_report.h"
 
 namespace seqmatchnet::cli {
 
@@ -110,12 +111,14 @@ int run_figures(const FiguresArgs& args) {
   for (const RecallCurve& c : curves) metrics["recall_at_n"][c.name] = c.recall;
   for (const PrCurve& c : pr_curves) metrics["precision_recall"][c.name] = c.pr.to_json();
   setup.run->write_metrics(metrics);
+  const std::string page = report::write_run_report(setup.run->dir());
 
   std::cout << fmt::format("distance profile ({}, L={}, t = {}):\n  single-frame mining {:.3f}\n  sequence mining     {:.3f}\n",
                            who, L, fmt::join(profile.offsets, " "), fmt::join(profile.single, " "),
                            fmt::join(profile.sequence, " "));
   std::cout << fmt::format("figures in {}: distance_profile.{}, distance_matrix.{}, recall_at_n.{}, pr_curve.{}\n",
                            setup.run->dir(), args.format, args.format, args.format, args.format);
+  std::cout << "the run on one page: " << page << "\n" << std::flush;
   return 0;
 }
 

@@ -36,8 +36,8 @@ int run_reproduce(ReproduceArgs args) {
     spdlog::warn("{}; run the same command again to continue", e.what());
     return kInterruptedExitCode;
   }
-  write_suite_outputs(suite, report, args.options.synthetic, args.options.out);
-  std::cout << format_table_markdown(suite, report, args.options.synthetic) << std::flush;
+  write_suite_outputs(suite, report, args.options.out);
+  std::cout << format_table_markdown(suite, report) << std::flush;
   spdlog::info("table in {}/table.md and table.csv, Recall@N plots in {}/figures", args.options.out, args.options.out);
   return 0;
 }

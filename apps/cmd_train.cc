@@ -24,6 +24,7 @@
 #include "seqmatchnet/experiment/model_provenance.h"
 #include "seqmatchnet/provenance/host_info.h"
 #include "seqmatchnet/provenance/run_provenance.h"
+#include "seqmatchnet/report/run_report.h"
 
 namespace seqmatchnet::cli {
 
@@ -97,10 +98,11 @@ int run_train(const TrainArgs& args) {
   }
   record_training_results(setup.run->dir(), report);
   setup.run->write_metrics(report.to_json());
+  const std::string page = report::write_run_report(setup.run->dir());
   const std::string table = format_comparison_table(report, {1, 5, 20});
   if (!table.empty()) std::cout << "\n" << table << std::flush;
-  spdlog::info("best epoch {}; checkpoints in {}/checkpoints, metrics in {}", report.best_epoch, setup.run->dir(),
-               setup.run->file("metrics.json"));
+  spdlog::info("best epoch {}; checkpoints in {}/checkpoints, metrics in {}, the run on one page: {}", report.best_epoch,
+               setup.run->dir(), setup.run->file("metrics.json"), page);
   return 0;
 }
 

@@ -19,5 +19,6 @@ void add_bench_command(CLI::App& root, Action* selected);
 void add_reproduce_command(CLI::App& root, Action* selected);
 void add_figures_command(CLI::App& root, Action* selected);
 void add_info_command(CLI::App& root, Action* selected);
+void add_report_command(CLI::App& root, Action* selected);
 
 }  // namespace seqmatchnet::cli

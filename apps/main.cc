@@ -12,7 +12,22 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/run_folder.h"
 #include "seqmatchnet/distributed/communicator.h"
+#include "seqmatchnet/provenance/build_info.h"
 #include "seqmatchnet/provenance/host_info.h"
+#include "seqmatchnet/provenance/runtime_info.h"
+
+namespace {
+
+// `seqmatchnet --version`: what a bug report needs, the facts `info` records for every run.
+std::string version_text() {
+  using namespace seqmatchnet;
+  const BuildInfo& b = build_info();
+  const RuntimeInfo r = runtime_info();
+  return "seqmatchnet " + version_line() + ", " + b.build_type + " build, " + b.compiler + "\n" +
+         "LibTorch " + r.libtorch + ", BLAS: " + r.blas + ", devices: " + device_support();
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace seqmatchnet;
@@ -23,6 +38,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "More log output");
+  app.set_version_flag("--version", version_text, "Print the version, git commit, build type, LibTorch, BLAS and devices");
   cli::Action selected;
   cli::add_train_command(app, &selected);
   cli::add_eval_command(app, &selected);
@@ -33,11 +49,14 @@ int main(int argc, char** argv) {
   cli::add_reproduce_command(app, &selected);
   cli::add_figures_command(app, &selected);
   cli::add_info_command(app, &selected);
+  cli::add_report_command(app, &selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // CLI11 reports an unknown command word as "A subcommand is required": name the word.
@@ -45,7 +64,7 @@ int main(int argc, char** argv) {
       for (int i = 1; i < argc; ++i) {
         if (argv[i][0] == '-') continue;
         std::fprintf(stderr,
-                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, synth, bench, figures, reproduce or info; "
+                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, synth, bench, figures, reproduce, report or info; "
                      "see seqmatchnet --help)\n",
                      argv[i]);
         return kUserErrorExitCode;

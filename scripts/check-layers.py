@@ -19,6 +19,7 @@ LAYERS = [
     ["distributed"],
     ["data"],
     ["provenance"],
+    ["report"],
     ["model"],
     ["match"],
     ["eval"],

@@ -11,9 +11,11 @@ packages=(
   libmatio-dev                       # the authors' .db struct files (MATLAB 5 MAT-files)
   libplplot-dev plplot-driver-cairo  # figures (PNG and SVG through the cairo driver)
   libfaiss-dev                       # shortlist mode: top-K candidates from single-frame descriptors
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev  # images and videos in
   libssl-dev                         # libcrypto's SHA-256: checkpoint checksums, input file hashes
   zlib1g-dev                         # CRC-32 of the zip entries of checkpoints and exports
   python3-torch python3-numpy        # only for the test that loads an export with torch.jit.load
+  chromium                           # only for the test that renders report.html in a real browser
 )
 
 missing=()

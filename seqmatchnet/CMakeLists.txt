@@ -12,6 +12,7 @@ file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/release/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/provenance/build_info.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/provenance/file_hasher.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/provenance/host_info.cc)
@@ -35,7 +36,7 @@ target_include_directories(seqmatchnet_core PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_
 target_include_directories(seqmatchnet_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(seqmatchnet_core
   PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads ${HDF5_C_LIBRARIES}
-         PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB)
+         PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB seqmatchnet_opencv)
 
 add_library(seqmatchnet_lib STATIC ${SEQMATCHNET_TORCH_SOURCES})
 target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss)

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Tests of the code without LibTorch (file formats, simulator, YAML): quick to build.
 file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/data/*_test.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/plot/*_test.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/plot/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/report/*_test.cc)
 add_executable(seqmatchnet_core_tests ${CORE_TEST_SOURCES})
 target_link_libraries(seqmatchnet_core_tests PRIVATE seqmatchnet_core GTest::gtest GTest::gtest_main)
 # Tests of the authors' data release read ../shared beside the checkout (and skip without it).
@@ -32,3 +32,10 @@ add_test(NAME Layers.NoUpwardOrSidewaysIncludes
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME Layers.CheckerFindsPlantedIncludes
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layers.py --self-test)
+
+# The README's first command, twice in a row: the second run must succeed too (it replaces the
+# demo's own run). In a folder of its own, so that a user's runs/demo is left alone.
+add_test(NAME Demo.RunsTwiceInARow
+         COMMAND bash -c "set -e; out=$(mktemp -d); trap 'rm -rf $out' EXIT; for i in 1 2; do SEQMATCHNET_DEMO_OUT=$out/demo bash scripts/demo.sh; test -s $out/demo/report.html; done"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(Demo.RunsTwiceInARow PROPERTIES ENVIRONMENT "SEQMATCHNET_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 900)

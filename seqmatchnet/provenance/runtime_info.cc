@@ -40,4 +40,11 @@ RuntimeInfo runtime_info() {
   return r;
 }
 
+std::string device_support() {
+  if (!at::hasCUDA()) return "cpu; cuda: not built in";
+  const int64_t n = static_cast<int64_t>(torch::cuda::device_count());
+  if (n == 0) return "cpu; cuda: built in, no device visible";
+  return "cpu; cuda: " + std::to_string(n) + (n == 1 ? " device" : " devices");
+}
+
 }  // namespace seqmatchnet

@@ -19,4 +19,8 @@ struct RuntimeInfo {
 
 RuntimeInfo runtime_info();
 
+// The devices this binary can compute on: "cpu; cuda: not built in", "cpu; cuda: 2 devices",
+// "cpu; cuda: built in, no device visible".
+std::string device_support();
+
 }  // namespace seqmatchnet

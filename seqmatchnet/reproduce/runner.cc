@@ -25,6 +25,7 @@
 #include "seqmatchnet/runtime/device.h"
 #include "seqmatchnet/experiment/model_provenance.h"
 #include "seqmatchnet/provenance/run_provenance.h"
+#include "seqmatchnet/report/run_report.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet {
@@ -109,6 +110,7 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   const LoadedCheckpoint loaded = load_model(best, device);
   if (!loaded.model) {  // a SeqNet: Figure 2 profiles sequence matching of frame embeddings
     run.write_metrics(metrics);
+    report::write_run_report(dir);
     return seconds_since(start);
   }
   const SeqMatchTransform model = loaded.model;
@@ -121,6 +123,7 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
                                      choice_name(o.train.mining)));
   metrics["distance_profile"] = {{"offsets", profile.offsets}, {"single", profile.single}, {"sequence", profile.sequence}};
   run.write_metrics(metrics);
+  report::write_run_report(dir);  // the training run on one page, beside the suite's
   return seconds_since(start);
 }
 
@@ -142,7 +145,7 @@ std::string slug(const std::string& name) {
 // One field list for both directions of a cell file; fields a cell file lacks (one written by
 // an earlier version) keep their defaults, so finished cells are not recomputed.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CellResult, row, column, done, reason, test_data, train_data,
-                                                stand_in, recall, radius, num_queries, pr_auc, recall_at_100p,
+                                                stand_in, simulated, recall, radius, num_queries, pr_auc, recall_at_100p,
                                                 pr_precision, pr_recall, train_seconds, eval_seconds)
 
 nlohmann::json CellResult::to_json() const { return *this; }
@@ -170,6 +173,8 @@ DatasetSource resolve_dataset_source(const Suite& suite, const std::string& key,
       if (!present) continue;
       src.available = true;
       src.stand_in = true;
+      const YAML::Node source = root["experiment"]["data"] ? root["experiment"]["data"]["source"] : YAML::Node();
+      src.simulated = source && source.IsScalar() && source.as<std::string>() == "synthetic";
       src.description = root["description"].as<std::string>();
       src.assignments = flatten_assignments(root["experiment"]);
       return src;
@@ -318,6 +323,7 @@ ReproduceReport run_suite(const Suite& suite, const ReproduceOptions& options) {
       result.column = column.name;
       result.test_data = cell.test.description;
       result.stand_in = cell.test.stand_in;
+      result.simulated = cell.test.simulated;
       result.reason = unavailable_reason(cell);
       const SuiteRow* shortlist_row = nullptr;  // HVPR: the row whose model shortlists
       if (!row.shortlist.empty()) {

@@ -34,6 +34,7 @@ struct DatasetSource {
   std::string reason;                    // why not, when not available
   std::string description;               // "seqnet-release nordland-sw" or the stand-in's description
   bool stand_in = false;
+  bool simulated = false;                // a stand-in whose data is the route simulator (data.source: synthetic)
   std::vector<std::string> assignments;  // experiment keys that select the data (and its training settings)
 };
 
@@ -44,6 +45,7 @@ struct CellResult {
   std::string test_data;           // DatasetSource::description of the test dataset
   std::string train_data;          // of the training dataset; empty = raw descriptors
   bool stand_in = false;
+  bool simulated = false;          // the test data is the route simulator (a stand-in of real frames is not)
   std::vector<double> recall;      // Recall@1..100 at the test dataset's radius
   double radius = 0;
   int64_t num_queries = 0;

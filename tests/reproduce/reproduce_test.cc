@@ -166,11 +166,12 @@ TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
   // The trained transform beats the raw descriptors on the simulated route.
   EXPECT_GT(first.cells[2].at(1), first.cells[0].at(1));
 
-  write_suite_outputs(suite, first, true, o.out);
+  write_suite_outputs(suite, first, o.out);
   std::ifstream md(dir() / "out" / "table.md");
   const std::string table((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
-  EXPECT_TRUE(contains(table, "simulated stand-in, not the paper's data"));
-  EXPECT_TRUE(contains(table, "| Raw (simulated stand-in) |"));
+  EXPECT_TRUE(contains(table, "# Tiny table — simulated stand-ins, not the paper's data"));
+  EXPECT_TRUE(contains(table, "| Method | A (simulated stand-in) | B (simulated stand-in) |"));
+  EXPECT_TRUE(contains(table, "| Raw | ours"));
   EXPECT_TRUE(contains(table, "paper 0.50/0.60/0.70"));
   EXPECT_TRUE(contains(table, fmt::format("ours {:.2f}/{:.2f}/{:.2f} (PR-AUC {:.2f})", first.cells[0].at(1),
                                           first.cells[0].at(5), first.cells[0].at(20), first.cells[0].pr_auc)));
@@ -201,6 +202,42 @@ TEST_F(Reproduce, RunsEveryCellWritesTheTableAndResumes) {
   EXPECT_EQ(third.cells_run, 1);
   EXPECT_EQ(third.cells[3].train_seconds, 0);
   EXPECT_EQ(third.cells[3].recall, first.cells[3].recall);
+}
+
+// The table says what each column's data is: "simulated stand-in" only for the simulator, a
+// real-data stand-in by its own description, the authors' release by nothing at all.
+TEST_F(Reproduce, ColumnsNameTheirDataSimulatedRealOrReleased) {
+  const Suite suite = load_suite(write_suite());
+  const auto cell = [](const std::string& column, bool stand_in, bool simulated, const std::string& data) {
+    CellResult c;
+    c.row = "Raw";
+    c.column = column;
+    c.done = true;
+    c.stand_in = stand_in;
+    c.simulated = simulated;
+    c.test_data = data;
+    c.recall.assign(100, 0.5);
+    c.radius = 10;
+    c.num_queries = 300;
+    return c;
+  };
+  const std::string real = "Nordland 64x32 real frames (stand-in for the authors' NetVLAD Nordland)";
+  ReproduceReport mixed;
+  mixed.cells = {cell("A", true, true, "tiny simulated a-sim"), cell("B", true, false, real)};
+  const std::string md = format_table_markdown(suite, mixed);
+  EXPECT_TRUE(contains(md, "# Tiny table — stand-ins, not the paper's data (see Data)\n")) << md;
+  EXPECT_TRUE(contains(md, "| Method | A (simulated stand-in) | B (" + real + ") |")) << md;
+  EXPECT_FALSE(contains(md, "simulated stand-ins, not")) << md;
+  const std::string html = format_table_html(suite, mixed, path("out"));
+  EXPECT_TRUE(contains(html, "<th>B (Nordland 64x32 real frames (stand-in for the authors&#39; NetVLAD Nordland))</th>"));
+  EXPECT_TRUE(contains(html, "<td>ours 0.50/0.50/0.50<br>paper 0.50/0.60/0.70<br>diff +0.00/-0.10/-0.20</td>")) << html;
+
+  ReproduceReport released;
+  released.cells = {cell("A", false, false, "authors' release: nordland-sw")};
+  const std::string plain = format_table_markdown(suite, released);
+  EXPECT_TRUE(contains(plain, "# Tiny table\n")) << plain;
+  EXPECT_TRUE(contains(plain, "| Method | A | B |")) << plain;
+  EXPECT_FALSE(contains(plain, "stand-in")) << plain;
 }
 
 TEST_F(Reproduce, WithoutSyntheticUnreleasedDataIsSkippedWithTheReason) {
