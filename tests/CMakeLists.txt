@@ -32,3 +32,12 @@ add_test(NAME Layers.NoUpwardOrSidewaysIncludes
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME Layers.CheckerFindsPlantedIncludes
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layers.py --self-test)
+
+# The README's tour runs as written (tests/readme/run_tour.sh): its ```sh blocks in order, from
+# the repository root. It needs the shared Nordland frames beside the checkout (../shared/data)
+# and skips (exit 77) without them; it builds (scripts/demo.sh) and trains, so it runs alone.
+add_test(NAME Readme.TourRunsAsWritten COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(Readme.TourRunsAsWritten PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1200 RUN_SERIAL TRUE)
+add_test(NAME Readme.TourExtractorFindsPlantedCommands COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --self-test)
+add_test(NAME Readme.RelativeLinksPointAtFiles
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --check-links ${PROJECT_SOURCE_DIR})
