@@ -26,7 +26,7 @@ target_compile_definitions(seqmatchnet_tests PRIVATE
 add_dependencies(seqmatchnet_tests seqmatchnet)
 gtest_discover_tests(seqmatchnet_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 
-# The library's folders include only downwards (README, Layout): a plain script, no build needed.
+# The library's folders include only downwards (docs/architecture.md, Layout): a plain script, no build needed.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Layers.NoUpwardOrSidewaysIncludes
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layers.py ${PROJECT_SOURCE_DIR})
