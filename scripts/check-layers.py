@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Checks that the library's folders include only downwards (README, "Layout").
+"""Checks that the library's folders include only downwards (docs/architecture.md, "Layout").
 
 Each folder of seqmatchnet/ has a layer; a file may include headers of its own folder and of
 lower layers, never of a higher layer or of another folder on the same layer. Prints every

@@ -26,7 +26,7 @@ target_compile_definitions(seqmatchnet_tests PRIVATE
 add_dependencies(seqmatchnet_tests seqmatchnet)
 gtest_discover_tests(seqmatchnet_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 
-# The library's folders include only downwards (README, Layout): a plain script, no build needed.
+# The library's folders include only downwards (docs/architecture.md, Layout): a plain script, no build needed.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Layers.NoUpwardOrSidewaysIncludes
          COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layers.py ${PROJECT_SOURCE_DIR})
@@ -39,3 +39,12 @@ add_test(NAME Demo.RunsTwiceInARow
          COMMAND bash -c "set -e; out=$(mktemp -d); trap 'rm -rf $out' EXIT; for i in 1 2; do SEQMATCHNET_DEMO_OUT=$out/demo bash scripts/demo.sh; test -s $out/demo/report.html; done"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(Demo.RunsTwiceInARow PROPERTIES ENVIRONMENT "SEQMATCHNET_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 900)
+
+# The README's tour runs as written (tests/readme/run_tour.sh): its ```sh blocks in order, from
+# the repository root. It needs the shared Nordland frames beside the checkout (../shared/data)
+# and skips (exit 77) without them; it builds (scripts/demo.sh) and trains, so it runs alone.
+add_test(NAME Readme.TourRunsAsWritten COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(Readme.TourRunsAsWritten PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1200 RUN_SERIAL TRUE)
+add_test(NAME Readme.TourExtractorFindsPlantedCommands COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --self-test)
+add_test(NAME Readme.RelativeLinksPointAtFiles
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --check-links ${PROJECT_SOURCE_DIR})
