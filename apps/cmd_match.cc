@@ -19,6 +19,7 @@
 #include "seqmatchnet/data/matrix_io.h"
 #include "seqmatchnet/data/tensor_io.h"
 #include "seqmatchnet/eval/precision_recall.h"
+#include "seqmatchnet/experiment/image_sources.h"
 #include "seqmatchnet/match/retriever.h"
 #include "seqmatchnet/model/export.h"
 #include "seqmatchnet/runtime/device.h"
@@ -42,7 +43,21 @@ struct MatchArgs {
   std::string out;
   std::string device = "cpu";
   int64_t threads = 0;
+  // Images instead of descriptor files: described (and cached) as data.*.images are.
+  std::string reference_images, query_images, image_size;
+  DescribeOptions describe;
 };
+
+// --reference-images / --query-images: the traversal's descriptor file, described now or
+// found in the cache; `given` is the descriptor file option, which must then be empty.
+std::string descriptors_of_images(const std::string& images, const std::string& given, const char* option,
+                                  DescribeOptions options, const std::string& size, const torch::Device& device) {
+  if (!given.empty()) throw UserError(std::string(option) + ": give descriptors or images of the traversal, not both");
+  if (!size.empty()) options.size = parse_image_size(size, "--image-size");
+  if (!options.model.empty()) options.method = DescribeMethod::kModel;
+  options.check("describe");
+  return cached_image_descriptors(images, options, device);
+}
 
 // Ranks the confidence looks for a rival place among, as eval does with its default largest
 // Recall@N: a best match's neighbours within the radius take the first ranks, so K = 1 or 3
@@ -116,7 +131,8 @@ RetrieverOptions retriever_options(const MatchArgs& a, int64_t seq_len) {
   return o;
 }
 
-int run_match(const MatchArgs& a) {
+int run_match(const MatchArgs& given) {
+  MatchArgs a = given;
   if (!a.checkpoint.empty() && !a.model.empty()) throw UserError("--checkpoint and --model: give one of them, not both");
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
@@ -127,6 +143,13 @@ int run_match(const MatchArgs& a) {
     spdlog::debug("match: {} {:.3f} s", what, seconds_since(phase_start));
     phase_start = std::chrono::steady_clock::now();
   };
+  if (!a.reference_images.empty())
+    a.reference = descriptors_of_images(a.reference_images, a.reference, "--reference", a.describe, a.image_size, device);
+  if (!a.query_images.empty())
+    a.query = descriptors_of_images(a.query_images, a.query, "--query", a.describe, a.image_size, device);
+  if (a.reference.empty() || a.query.empty())
+    throw UserError(std::string(a.reference.empty() ? "--reference" : "--query") +
+                    ": expected a descriptor file or --" + (a.reference.empty() ? "reference" : "query") + "-images");
   Traversal reference = load_traversal_files("reference", {a.reference, a.reference_positions, a.reference_bounds});
   Traversal query = load_traversal_files("query", {a.query, "", a.query_bounds});
   require_same_dim(reference, query, a.reference, a.query);
@@ -180,8 +203,14 @@ int run_match(const MatchArgs& a) {
 void add_match_command(CLI::App& root, Action* selected) {
   auto a = std::make_shared<MatchArgs>();
   CLI::App* cmd = root.add_subcommand("match", "Sequence distances (or top-K matches) of a query traversal against a map");
-  cmd->add_option("--reference", a->reference, "Reference descriptors [N_ref, D] (.npy or file.h5:/dataset)")->required();
-  cmd->add_option("--query", a->query, "Query descriptors [N_query, D]")->required();
+  cmd->add_option("--reference", a->reference, "Reference descriptors [N_ref, D] (.npy or file.h5:/dataset)");
+  cmd->add_option("--query", a->query, "Query descriptors [N_query, D]");
+  cmd->add_option("--reference-images", a->reference_images,
+                  "Instead of --reference: the map's images (a folder, a .txt list or a video), described with the "
+                  "built-in patchnorm or --image-model and cached in runs/descriptor-cache");
+  cmd->add_option("--query-images", a->query_images, "Instead of --query: the query's images");
+  cmd->add_option("--image-model", a->describe.model, "TorchScript image model for the images (default: patchnorm)");
+  cmd->add_option("--image-size", a->image_size, "Resize the images to WIDTHxHEIGHT (patchnorm default 64x32)");
   cmd->add_option("--reference-bounds", a->reference_bounds, "Optional [N_ref, 2] sequence bounds");
   cmd->add_option("--query-bounds", a->query_bounds, "Optional [N_query, 2] sequence bounds");
   cmd->add_option("--checkpoint", a->checkpoint, "Checkpoint from train (default: raw descriptors)");

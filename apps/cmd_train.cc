@@ -20,6 +20,7 @@
 #include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/distributed/communicator.h"
 #include "seqmatchnet/distributed/world.h"
+#include "seqmatchnet/experiment/image_sources.h"
 #include "seqmatchnet/experiment/trainer_inputs.h"
 #include "seqmatchnet/experiment/model_provenance.h"
 #include "seqmatchnet/provenance/host_info.h"
@@ -46,7 +47,7 @@ int run_train_worker(const TrainArgs& args, const World& world, const Communicat
   const bool resume = !args.resume.empty();
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   const std::string dir = run_folder_path(setup, resume ? args.resume : args.out, "train");
-  const Dataset data = load_dataset(setup.options.data);
+  const Dataset data = load_experiment_dataset(setup.options.data, setup.device);
   setup.options.data = data.options;
   Communicator comm(world, comm_options);
   TrainerInputs inputs = trainer_inputs(setup.options, data, setup.device, dir, resume);
@@ -77,7 +78,7 @@ int run_train(const TrainArgs& args) {
   const std::string& out = resume ? args.resume : args.out;
   require_trainable(setup.options.model);
   check_run_folder(setup, out, "train", use);  // before the data is loaded: a refusal comes at once
-  const Dataset data = load_dataset(setup.options.data);
+  const Dataset data = load_experiment_dataset(setup.options.data, setup.device);
   setup.options.data = data.options;  // config.yaml shows a release's splits and radii
   open_run_folder(setup, out, "train", use);
   const nlohmann::json job = {{"workers", world.size}, {"workers_per_machine", world.local_size}};

@@ -20,5 +20,6 @@ void add_reproduce_command(CLI::App& root, Action* selected);
 void add_figures_command(CLI::App& root, Action* selected);
 void add_info_command(CLI::App& root, Action* selected);
 void add_report_command(CLI::App& root, Action* selected);
+void add_describe_command(CLI::App& root, Action* selected);
 
 }  // namespace seqmatchnet::cli

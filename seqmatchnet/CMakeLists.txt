@@ -11,6 +11,7 @@ file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/data/matrix_io.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/release/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/images/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/provenance/build_info.cc

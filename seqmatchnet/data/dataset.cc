@@ -29,7 +29,8 @@ void check_range(const std::vector<int64_t>& range, const std::string& key) {
 }
 
 void check_files(const TraversalFilesOptions& files, const std::string& prefix) {
-  require(!files.descriptors.empty(), prefix, "descriptors", "a descriptor file (.npy or file.h5:/dataset) for data.source: files");
+  require(!files.descriptors.empty() || !files.images.empty(), prefix, "descriptors",
+          "a descriptor file (.npy or file.h5:/dataset), or images (a folder, a .txt list or a video), for data.source: files");
   require(!files.positions.empty(), prefix, "positions", "a positions file (.npy, .csv, .txt or HDF5) for data.source: files");
 }
 
@@ -48,6 +49,7 @@ void DataOptions::check(const std::string& prefix) const {
   if (source == DataSource::kFiles) {
     check_files(reference, config_key(prefix, "reference"));
     check_files(query, config_key(prefix, "query"));
+    if (!reference.images.empty() || !query.images.empty()) describe.check(config_key(prefix, "describe"));
   }
   if (source == DataSource::kSeqnetRelease) seqnet_release.check(config_key(prefix, "seqnet_release"));
   for (const auto& [name, split] : {std::pair{"train", &splits.train}, {"val", &splits.val}, {"test", &splits.test}}) {

@@ -9,6 +9,7 @@
 
 #include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
+#include "seqmatchnet/data/images/describe_options.h"
 #include "seqmatchnet/data/simulator.h"
 #include "seqmatchnet/data/traversal.h"
 
@@ -35,12 +36,18 @@ struct TraversalFilesOptions {
   std::string descriptors;  // [N, D] float: "file.npy" or "file.h5:/dataset"
   std::string positions;    // [N, 1..3]: .npy, .csv, .txt or HDF5 (frame index or UTM metres)
   std::string seq_bounds;   // optional [N, 2] [start, end) per frame; empty = one continuous sequence
+  // Instead of descriptors: the traversal's images (a folder, a .txt list or a video), described
+  // by data.describe and cached (experiment/image_sources.h). Row i of positions is frame i kept.
+  // With images, `descriptors` is ignored on input and set to the cached file when loading (so a
+  // run's config.yaml names both).
+  std::string images;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
     v("descriptors", descriptors);
     v("positions", positions);
     v("seq_bounds", seq_bounds);
+    v("images", images);
   }
 };
 
@@ -117,6 +124,7 @@ struct DataOptions {
   ReleaseOptions seqnet_release;     // used when source == seqnet-release
   SplitsOptions splits;              // seqnet-release: filled from the release when loading
   RadiusOptions radius;              // seqnet-release: filled from the release when loading
+  DescribeOptions describe;          // how data.reference.images / data.query.images become descriptors
   // Drops this share of each split's query frames at random (after its ranges are selected,
   // so split ranges keep the files' frame numbers), keeping positions: a query that drives
   // 1 / (1 - share) times faster on average, with uneven gaps, as when frames are lost. 0 (the
@@ -134,6 +142,7 @@ struct DataOptions {
     v.section("seqnet_release", seqnet_release);
     v.section("splits", splits);
     v.section("radius", radius);
+    v.section("describe", describe);
     v("query_frame_drop", query_frame_drop);
     v("query_frame_drop_seed", query_frame_drop_seed);
   }

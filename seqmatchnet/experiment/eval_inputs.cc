@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "seqmatchnet/eval/evaluate_sequence.h"
+#include "seqmatchnet/experiment/image_sources.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet {
@@ -112,7 +113,7 @@ EvalInputs load_eval_inputs(const ExperimentOptions& options, const torch::Devic
   EvalInputs in;
   // The model first: a bad checkpoint should fail before minutes of loading data.
   load_checkpoint_model(options, device, checkpoint, &in);
-  in.data = load_dataset(options.data);
+  in.data = load_experiment_dataset(options.data, device);
   complete_eval_inputs(options, device, checkpoint, split, data_name, &in);
   return in;
 }

@@ -101,7 +101,12 @@ std::vector<InputFile> data_input_files(const DataOptions& data) {
 nlohmann::json data_description(const DataOptions& data) {
   nlohmann::json j = {{"source", choice_name(data.source)}};
   if (data.source == DataSource::kSynthetic) j["synthetic"] = JsonWriter::write(data.synthetic);
-  if (data.source == DataSource::kFiles) j["files"] = {{"reference", JsonWriter::write(data.reference)}, {"query", JsonWriter::write(data.query)}};
+  if (data.source == DataSource::kFiles) {
+    j["files"] = {{"reference", JsonWriter::write(data.reference)}, {"query", JsonWriter::write(data.query)}};
+    // Descriptors of images: how they were computed (their cached file, named by the key of the
+    // images and these options, is among the hashed inputs).
+    if (!data.reference.images.empty() || !data.query.images.empty()) j["describe"] = JsonWriter::write(data.describe);
+  }
   if (data.source == DataSource::kSeqnetRelease) j["seqnet_release"] = JsonWriter::write(data.seqnet_release);
   j["splits"] = JsonWriter::write(data.splits);
   j["radius"] = JsonWriter::write(data.radius);

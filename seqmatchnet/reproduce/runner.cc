@@ -19,6 +19,7 @@
 #include "seqmatchnet/data/release_dataset.h"
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/experiment/eval_inputs.h"
+#include "seqmatchnet/experiment/image_sources.h"
 #include "seqmatchnet/experiment/experiment_options.h"
 #include "seqmatchnet/experiment/trainer_inputs.h"
 #include "seqmatchnet/figures/distance_profile.h"
@@ -70,7 +71,7 @@ const Dataset& cached_dataset(const DataOptions& options) {
   YAML::Emitter key;
   key << YamlWriter::write(options);
   auto& slot = cache[key.c_str()];
-  if (!slot) slot = std::make_unique<Dataset>(load_dataset(options));
+  if (!slot) slot = std::make_unique<Dataset>(load_experiment_dataset(options, torch::kCPU));
   return *slot;
 }
 

@@ -10,7 +10,7 @@
 namespace seqmatchnet {
 
 // Markdown: the title (noting stand-ins when a column's data is one), one line per row, each
-// cell "ours 0.80/0.91/0.97 (PR-AUC 0.85) | paper 0.76/0.89/0.97 | diff +0.04/+0.02/+0.00", then the data
+// cell "ours 0.80/0.91/0.97 (PR-AUC 0.85) · paper 0.76/0.89/0.97 · diff +0.04/+0.02/+0.00", then the data
 // each column used, the rows not implemented and why, and the time taken. A column whose data
 // is a stand-in says which in its heading: "(simulated stand-in)" for the route simulator, the
 // stand-in's description for real frames standing in for the paper's data.

@@ -1,0 +1,185 @@
+#include "seqmatchnet/data/images/image_source.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/images/natural_order.h"
+
+namespace seqmatchnet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::vector<FrameRef> keep_every_nth(std::vector<FrameRef> all, int64_t every_nth) {
+  if (every_nth == 1) return all;
+  std::vector<FrameRef> kept;
+  for (size_t i = 0; i < all.size(); i += static_cast<size_t>(every_nth)) kept.push_back(std::move(all[i]));
+  return kept;
+}
+
+std::vector<FrameRef> folder_frames(const std::string& path) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(path, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_regular_file(ec) && is_image_file_name(name)) names.push_back(name);
+  }
+  if (ec) throw UserError(path + ": cannot list the folder: " + ec.message());
+  if (names.empty()) throw UserError(path + ": no image files in the folder (expected .png, .jpg, .bmp, .tif, ...)");
+  std::sort(names.begin(), names.end(), natural_less);
+  std::vector<FrameRef> frames;
+  for (const std::string& n : names) frames.push_back({n, (fs::path(path) / n).string()});
+  return frames;
+}
+
+std::vector<FrameRef> list_frames(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UserError(path + ": cannot read the image list");
+  const fs::path base = fs::path(path).parent_path();
+  std::vector<FrameRef> frames;
+  std::string line;
+  for (int64_t number = 1; std::getline(in, line); ++number) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+    size_t start = 0;
+    while (start < line.size() && (line[start] == ' ' || line[start] == '\t')) ++start;
+    line = line.substr(start);
+    if (line.empty() || line[0] == '#') continue;
+    const fs::path file = fs::path(line).is_absolute() ? fs::path(line) : base / line;
+    if (!fs::is_regular_file(file))
+      throw UserError(path + ": line " + std::to_string(number) + ": " + file.string() + ": no such image file");
+    frames.push_back({line, file.string()});
+  }
+  if (frames.empty()) throw UserError(path + ": the image list names no image (one path per line expected)");
+  return frames;
+}
+
+// False for a PNG without its closing IEND chunk or a JPEG without its end-of-image marker;
+// true for anything else (other formats are left to OpenCV).
+bool is_complete_png_or_jpeg(const std::vector<uchar>& b) {
+  static const uchar kPng[] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
+  if (b.size() >= 8 && std::equal(std::begin(kPng), std::end(kPng), b.begin())) {
+    static const uchar kIend[] = {'I', 'E', 'N', 'D'};
+    return b.size() >= 8 + 12 && std::equal(std::begin(kIend), std::end(kIend), b.end() - 8);
+  }
+  if (b.size() >= 2 && b[0] == 0xff && b[1] == 0xd8) {
+    // The EOI marker, possibly followed by padding some writers add.
+    for (size_t i = b.size(); i >= 2 && b.size() - i < 64; --i)
+      if (b[i - 2] == 0xff && b[i - 1] == 0xd9) return true;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool is_image_file_name(const std::string& name) {
+  static const char* const kExtensions[] = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp",
+                                            ".pgm", ".ppm",  ".pbm", ".pnm", ".jp2", ".exr",  ".hdr"};
+  const std::string ext = lower(fs::path(name).extension().string());
+  return std::find(std::begin(kExtensions), std::end(kExtensions), ext) != std::end(kExtensions);
+}
+
+ImageSource open_image_source(const std::string& path, int64_t every_nth) {
+  if (every_nth < 1) throw UserError(path + ": every-nth must be >= 1, found " + std::to_string(every_nth));
+  ImageSource source;
+  source.path = path;
+  source.every_nth = every_nth;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    source.kind = ImageSourceKind::kFolder;
+    source.frames = keep_every_nth(folder_frames(path), every_nth);
+  } else if (!fs::exists(path, ec)) {
+    throw UserError(path + ": not found (expected a folder of images, a .txt list of image paths, or a video file)");
+  } else if (lower(fs::path(path).extension().string()) == ".txt") {
+    source.kind = ImageSourceKind::kList;
+    source.frames = keep_every_nth(list_frames(path), every_nth);
+  } else {
+    source.kind = ImageSourceKind::kVideo;
+  }
+  return source;
+}
+
+cv::Mat decode_image(const std::string& file) {
+  // OpenCV logs its own warning for every image it cannot read; the UserError below says it once.
+  static const bool quiet = (cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR), true);
+  (void)quiet;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw UserError(file + ": no such image file");
+  const std::vector<uchar> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // A PNG or JPEG cut short is named here: given to OpenCV, libpng and libjpeg would print
+  // their own complaint on stderr beside ours.
+  if (!is_complete_png_or_jpeg(bytes)) throw UserError(file + ": cannot decode: truncated (the file ends early)");
+  cv::Mat image;
+  try {
+    image = cv::imdecode(bytes, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  } catch (const cv::Exception& e) {
+    throw UserError(file + ": cannot decode: " + e.msg);
+  }
+  if (image.empty()) throw UserError(file + ": cannot decode: not an image OpenCV reads, or truncated");
+  if (image.depth() != CV_8U && image.depth() != CV_16U)
+    throw UserError(file + ": expected an 8- or 16-bit image, found another pixel depth (OpenCV depth " +
+                    std::to_string(image.depth()) + ")");
+  if (image.channels() == 4) {  // drop alpha: the scene is in the colour channels
+    std::vector<cv::Mat> channels;
+    cv::split(image, channels);
+    channels.pop_back();
+    cv::merge(channels, image);
+  }
+  if (image.channels() != 1 && image.channels() != 3)
+    throw UserError(file + ": expected a grey or colour image, found " + std::to_string(image.channels()) + " channels");
+  return image;
+}
+
+struct VideoFrames::Capture {
+  cv::VideoCapture video;
+};
+
+VideoFrames::VideoFrames(const std::string& path, int64_t every_nth)
+    : capture_(std::make_unique<Capture>()), path_(path), every_nth_(every_nth) {
+  if (every_nth < 1) throw UserError(path + ": every-nth must be >= 1, found " + std::to_string(every_nth));
+  bool opened = false;
+  try {
+    opened = capture_->video.open(path, cv::CAP_FFMPEG);
+  } catch (const cv::Exception& e) {
+    throw UserError(path + ": cannot open the video (" + e.msg + ")");
+  }
+  if (!opened)
+    throw UserError(path + ": cannot open the video (not a format OpenCV's FFmpeg backend reads; for images give a "
+                           "folder or a .txt list)");
+}
+
+VideoFrames::~VideoFrames() = default;
+
+int64_t VideoFrames::announced_frames() const {
+  const double n = capture_->video.get(cv::CAP_PROP_FRAME_COUNT);
+  return n > 0 ? static_cast<int64_t>(n) : 0;
+}
+
+bool VideoFrames::next(DecodedFrame& frame) {
+  for (;;) {
+    cv::Mat image;
+    if (!capture_->video.read(image) || image.empty()) return false;
+    const double ms = capture_->video.get(cv::CAP_PROP_POS_MSEC);  // of the frame just read
+    const int64_t number = position_++;
+    if (number % every_nth_ != 0) continue;
+    frame.image = image;
+    frame.ref = FrameRef{path_ + "#" + std::to_string(number), "", number, ms / 1000.0};
+    return true;
+  }
+}
+
+}  // namespace seqmatchnet

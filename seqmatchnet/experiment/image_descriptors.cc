@@ -1,0 +1,95 @@
+#include "seqmatchnet/experiment/image_descriptors.h"
+
+#include <chrono>
+#include <filesystem>
+#include <optional>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "seqmatchnet/common/atomic_file.h"
+#include "seqmatchnet/common/progress.h"
+#include "seqmatchnet/data/hdf5_file.h"
+#include "seqmatchnet/data/images/frame_pipeline.h"
+#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/model/image_model.h"
+
+namespace seqmatchnet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The output's file without its extension: "out/x.npy" -> "out/x", "r.h5:/d" -> "r".
+std::string output_stem(const std::string& spec) {
+  const std::optional<Hdf5Spec> h5 = parse_hdf5_spec(spec);
+  const fs::path file(h5 ? h5->file : spec);
+  return (file.parent_path() / file.stem()).string();
+}
+
+FramePipeline::RowFunction row_function(const DescribeOptions& o) {
+  if (o.method == DescribeMethod::kPatchNorm) {
+    const PatchNormGeometry g = o.patchnorm_geometry();
+    return [g](const cv::Mat& image) { return patchnorm_descriptor(image, g); };
+  }
+  const ModelInputOptions input = o.model_input_options();
+  return [input](const cv::Mat& image) { return model_input(image, input); };
+}
+
+}  // namespace
+
+ImageDescriptors describe_images(const std::string& images, const DescribeOptions& o, const torch::Device& device,
+                                 int64_t threads) {
+  o.check("describe");
+  const auto start = std::chrono::steady_clock::now();
+  const ImageSource source = open_image_source(images, o.every_nth);
+  std::optional<ImageModel> model;
+  if (o.method == DescribeMethod::kModel) model.emplace(o.model, device);  // a bad model fails before decoding
+  FramePipelineOptions pipeline_options;
+  pipeline_options.batch = o.method == DescribeMethod::kModel ? o.batch : 256;
+  pipeline_options.threads = static_cast<int>(threads);
+  pipeline_options.same_size = o.method == DescribeMethod::kModel && o.size.empty();
+  FramePipeline pipeline(source, pipeline_options, row_function(o));
+  ImageDescriptors out;
+  out.kind = source.kind;
+  std::vector<torch::Tensor> parts;
+  Progress progress("describe " + images, pipeline.expected_frames(), "images");
+  FrameBatch batch;
+  while (pipeline.next(batch)) {
+    const int64_t n = static_cast<int64_t>(batch.frames.size());
+    torch::Tensor rows = torch::from_blob(batch.values.data(), {n, batch.row_size}, torch::kFloat32).clone();
+    if (model) {
+      const int64_t width = o.size.empty() ? batch.width : o.size[0], height = o.size.empty() ? batch.height : o.size[1];
+      rows = model->describe(rows.view({n, 3, height, width}), batch.frames.front().name);
+    }
+    parts.push_back(rows);
+    for (FrameRef& f : batch.frames) out.frames.push_back(std::move(f));
+    progress.advance(n);
+  }
+  out.descriptors = torch::cat(parts, 0).contiguous();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  progress.finish();
+  spdlog::info("described {} images in {:.1f} s ({:.1f} images/s): [{}, {}] {} descriptors", out.frames.size(), out.seconds,
+               static_cast<double>(out.frames.size()) / std::max(out.seconds, 1e-9), out.descriptors.size(0),
+               out.descriptors.size(1), o.method == DescribeMethod::kModel ? o.model : std::string("patchnorm"));
+  return out;
+}
+
+std::string names_file_for(const std::string& spec) { return output_stem(spec) + "_names.txt"; }
+std::string frames_file_for(const std::string& spec) { return output_stem(spec) + "_frames.csv"; }
+
+void write_image_descriptors(const std::string& spec, const ImageDescriptors& d) {
+  const torch::Tensor t = d.descriptors.to(torch::kCPU, torch::kFloat32).contiguous();
+  write_matrix(spec, MatrixView<float>(t.size(0), t.size(1), t.data_ptr<float>()));
+  std::ostringstream names;
+  for (const FrameRef& f : d.frames) names << f.name << "\n";
+  write_text_file(names_file_for(spec), names.str());
+  if (d.kind != ImageSourceKind::kVideo) return;
+  std::ostringstream frames;
+  frames << "frame,seconds\n";
+  for (const FrameRef& f : d.frames) frames << fmt::format("{},{:.6f}\n", f.video_frame, f.seconds);
+  write_text_file(frames_file_for(spec), frames.str());
+}
+
+}  // namespace seqmatchnet

@@ -1,0 +1,79 @@
+#include "seqmatchnet/experiment/image_sources.h"
+
+#include <filesystem>
+
+#include <spdlog/spdlog.h>
+
+#include "seqmatchnet/common/sha256.h"
+#include "seqmatchnet/experiment/image_descriptors.h"
+#include "seqmatchnet/provenance/file_hasher.h"
+
+namespace seqmatchnet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The options that change descriptors (not the batch, nor where they are cached).
+std::string options_text(const DescribeOptions& o) {
+  std::string t = o.method == DescribeMethod::kModel ? "model" : "patchnorm";
+  for (int64_t s : o.size) t += " size " + std::to_string(s);
+  t += " patch " + std::to_string(o.patch) + " every_nth " + std::to_string(o.every_nth);
+  if (o.method == DescribeMethod::kModel) {
+    for (double m : o.mean) t += " mean " + std::to_string(m);
+    for (double s : o.std) t += " std " + std::to_string(s);
+  }
+  return t;
+}
+
+std::string cache_file_for(const std::string& images, const DescribeOptions& o, const std::string& key) {
+  std::string stem = fs::path(images).lexically_normal().filename().string();
+  if (stem.empty() || stem == ".") stem = fs::path(images).lexically_normal().parent_path().filename().string();
+  stem = fs::path(stem).stem().string();
+  return (fs::path(o.cache) / (stem + "-" + key.substr(0, 16) + ".npy")).string();
+}
+
+}  // namespace
+
+std::string image_descriptor_key(const std::string& images, const DescribeOptions& o) {
+  const ImageSource source = open_image_source(images, o.every_nth);
+  FileHasher hasher((fs::path(o.cache) / ".hash-cache.json").string());
+  std::string text = "seqmatchnet image descriptors v1\n" + options_text(o) + "\n";
+  if (o.method == DescribeMethod::kModel) text += "model " + hasher.hash(o.model).sha256 + "\n";
+  if (source.kind == ImageSourceKind::kVideo) {
+    text += "video " + hasher.hash(images).sha256 + "\n";
+  } else {
+    for (const FrameRef& f : source.frames) text += f.name + " " + hasher.hash(f.file).sha256 + "\n";
+  }
+  if (fs::is_directory(o.cache)) hasher.save();
+  return sha256_hex(text);
+}
+
+std::string cached_image_descriptors(const std::string& images, const DescribeOptions& o, const torch::Device& device) {
+  fs::create_directories(o.cache);
+  const std::string key = image_descriptor_key(images, o);
+  const std::string file = cache_file_for(images, o, key);
+  if (fs::is_regular_file(file)) {
+    spdlog::info("{}: descriptors from the cache, {}", images, file);
+    return file;
+  }
+  const ImageDescriptors d = describe_images(images, o, device, torch::get_num_threads());
+  write_image_descriptors(file, d);
+  spdlog::info("{}: {} frames described, cached as {}", images, d.frames.size(), file);
+  return file;
+}
+
+DataOptions resolve_image_sources(const DataOptions& data, const torch::Device& device) {
+  DataOptions out = data;
+  if (data.source != DataSource::kFiles) return out;
+  for (TraversalFilesOptions* t : {&out.reference, &out.query}) {
+    if (!t->images.empty()) t->descriptors = cached_image_descriptors(t->images, data.describe, device);
+  }
+  return out;
+}
+
+Dataset load_experiment_dataset(const DataOptions& data, const torch::Device& device) {
+  return load_dataset(resolve_image_sources(data, device));
+}
+
+}  // namespace seqmatchnet

@@ -1,0 +1,31 @@
+#pragma once
+// Traversals given as images (data.reference.images, data.query.images): their descriptors are
+// computed by data.describe once and kept in data.describe.cache, one file per key, so that
+// train, eval and figures of one experiment, and later experiments on the same images, describe
+// them once. The key is the SHA-256 of the frames' names and contents (file hashes cached by
+// size and modification time, provenance/file_hasher.h), the model file's contents, and the
+// describe options that change descriptors; the file is <cache>/<images' folder name>-<key>.npy
+// with its _names.txt beside it (and _frames.csv for a video).
+
+#include <string>
+
+#include <torch/torch.h>
+
+#include "seqmatchnet/data/dataset.h"
+
+namespace seqmatchnet {
+
+// The key of `images` described with `options` (64 hex digits). UserError for a bad source.
+std::string image_descriptor_key(const std::string& images, const DescribeOptions& options);
+
+// The cached descriptor file of `images`, computed now when absent. Logs which.
+std::string cached_image_descriptors(const std::string& images, const DescribeOptions& options,
+                                     const torch::Device& device);
+
+// `data` with the descriptors of every traversal given as images set to its cached file.
+DataOptions resolve_image_sources(const DataOptions& data, const torch::Device& device);
+
+// load_dataset of resolve_image_sources: what every experiment command loads its data with.
+Dataset load_experiment_dataset(const DataOptions& data, const torch::Device& device);
+
+}  // namespace seqmatchnet

@@ -1,0 +1,52 @@
+#include "seqmatchnet/model/image_model.h"
+
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "seqmatchnet/common/error.h"
+
+namespace seqmatchnet {
+
+namespace {
+
+std::string shape_of(const torch::Tensor& t) { return fmt::format("[{}]", fmt::join(t.sizes(), ", ")); }
+
+}  // namespace
+
+ImageModel::ImageModel(const std::string& path, const torch::Device& device) : path_(path), device_(device) {
+  if (!std::filesystem::is_regular_file(path)) throw UserError(path + ": image model not found (expected a TorchScript .pt file)");
+  try {
+    module_ = torch::jit::load(path, device);
+  } catch (const c10::Error& e) {
+    throw UserError(path + ": not a TorchScript module (save it from Python with torch.jit.script(model).save(path) "
+                           "or torch.jit.trace): " + std::string(e.what_without_backtrace()).substr(0, 200));
+  }
+  module_.eval();
+}
+
+torch::Tensor ImageModel::describe(const torch::Tensor& images, const std::string& what) {
+  torch::NoGradGuard no_grad;
+  c10::IValue out;
+  try {
+    out = module_.forward({images.to(device_)});
+  } catch (const c10::Error& e) {
+    std::string reason = e.what_without_backtrace();
+    reason = reason.substr(0, reason.find('\n'));
+    throw UserError(path_ + ": forward failed on " + shape_of(images) + " images from " + what + ": " + reason);
+  }
+  if (!out.isTensor())
+    throw UserError(path_ + ": forward returned " + out.tagKind() + ", expected a [B, D] descriptor tensor");
+  torch::Tensor d = out.toTensor();
+  const int64_t b = images.size(0);
+  if (d.dim() == 4 && d.size(2) == 1 && d.size(3) == 1) d = d.flatten(1);
+  if (d.dim() != 2 || d.size(0) != b)
+    throw UserError(path_ + ": forward returned " + shape_of(d) + " for " + shape_of(images) + " images, expected [" +
+                    std::to_string(b) + ", D] (or [" + std::to_string(b) + ", D, 1, 1])");
+  d = d.to(torch::kCPU, torch::kFloat32).contiguous();
+  if (!torch::isfinite(d).all().item<bool>())
+    throw UserError(path_ + ": descriptors of the batch from " + what + " contain NaN or Inf");
+  return d;
+}
+
+}  // namespace seqmatchnet

@@ -1,0 +1,226 @@
+// `seqmatchnet describe` as a user runs it: a folder of the shared Nordland frames (written as
+// PNG files) gives the shared patch-normalised descriptors; a TorchScript image model made by
+// the test gives its own forward pass of the same pixels; a video gives its frames with their
+// times; every bad input is one line, exit 2, and nothing written.
+
+#include <gtest/gtest.h>
+#include <torch/script.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "seqmatchnet/data/matrix_io.h"
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cli_run.h"
+#include "tests/support/test_support.h"
+
+namespace seqmatchnet {
+namespace cli_describe_test {
+
+namespace fs = std::filesystem;
+
+class CliDescribe : public test::TempFolderTest {
+ protected:
+  CliDescribe() : TempFolderTest("cli_describe_") {}
+
+  test::RunResult run(const std::string& args) { return test::run_seqmatchnet_in(dir(), args); }
+
+  // Frames i = 0..n-1 of a made-up route: grey gradients shifted by i, 48 x 24 pixels.
+  std::vector<cv::Mat> write_frames(const std::string& folder, int n) {
+    fs::create_directories(path(folder));
+    std::vector<cv::Mat> frames;
+    for (int i = 0; i < n; ++i) {
+      cv::Mat im(24, 48, CV_8UC1);
+      for (int y = 0; y < 24; ++y)
+        for (int x = 0; x < 48; ++x) im.at<uint8_t>(y, x) = static_cast<uint8_t>((x * 5 + y * 3 + i * 17) % 256);
+      EXPECT_TRUE(cv::imwrite(path(folder + "/f" + std::to_string(i) + ".png"), im));
+      frames.push_back(im);
+    }
+    return frames;
+  }
+
+  bool python_torch() {
+    return std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") == 0 &&
+           std::system(("/usr/bin/python3 " SEQMATCHNET_SOURCE_DIR "/tests/python/make_image_model.py " + dir().string())
+                           .c_str()) == 0;
+  }
+};
+
+TEST_F(CliDescribe, PatchNormOfAFolderWritesDescriptorsAndNamesInNaturalOrder) {
+  write_frames("frames", 12);
+  const test::RunResult r = run("describe --images frames --out d.npy --size 48x24 --patch 8");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("12 images -> d.npy [12, 1152] float32"), std::string::npos) << r.output;
+  const Matrix<float> d = read_descriptor_matrix(path("d.npy"));
+  EXPECT_EQ(d.rows, 12);
+  EXPECT_EQ(d.cols, 48 * 24);
+  double norm = 0;
+  for (int64_t c = 0; c < d.cols; ++c) norm += d(3, c) * d(3, c);
+  EXPECT_NEAR(norm, 1.0, 1e-5);
+  std::string expected;
+  for (int i = 0; i < 12; ++i) expected += "f" + std::to_string(i) + ".png\n";  // f2 before f10
+  EXPECT_EQ(test::read_file(path("d_names.txt")), expected);
+  // HDF5 too, names beside the file.
+  ASSERT_EQ(run("describe --images frames --out d.h5:/desc --size 48x24 --every-nth 4").exit_code, 0);
+  EXPECT_EQ(read_descriptor_matrix(path("d.h5:/desc")).rows, 3);
+  EXPECT_EQ(test::read_file(path("d_names.txt")), "f0.png\nf4.png\nf8.png\n");  // d.h5's names replace d.npy's
+}
+
+TEST_F(CliDescribe, ATorchScriptModelGivesItsForwardPassOfThePixels) {
+  if (!python_torch()) GTEST_SKIP() << "Debian's python3-torch is not installed (it writes the test's TorchScript models)";
+  const std::vector<cv::Mat> frames = write_frames("frames", 10);
+  test::RunResult r = run("describe --images frames --model cnn.pt --batch 4 --out d.npy --mean 0.5 0.5 0.5 --std 0.25 0.25 0.25");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Matrix<float> d = read_descriptor_matrix(path("d.npy"));
+  ASSERT_EQ(d.rows, 10);
+  ASSERT_EQ(d.cols, 16);
+  // The same forward pass, from the pixels as the test knows them: grey on three channels, / 255, normalised.
+  torch::jit::Module model = torch::jit::load(path("cnn.pt"));
+  model.eval();
+  torch::Tensor x = torch::empty({10, 3, 24, 48});
+  for (int i = 0; i < 10; ++i) {
+    const torch::Tensor grey =
+        torch::from_blob(frames[i].data, {24, 48}, torch::kUInt8).to(torch::kFloat32).div(255.0).sub(0.5).div(0.25);
+    x[i] = grey.unsqueeze(0).expand({3, 24, 48});
+  }
+  torch::NoGradGuard no_grad;
+  const torch::Tensor expected = model.forward({x}).toTensor();
+  double worst = 0;
+  for (int i = 0; i < 10; ++i)
+    for (int c = 0; c < 16; ++c) worst = std::max(worst, std::abs(d(i, c) - expected[i][c].item<double>()));
+  EXPECT_LE(worst, 1e-5);
+  // [B, D, 1, 1] is flattened to the same descriptors.
+  r = run("describe --images frames --model cnn4d.pt --out d4.npy --mean 0.5 0.5 0.5 --std 0.25 0.25 0.25");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_descriptor_matrix(path("d4.npy")).values, d.values);
+  // Resized when --size is given: the model sees 24 x 12 images.
+  r = run("describe --images frames --model cnn.pt --size 24x12 --out small.npy");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_descriptor_matrix(path("small.npy")).rows, 10);
+}
+
+TEST_F(CliDescribe, AVideoGivesItsFramesAndTheirTimes) {
+  {
+    cv::VideoWriter writer(path("drive.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 5.0, cv::Size(64, 32), false);
+    ASSERT_TRUE(writer.isOpened());
+    for (int i = 0; i < 9; ++i) writer.write(cv::Mat(32, 64, CV_8UC1, cv::Scalar(i * 25)) + cv::Mat::eye(32, 64, CV_8UC1) * 200);
+  }
+  const test::RunResult r = run("describe --images drive.avi --every-nth 2 --out v.npy");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_descriptor_matrix(path("v.npy")).rows, 5);
+  EXPECT_EQ(test::read_file(path("v_frames.csv")), "frame,seconds\n0,0.000000\n2,0.400000\n4,0.800000\n6,1.200000\n8,1.600000\n");
+  EXPECT_EQ(test::read_file(path("v_names.txt")), "drive.avi#0\ndrive.avi#2\ndrive.avi#4\ndrive.avi#6\ndrive.avi#8\n");
+}
+
+TEST_F(CliDescribe, BadInputIsOneLineAndWritesNothing) {
+  write_frames("frames", 6);
+  const auto refused = [&](const std::string& args, std::initializer_list<std::string> needles) {
+    test::expect_user_error(run(args), needles);
+    EXPECT_FALSE(fs::exists(path("out.npy"))) << args;
+    EXPECT_FALSE(fs::exists(path("out_names.txt"))) << args;
+  };
+  refused("describe --images nowhere --out out.npy", {"nowhere: not found (expected a folder of images"});
+  fs::create_directories(path("empty"));
+  refused("describe --images empty --out out.npy", {"empty: no image files in the folder"});
+  const std::string whole = test::read_file(path("frames/f3.png"));
+  write_file("frames/f3.png", whole.substr(0, whole.size() - 30));
+  refused("describe --images frames --out out.npy --size 48x24", {"frames/f3.png: cannot decode: truncated"});
+  write_file("frames/f3.png", whole);
+  write_file("clip.mp4", "not a video at all");
+  refused("describe --images clip.mp4 --out out.npy", {"clip.mp4: cannot open the video"});
+  refused("describe --images frames --out out.npy --size 48x24 --patch 7",
+          {"describe.patch: expected a patch side that divides the size 48x24, got 7"});
+  refused("describe --images frames --out out.npy --size 48", {"--size: expected WIDTHxHEIGHT"});
+  refused("describe --images frames --out out.csv", {"--out: out.csv: expected a .npy file or file.h5:/dataset"});
+  refused("describe --images frames --out missing/out.npy", {"the folder missing does not exist"});
+  refused("describe --images frames --method nothing --out out.npy", {"--method"});
+  cv::imwrite(path("frames/f4.png"), cv::Mat(20, 48, CV_8UC1, cv::Scalar(3)));
+  refused("describe --images frames --model none.pt --out out.npy", {"none.pt: image model not found"});
+  if (python_torch()) {
+    refused("describe --images frames --model cnn.pt --out out.npy", {"f4.png: 48x20 pixels, expected 48x24 like f0.png"});
+    refused("describe --images frames --model bad.pt --size 48x24 --out out.npy",
+            {"bad.pt: forward returned [6, 16, 2] for [6, 3, 24, 48] images, expected [6, D]"});
+    write_file("junk.pt", "not a model");
+    refused("describe --images frames --model junk.pt --out out.npy", {"junk.pt: not a TorchScript module"});
+  }
+}
+
+// Images as an experiment's data: train from data.*.images (described once, cached) gives the
+// metrics of train from the descriptor files `describe` writes of the same images; eval of the
+// run's config.yaml and match with --reference-images / --query-images use the cache.
+TEST_F(CliDescribe, TrainFromImagesEqualsTrainFromTheDescriptorsDescribeWrote) {
+  const fs::path nordland = fs::path(SEQMATCHNET_SOURCE_DIR) / ".." / "shared" / "data" / "nordland-64x32";
+  if (!fs::exists(nordland / "summer_pixels.npy"))
+    GTEST_SKIP() << nordland.string() << " is absent (the shared Nordland frames beside the checkout)";
+  const int n = 400;
+  for (const std::string season : {"summer", "winter"}) {
+    const std::string raw = test::read_file((nordland / (season + "_pixels.npy")).string());
+    const size_t header = raw.size() - size_t{1800} * 32 * 64;
+    fs::create_directories(path(season));
+    for (int i = 0; i < n; ++i) {
+      cv::Mat image(32, 64, CV_8UC1, const_cast<char*>(raw.data() + header + size_t(i) * 32 * 64));
+      ASSERT_TRUE(cv::imwrite(path(season + "/" + std::to_string(i) + ".png"), image));
+    }
+  }
+  Matrix<double> positions(n, 1);
+  for (int i = 0; i < n; ++i) positions(i, 0) = i;
+  write_matrix(path("positions.npy"), positions);
+  ASSERT_EQ(run("describe --images summer --out summer.npy").exit_code, 0);
+  ASSERT_EQ(run("describe --images winter --out winter.npy").exit_code, 0);
+  const std::string common = R"(  splits:
+    train: {reference: [20, 300], query: [20, 300]}
+    test: {reference: [300, 400], query: [300, 400]}
+  radius: {eval: 2, train_positive: 2, train_negative: 10}
+model: {init: identity}
+train: {epochs: 1, lr: 0.0001}
+eval: {seq_len: 5, recall_at: [1, 5]}
+)";
+  write_file("files.yaml", "name: files\nseed: 5\ndata:\n  source: files\n"
+                           "  reference: {descriptors: summer.npy, positions: positions.npy}\n"
+                           "  query: {descriptors: winter.npy, positions: positions.npy}\n" + common);
+  write_file("images.yaml", "name: images\nseed: 5\ndata:\n  source: files\n"
+                            "  reference: {images: summer, positions: positions.npy}\n"
+                            "  query: {images: winter, positions: positions.npy}\n"
+                            "  describe: {cache: cache}\n" + common);
+  test::RunResult r = run("train files.yaml --out a");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("train images.yaml --out b");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("summer: 400 frames described, cached as cache/summer-"), std::string::npos) << r.output;
+  const nlohmann::json a = nlohmann::json::parse(test::read_file(path("a/metrics.json")));
+  const nlohmann::json b = nlohmann::json::parse(test::read_file(path("b/metrics.json")));
+  EXPECT_EQ(a["test"]["recall"], b["test"]["recall"]);
+  EXPECT_EQ(a["raw_baseline"], b["raw_baseline"]);
+  EXPECT_EQ(a["history"][0]["loss"], b["history"][0]["loss"]);
+  const nlohmann::json provenance = nlohmann::json::parse(test::read_file(path("b/provenance.json")));
+  EXPECT_EQ(provenance["data"]["files"]["reference"]["images"], "summer");
+  EXPECT_EQ(provenance["data"]["describe"]["method"], "patchnorm");
+  bool cached_input = false;
+  for (const auto& f : provenance["inputs"])
+    cached_input |= f["role"] == "data.reference.descriptors" && f["path"].get<std::string>().find("/cache/summer-") != std::string::npos;
+  EXPECT_TRUE(cached_input) << provenance["inputs"].dump();
+
+  r = run("eval b/config.yaml --checkpoint b/checkpoints/best.pt --out ev");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("summer: descriptors from the cache"), std::string::npos) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(test::read_file(path("ev/metrics.json")))["recall"], b["test"]["recall"]);
+
+  ASSERT_EQ(run("match --reference summer.npy --query winter.npy --top-k 3 --out m1.npy").exit_code, 0);
+  r = run("match --reference-images summer --query-images winter --top-k 3 --out m2.npy");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(test::read_file(path("m1.npy")), test::read_file(path("m2.npy")));
+  test::expect_user_error(run("match --reference summer.npy --reference-images summer --query winter.npy --out m3.npy"),
+                          {"--reference: give descriptors or images of the traversal, not both"});
+}
+
+}  // namespace cli_describe_test
+}  // namespace seqmatchnet
