@@ -10,6 +10,7 @@
 #include "apps/local_workers.h"
 #include "seqmatchnet/bench/allreduce_bench.h"
 #include "seqmatchnet/bench/benchmarks.h"
+#include "seqmatchnet/bench/describe_bench.h"
 #include "seqmatchnet/bench/shortlist_bench.h"
 #include "seqmatchnet/distributed/world.h"
 #include "seqmatchnet/provenance/host_info.h"
@@ -26,6 +27,8 @@ struct BenchArgs {
   bool allreduce = false;
   int nproc = 2;
   int64_t allreduce_size = 4096;
+  std::string images, image_size;  // --images: the describe bench
+  DescribeOptions describe;
 };
 
 // --allreduce: starts --nproc local workers (or, inside a torchrun job, is one) and times the
@@ -50,6 +53,14 @@ int run_bench(const BenchArgs& a) {
   if (a.allreduce) return run_allreduce_bench(a);
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
+  if (!a.images.empty()) {
+    DescribeOptions o = a.describe;
+    if (!a.image_size.empty()) o.size = parse_image_size(a.image_size, "--image-size");
+    if (!o.model.empty()) o.method = DescribeMethod::kModel;
+    o.check("describe");
+    std::cout << run_describe_benchmark(a.images, o, device, static_cast<int>(a.threads)).format() << std::flush;
+    return 0;
+  }
   if (a.options.run_product) {
     std::cout << run_product_benchmark(a.options, device).format() << std::flush;
   } else if (a.options.run_shortlist) {
@@ -95,6 +106,12 @@ void add_bench_command(CLI::App& root, Action* selected) {
   cmd->add_option("--exhaustive-limit-mib", o.exhaustive_limit_mib,
                   "--shortlist: also run the exhaustive matrix when it needs at most this many MiB")
       ->capture_default_str();
+  cmd->add_option("--images", a->images,
+                  "Time describe on these images (a folder, a .txt list or a video): decoding alone, with patchnorm, "
+                  "and with --image-model its forward passes alone and the whole overlapped describe");
+  cmd->add_option("--image-model", a->describe.model, "--images: a TorchScript image model to time");
+  cmd->add_option("--image-size", a->image_size, "--images: resize to WIDTHxHEIGHT");
+  cmd->add_option("--image-batch", a->describe.batch, "--images: images per forward pass")->capture_default_str();
   cmd->add_flag("--allreduce", a->allreduce,
                 "Instead: time one all-reduce of an S x S float32 gradient through Gloo among --nproc local workers");
   cmd->add_option("--nproc", a->nproc, "--allreduce: local workers")->check(CLI::Range(1, 1024))->capture_default_str();

@@ -3,7 +3,7 @@
 //                      [--every-nth K] [--device D] [--threads N]
 //
 // A user's camera frames to descriptor files that every other command reads
-// (experiment/image_descriptors.h).
+// (model/image_descriptors.h).
 
 #include <filesystem>
 #include <iostream>
@@ -15,7 +15,7 @@
 #include "apps/commands.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/hdf5_file.h"
-#include "seqmatchnet/experiment/image_descriptors.h"
+#include "seqmatchnet/model/image_descriptors.h"
 #include "seqmatchnet/runtime/device.h"
 
 namespace seqmatchnet::cli {

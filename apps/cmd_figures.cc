@@ -7,6 +7,9 @@
 // numbers.
 
 #include <iostream>
+#include <memory>
+#include <optional>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -17,7 +20,9 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/experiment/eval_inputs.h"
+#include "seqmatchnet/data/images/image_source.h"
 #include "seqmatchnet/figures/distance_profile.h"
+#include "seqmatchnet/figures/matches_figure.h"
 #include "seqmatchnet/figures/matrix_figure.h"
 #include "seqmatchnet/figures/pr_curves.h"
 #include "seqmatchnet/figures/recall_curves.h"
@@ -38,7 +43,72 @@ struct FiguresArgs {
   int64_t start = 0;
   int64_t frames = 300;
   std::string format = "png";
+  std::string reference_images, query_images;  // default: data.reference.images / data.query.images
+  int64_t examples = 8;
 };
+
+// The frame of a traversal at split index `j`: the split's ranges (data.splits.<split>), in order.
+int64_t traversal_frame(const std::vector<int64_t>& ranges, int64_t j) {
+  if (ranges.empty()) return j;
+  for (size_t r = 0; r + 1 < ranges.size(); r += 2) {
+    const int64_t length = ranges[r + 1] - ranges[r];
+    if (j < length) return ranges[r] + j;
+    j -= length;
+  }
+  return -1;
+}
+
+// matches.png, when the images of both traversals are known: the query frames beside their
+// single-frame and sequence matches and the ground truth. Everything but the drawing is done by
+// plan_matches, before the run folder is opened (bad input leaves nothing behind).
+struct MatchesPlan {
+  std::unique_ptr<SourceFrames> reference, query;
+  std::vector<MatchExample> examples;
+};
+
+std::optional<MatchesPlan> plan_matches(const FiguresArgs& args, const ExperimentOptions& o, const EvalInputs& in,
+                                        const torch::Device& device) {
+  const std::string reference_images = args.reference_images.empty() ? o.data.reference.images : args.reference_images;
+  const std::string query_images = args.query_images.empty() ? o.data.query.images : args.query_images;
+  if (reference_images.empty() || query_images.empty()) return std::nullopt;
+  if (o.data.query_frame_drop > 0) {
+    spdlog::warn("matches.png: not drawn with data.query_frame_drop > 0 (the split's frames are not the images' order)");
+    return std::nullopt;
+  }
+  MatchesPlan plan;
+  plan.reference = std::make_unique<SourceFrames>(open_image_source(reference_images, o.data.describe.every_nth));
+  plan.query = std::make_unique<SourceFrames>(open_image_source(query_images, o.data.describe.every_nth));
+  for (auto [frames, traversal, name] : {std::tuple{plan.reference.get(), &in.data.reference, &reference_images},
+                                         std::tuple{plan.query.get(), &in.data.query, &query_images}}) {
+    if (frames->size() != traversal->size())
+      throw UserError(fmt::format("{}: {} frames, but the traversal it should show has {} (one image per descriptor row)",
+                                  *name, frames->size(), traversal->size()));
+  }
+  MatchExamplesOptions eo;
+  eo.examples = args.examples;
+  eo.seq_len = o.eval.seq_len;
+  eo.radius = o.data.radius.eval;
+  eo.aggregation = o.match.aggregation;
+  plan.examples = match_examples(in.model, in.split, eo, device);
+  return plan;
+}
+
+void draw_matches(MatchesPlan& plan, const ExperimentOptions& o, const SplitData& split, const std::string& path,
+                  const std::string& title) {
+  const SplitOptions& ranges = o.data.splits[split.name];
+  const auto frame_of = [&](bool is_reference, int64_t j) {
+    return traversal_frame(is_reference ? ranges.reference : ranges.query, j);
+  };
+  write_matches_figure(
+      path, plan.examples,
+      [&](bool is_reference, int64_t j) {
+        return is_reference ? plan.reference->frame(frame_of(true, j)) : plan.query->frame(frame_of(false, j));
+      },
+      [&](bool is_reference, int64_t j) {
+        return is_reference ? plan.reference->name(frame_of(true, j)) : plan.query->name(frame_of(false, j));
+      },
+      o.eval.seq_len, title);
+}
 
 int run_figures(const FiguresArgs& args) {
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
@@ -86,6 +156,8 @@ int run_figures(const FiguresArgs& args) {
   add_curves(fmt::format("raw descriptors, sequence matching (L = {})", L), nullptr, L);
   if (model) add_curves(fmt::format("trained, sequence matching (L = {})", L), model, L);
 
+  std::optional<MatchesPlan> matches_plan = plan_matches(args, o, in, setup.device);
+
   open_run_folder(setup, args.out, "figures", RunFolderUse::kResults);
   std::vector<InputFile> inputs = {{"config", args.config}};
   if (model) inputs.push_back({"checkpoint", args.checkpoint});
@@ -95,6 +167,11 @@ int run_figures(const FiguresArgs& args) {
   write_matrix_figure(file("distance_matrix"), matrix, who);
   write_recall_curves(file("recall_at_n"), curves, fmt::format("{} {}: Recall@N", o.name, args.split));
   write_pr_curves(file("pr_curve"), pr_curves, fmt::format("{} {}: precision-recall of the best match", o.name, args.split));
+  const bool matches = matches_plan.has_value();
+  if (matches)
+    draw_matches(*matches_plan, o, split, setup.run->file("matches.png"),
+                 fmt::format("{} {}: {} matches of evenly spaced query frames", o.name, args.split,
+                             model ? "trained" : "raw descriptor"));
 
   nlohmann::json metrics;
   metrics["checkpoint"] = args.checkpoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.checkpoint);
@@ -110,14 +187,24 @@ int run_figures(const FiguresArgs& args) {
                                 {"reference", {matrix.reference_begin, matrix.reference_end}}};
   for (const RecallCurve& c : curves) metrics["recall_at_n"][c.name] = c.recall;
   for (const PrCurve& c : pr_curves) metrics["precision_recall"][c.name] = c.pr.to_json();
+  if (matches) {
+    const auto pick_json = [](const MatchPick& p) {
+      return nlohmann::json{{"reference", p.reference}, {"distance", p.distance}, {"confidence", p.confidence},
+                            {"correct", p.correct}};
+    };
+    for (const MatchExample& e : matches_plan->examples)
+      metrics["matches"].push_back({{"query", e.query}, {"single_frame", pick_json(e.single)},
+                                    {"sequence", pick_json(e.sequence)}, {"truth", e.truth}});
+  }
   setup.run->write_metrics(metrics);
   const std::string page = report::write_run_report(setup.run->dir());
 
   std::cout << fmt::format("distance profile ({}, L={}, t = {}):\n  single-frame mining {:.3f}\n  sequence mining     {:.3f}\n",
                            who, L, fmt::join(profile.offsets, " "), fmt::join(profile.single, " "),
                            fmt::join(profile.sequence, " "));
-  std::cout << fmt::format("figures in {}: distance_profile.{}, distance_matrix.{}, recall_at_n.{}, pr_curve.{}\n",
-                           setup.run->dir(), args.format, args.format, args.format, args.format);
+  std::cout << fmt::format("figures in {}: distance_profile.{}, distance_matrix.{}, recall_at_n.{}, pr_curve.{}{}\n",
+                           setup.run->dir(), args.format, args.format, args.format, args.format,
+                           matches ? ", matches.png" : "");
   std::cout << "the run on one page: " << page << "\n" << std::flush;
   return 0;
 }
@@ -138,6 +225,11 @@ void add_figures_command(CLI::App& root, Action* selected) {
   cmd->add_option("--frames", args->frames, "Query frames in the distance-matrix stretch (default 300)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--format", args->format, "Image format (default png)")->check(CLI::IsMember({"png", "svg"}));
+  cmd->add_option("--reference-images", args->reference_images,
+                  "The reference traversal's images, one per descriptor row (default data.reference.images): draws "
+                  "matches.png");
+  cmd->add_option("--query-images", args->query_images, "The query traversal's images (default data.query.images)");
+  cmd->add_option("--examples", args->examples, "Query frames in matches.png (default 8)")->check(CLI::PositiveNumber);
   cmd->callback([args, selected] { *selected = [args] { return run_figures(*args); }; });
 }
 

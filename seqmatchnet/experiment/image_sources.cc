@@ -5,7 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "seqmatchnet/common/sha256.h"
-#include "seqmatchnet/experiment/image_descriptors.h"
+#include "seqmatchnet/model/image_descriptors.h"
 #include "seqmatchnet/provenance/file_hasher.h"
 
 namespace seqmatchnet {

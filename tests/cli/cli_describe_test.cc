@@ -214,6 +214,28 @@ eval: {seq_len: 5, recall_at: [1, 5]}
   EXPECT_NE(r.output.find("summer: descriptors from the cache"), std::string::npos) << r.output;
   EXPECT_EQ(nlohmann::json::parse(test::read_file(path("ev/metrics.json")))["recall"], b["test"]["recall"]);
 
+  // figures shows the places: the query frames beside their matches, framed by correctness.
+  r = run("figures b/config.yaml --checkpoint b/checkpoints/best.pt --out fig --examples 6 --frames 60");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("matches.png"), std::string::npos) << r.output;
+  const cv::Mat matches = cv::imread(path("fig/matches.png"));
+  ASSERT_FALSE(matches.empty());
+  EXPECT_GT(matches.rows, 6 * 120);  // six rows of thumbnails 120 pixels high
+  const nlohmann::json fig = nlohmann::json::parse(test::read_file(path("fig/metrics.json")));
+  ASSERT_EQ(fig["matches"].size(), 6u);
+  int64_t previous = -1;
+  for (const auto& m : fig["matches"]) {
+    const int64_t q = m["query"];
+    EXPECT_GT(q, previous);  // evenly spaced, in order
+    previous = q;
+    EXPECT_EQ(m["truth"], q);  // summer and winter frame i are the same place
+    for (const char* kind : {"single_frame", "sequence"}) {
+      const int64_t ref = m[kind]["reference"];
+      EXPECT_EQ(m[kind]["correct"].get<bool>(), std::abs(ref - q) <= 2) << kind << " " << m.dump();
+    }
+  }
+  EXPECT_NE(test::read_file(path("fig/report.html")).find("matches.png: Query frames beside"), std::string::npos);
+
   ASSERT_EQ(run("match --reference summer.npy --query winter.npy --top-k 3 --out m1.npy").exit_code, 0);
   r = run("match --reference-images summer --query-images winter --top-k 3 --out m2.npy");
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -6,6 +6,8 @@
 // so in one line.
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -119,19 +121,41 @@ class CliDistributed : public test::TempFolderTest {
   }
 };
 
+// The confidences (precision-recall thresholds, ascending) of `a` without a partner in `b`
+// within 1e-6: the queries whose match confidence the two runs disagree on.
+size_t unmatched_thresholds(const std::vector<double>& a, const std::vector<double>& b) {
+  size_t i = 0, j = 0, unmatched = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::abs(a[i] - b[j]) <= 1e-6) ++i, ++j;
+    else if (a[i] < b[j]) ++i, ++unmatched;
+    else ++j;
+  }
+  return unmatched + (a.size() - i);
+}
+
 // The train metrics `a` (one process) and `b` (two workers): raw baselines to the bit; the
 // trained model's val and test reports too but for the precision-recall thresholds, within 1e-6.
-void expect_same_reports(const nlohmann::json& a, const nlohmann::json& b) {
+// The workers sum the gradient in another order than one process does, so the weights agree to
+// rounding, not to the bit; with `flips` > 0, up to that many queries may then land on the other
+// side of a tie (a recall differs by at most flips / queries, as many confidences lack a partner).
+void expect_same_reports(const nlohmann::json& a, const nlohmann::json& b, int flips = 0) {
   EXPECT_EQ(a["raw_baseline"], b["raw_baseline"]);
   for (const char* split : {"val", "test"}) {
     nlohmann::json ra = a[split], rb = b[split];
     const std::vector<double> ta = ra["precision_recall"]["curve"]["threshold"],
                               tb = rb["precision_recall"]["curve"]["threshold"];
     ASSERT_EQ(ta.size(), tb.size()) << split;
-    for (size_t i = 0; i < ta.size(); ++i) EXPECT_NEAR(ta[i], tb[i], 1e-6) << split << " threshold " << i;
+    EXPECT_LE(unmatched_thresholds(ta, tb), static_cast<size_t>(flips)) << split;
     ra["precision_recall"]["curve"].erase("threshold");
     rb["precision_recall"]["curve"].erase("threshold");
-    EXPECT_EQ(ra, rb) << split;
+    if (flips == 0) {
+      EXPECT_EQ(ra, rb) << split;
+      continue;
+    }
+    const double step = flips / ra["num_queries"].get<double>() + 1e-12;
+    for (auto it = ra["recall"].begin(); it != ra["recall"].end(); ++it)
+      EXPECT_NEAR(it.value().get<double>(), rb["recall"][it.key()].get<double>(), step) << split << " R@" << it.key();
+    EXPECT_NEAR(ra["precision_recall"]["auc"].get<double>(), rb["precision_recall"]["auc"].get<double>(), 2 * step) << split;
   }
 }
 
@@ -207,8 +231,12 @@ TEST_F(CliDistributed, ASeqNetTrainedByTwoWorkersValidatesAndEvaluatesAsOneProce
   ASSERT_EQ(run("train '" + config(1) + "' " + seqnet + " --out s_two --nproc 2", &log), 0) << log;
   const nlohmann::json a = metrics("s_one"), b = metrics("s_two");
   EXPECT_EQ(a["test"]["retrieval"]["model_kind"], "seqnet");
-  EXPECT_EQ(a["history"][0]["val"], b["history"][0]["val"]);
-  expect_same_reports(a, b);
+  // A SeqNet's convolution turns the rounding of the workers' gradient sum into different val
+  // scores for a query or two on some CPUs (seen on an AVX-512 EPYC: 1 query of 144): the
+  // reports agree to that.
+  for (auto it = a["history"][0]["val"].begin(); it != a["history"][0]["val"].end(); ++it)
+    EXPECT_NEAR(it.value().get<double>(), b["history"][0]["val"][it.key()].get<double>(), 2.0 / 144 + 1e-12) << it.key();
+  expect_same_reports(a, b, 2);
 }
 
 TEST_F(CliDistributed, EvalWithTwoWorkersWritesTheMetricsOfOneProcess) {

@@ -4,6 +4,8 @@ Usage: make_image_model.py OUT_DIR
   OUT_DIR/cnn.pt      [B, 3, H, W] -> [B, 16]: conv 3x3, ReLU, conv 3x3, global average pool, linear
   OUT_DIR/cnn4d.pt    the same descriptors as [B, 16, 1, 1] (a pooled feature map, as many backbones give)
   OUT_DIR/bad.pt      [B, 16, 2]: not a descriptor shape
+  OUT_DIR/cnn4.pt     a four-layer CNN (3x3 convolutions of 32, 64, 128, 128 channels, max-pool after
+                      the first three, flattened): the small image model of docs/images.md's timings
 """
 import sys
 
@@ -31,6 +33,21 @@ class Bad(torch.nn.Module):
         return x.mean(dim=(2, 3))[:, :1].repeat(1, 32).view(x.shape[0], 16, 2)
 
 
+class FourLayerCnn(torch.nn.Module):
+    def __init__(self):
+        super().__init__()
+        layers = []
+        channels = [3, 32, 64, 128, 128]
+        for i in range(4):
+            layers += [torch.nn.Conv2d(channels[i], channels[i + 1], 3, padding=1), torch.nn.ReLU()]
+            if i < 3:
+                layers.append(torch.nn.MaxPool2d(2))
+        self.features = torch.nn.Sequential(*layers)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.nn.functional.normalize(self.features(x).flatten(1), dim=1)
+
+
 def main() -> None:
     out = sys.argv[1]
     torch.manual_seed(7)
@@ -40,6 +57,7 @@ def main() -> None:
     cnn4d.load_state_dict(cnn.state_dict())
     torch.jit.script(cnn4d).save(f"{out}/cnn4d.pt")
     torch.jit.script(Bad()).save(f"{out}/bad.pt")
+    torch.jit.script(FourLayerCnn().eval()).save(f"{out}/cnn4.pt")
 
 
 if __name__ == "__main__":

@@ -183,3 +183,48 @@ bool VideoFrames::next(DecodedFrame& frame) {
 }
 
 }  // namespace seqmatchnet
+
+namespace seqmatchnet {
+
+SourceFrames::SourceFrames(const ImageSource& source) : source_(source) {}
+SourceFrames::~SourceFrames() = default;
+
+int64_t SourceFrames::size() {
+  if (source_.kind != ImageSourceKind::kVideo) return static_cast<int64_t>(source_.frames.size());
+  if (video_size_ < 0) {
+    VideoFrames all(source_.path, source_.every_nth);
+    DecodedFrame f;
+    video_size_ = 0;
+    while (all.next(f)) ++video_size_;
+  }
+  return video_size_;
+}
+
+std::string SourceFrames::name(int64_t index) const {
+  if (source_.kind == ImageSourceKind::kVideo) return source_.path + "#" + std::to_string(index * source_.every_nth);
+  if (index < 0 || index >= static_cast<int64_t>(source_.frames.size())) return "frame " + std::to_string(index);
+  return source_.frames[static_cast<size_t>(index)].name;
+}
+
+cv::Mat SourceFrames::frame(int64_t index) {
+  if (source_.kind != ImageSourceKind::kVideo) {
+    if (index < 0 || index >= static_cast<int64_t>(source_.frames.size()))
+      throw UserError(source_.path + ": frame " + std::to_string(index) + " asked for, the source has " +
+                      std::to_string(source_.frames.size()));
+    return decode_image(source_.frames[static_cast<size_t>(index)].file);
+  }
+  if (!video_ || index < next_video_index_) {
+    video_ = std::make_unique<VideoFrames>(source_.path, source_.every_nth);
+    next_video_index_ = 0;
+  }
+  DecodedFrame f;
+  while (next_video_index_ <= index) {
+    if (!video_->next(f))
+      throw UserError(source_.path + ": frame " + std::to_string(index) + " asked for, the video has " +
+                      std::to_string(next_video_index_));
+    ++next_video_index_;
+  }
+  return f.image;
+}
+
+}  // namespace seqmatchnet

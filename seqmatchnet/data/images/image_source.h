@@ -85,3 +85,27 @@ class VideoFrames {
 };
 
 }  // namespace seqmatchnet
+
+namespace seqmatchnet {
+
+// Random access to the frames of a source, for figures: frame(i) decodes the i-th kept frame
+// (a video is read forward to it, and reopened when an earlier frame is asked for).
+class SourceFrames {
+ public:
+  explicit SourceFrames(const ImageSource& source);
+  ~SourceFrames();
+  // Frames the source holds (a video: counted once by reading it through).
+  int64_t size();
+  // UserError naming the source when `index` is outside it; as decode_image otherwise.
+  cv::Mat frame(int64_t index);
+  // Its name: the file name as listed, or "video.mp4#N".
+  std::string name(int64_t index) const;
+
+ private:
+  ImageSource source_;
+  std::unique_ptr<VideoFrames> video_;
+  int64_t next_video_index_ = 0;
+  int64_t video_size_ = -1;
+};
+
+}  // namespace seqmatchnet

@@ -1,4 +1,4 @@
-#include "seqmatchnet/experiment/image_descriptors.h"
+#include "seqmatchnet/model/image_descriptors.h"
 
 #include <chrono>
 #include <filesystem>

@@ -1,0 +1,46 @@
+# The Nordland thumbnails as a user holds them: folders of images (written from
+# ../shared/data/nordland-64x32 by scripts/nordland-to-png.py into runs/nordland-images/), summer
+# reference, winter query, described by the built-in patch-normalised descriptor (the same
+# numbers as the shared *_patchnorm.npy) and cached in runs/descriptor-cache. docs/images.md walks
+# through it: scripts/nordland-to-png.py, then
+#   ./build/apps/seqmatchnet train configs/nordland-images.yaml
+name: nordland-images
+seed: 123
+
+data:
+  source: files
+  reference:
+    images: runs/nordland-images/summer
+    positions: runs/nordland-images/positions.npy
+  query:
+    images: runs/nordland-images/winter
+    positions: runs/nordland-images/positions.npy
+  describe:
+    method: patchnorm
+    size: [64, 32]
+    patch: 8
+  splits:
+    # Frames 0..16 are one frame repeated; training starts at 20.
+    train: {reference: [20, 1500], query: [20, 1500]}
+    test:  {reference: [1500, 1800], query: [1500, 1800]}
+  radius:
+    eval: 2              # frames
+    train_positive: 2
+    train_negative: 10
+
+model:
+  init: identity
+
+train:
+  seq_len: 5
+  loss: seqmatch
+  mining: seqmatch
+  epochs: 5
+  optimizer: adam
+  lr: 0.0001
+  weight_decay: 0.0
+  lr_step: 3
+
+eval:
+  seq_len: 5
+  radii: [1, 2, 5, 10, 20]
