@@ -39,9 +39,9 @@ std::string DescribeBenchReport::format() const {
   std::ostringstream s;
   s << fmt::format("describe bench: {} ({} decoding threads, {} LibTorch threads)\n", images, threads,
                    torch::get_num_threads());
-  s << fmt::format("{:<52} {:>8} {:>10} {:>10}\n", "step", "images", "seconds", "images/s");
+  s << fmt::format("{:<60} {:>8} {:>10} {:>10}\n", "step", "images", "seconds", "images/s");
   for (const DescribeBenchRow& r : rows)
-    s << fmt::format("{:<52} {:>8} {:>10.2f} {:>10.1f}\n", r.what, r.images, r.seconds, r.images_per_second());
+    s << fmt::format("{:<60} {:>8} {:>10.2f} {:>10.1f}\n", r.what, r.images, r.seconds, r.images_per_second());
   return s.str();
 }
 
@@ -63,7 +63,7 @@ DescribeBenchReport run_describe_benchmark(const std::string& images, const Desc
   // The model alone: its forward passes over batches decoded and prepared beforehand.
   const ModelInputOptions input = options.model_input_options();
   FramePipelineOptions o;
-  o.threads = threads;
+  o.threads = decoding_threads(DescribeMethod::kModel, threads);
   o.batch = options.batch;
   o.same_size = options.size.empty();
   o.queue_batches = 1 << 20;  // everything ahead: decoding is done before the clock starts
@@ -89,7 +89,9 @@ DescribeBenchReport run_describe_benchmark(const std::string& images, const Desc
   batches.clear();
 
   const ImageDescriptors d = describe_images(images, options, device, threads);
-  report.rows.push_back({"describe (decoding overlapped with the model)", static_cast<int64_t>(d.frames.size()), d.seconds});
+  report.rows.push_back({fmt::format("describe ({} decoding thread(s) overlapped with the model)",
+                                    decoding_threads(DescribeMethod::kModel, threads)),
+                        static_cast<int64_t>(d.frames.size()), d.seconds});
   return report;
 }
 

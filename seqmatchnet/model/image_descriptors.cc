@@ -1,6 +1,8 @@
 #include "seqmatchnet/model/image_descriptors.h"
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
 #include <filesystem>
 #include <optional>
 #include <sstream>
@@ -39,6 +41,14 @@ FramePipeline::RowFunction row_function(const DescribeOptions& o) {
 
 }  // namespace
 
+int decoding_threads(DescribeMethod method, int64_t threads) {
+  const int cores = static_cast<int>(threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency()));
+  // With a model, LibTorch already uses every core; decoding is a small share of the work (a
+  // 640x480 JPEG decodes ~8x faster than a four-layer CNN describes it), and as many decoders as
+  // cores would only take the cores from the model: a quarter of them, at least one.
+  return method == DescribeMethod::kModel ? std::max(1, cores / 4) : cores;
+}
+
 ImageDescriptors describe_images(const std::string& images, const DescribeOptions& o, const torch::Device& device,
                                  int64_t threads) {
   o.check("describe");
@@ -48,7 +58,7 @@ ImageDescriptors describe_images(const std::string& images, const DescribeOption
   if (o.method == DescribeMethod::kModel) model.emplace(o.model, device);  // a bad model fails before decoding
   FramePipelineOptions pipeline_options;
   pipeline_options.batch = o.method == DescribeMethod::kModel ? o.batch : 256;
-  pipeline_options.threads = static_cast<int>(threads);
+  pipeline_options.threads = decoding_threads(o.method, threads);
   pipeline_options.same_size = o.method == DescribeMethod::kModel && o.size.empty();
   FramePipeline pipeline(source, pipeline_options, row_function(o));
   ImageDescriptors out;

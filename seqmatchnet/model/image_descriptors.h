@@ -33,6 +33,10 @@ struct ImageDescriptors {
 ImageDescriptors describe_images(const std::string& images, const DescribeOptions& options, const torch::Device& device,
                                  int64_t threads);
 
+// The decoding threads describe_images uses for `threads` (0 = every core): all of them for
+// patchnorm (decoding is the whole work), a quarter (at least one) beside a model.
+int decoding_threads(DescribeMethod method, int64_t threads);
+
 // Where the frame names go beside a descriptor output "x.npy" or "x.h5:/desc": x_names.txt (one
 // name per line, row order), and for a video x_frames.csv ("frame,seconds").
 std::string names_file_for(const std::string& descriptor_spec);
