@@ -11,6 +11,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "apps/choice_option.h"
 #include "apps/commands.h"
 #include "seqmatchnet/common/allocator.h"
 #include "seqmatchnet/common/error.h"
@@ -23,6 +24,7 @@
 #include "seqmatchnet/match/retriever.h"
 #include "seqmatchnet/model/export.h"
 #include "seqmatchnet/runtime/device.h"
+#include "seqmatchnet/runtime/precision.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet::cli {
@@ -45,6 +47,7 @@ struct MatchArgs {
   int64_t threads = 0;
   // Images instead of descriptor files: described (and cached) as data.*.images are.
   std::string reference_images, query_images, image_size;
+  Precision precision = Precision::kAuto;  // of the distance products (runtime/precision.h)
   DescribeOptions describe;
 };
 
@@ -136,6 +139,10 @@ int run_match(const MatchArgs& given) {
   if (!a.checkpoint.empty() && !a.model.empty()) throw UserError("--checkpoint and --model: give one of them, not both");
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
+  const Precision precision = resolve_precision(a.precision, device);
+  const ProductPrecisionScope precision_scope(precision);
+  spdlog::info("products in {} (--precision {}; this CPU's bf16 instructions: {})", choice_name(precision),
+               choice_name(a.precision), cpu_bf16_features().flags());
   if (!(a.radius > 0)) throw UserError("--radius: expected a localisation radius > 0, got " + std::to_string(a.radius));
   // -v: where the time goes (issue 9 compares the whole run with one matrix product).
   auto phase_start = std::chrono::steady_clock::now();
@@ -242,6 +249,9 @@ void add_match_command(CLI::App& root, Action* selected) {
   cmd->add_option("--out", a->out, "Output: [N_ref, N_query] float32 .npy or file.h5:/dataset")->required();
   cmd->add_option("--device", a->device, "cpu or cuda");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);
+  add_choice_option(cmd, "--precision", a->precision,
+                    "Products in fp32, bf16 (bf16 operands, fp32 accumulation) or auto (default: bf16 where the CPU "
+                    "has avx512_bf16 or amx_bf16, fp32 elsewhere)");
   cmd->callback([a, selected] { *selected = [a] { return run_match(*a); }; });
 }
 

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Issue 9's measurement: the whole `seqmatchnet match` process on N x M frames of D-dimensional
-# float32 descriptors (raw descriptors, L = 5, the full distance matrix written as .npy) beside
-# one float32 matrix product [N, D] x [D, M] timed by `seqmatchnet bench --product`, i.e. in the
-# same LibTorch, OpenBLAS and thread set-up, and the ratio of the two medians.
+# The whole `seqmatchnet match` process on N x M frames of D-dimensional float32 descriptors (raw
+# descriptors, L = 5, the full distance matrix written as .npy) beside one matrix product
+# [N, D] x [D, M] timed by `seqmatchnet bench --product`, i.e. in the same LibTorch, OpenBLAS and
+# thread set-up, and the ratio of the two medians. PRECISION=fp32|bf16|auto (default fp32) is
+# match's --precision; the ratio is to the product in the precision match used, and for bf16 also
+# to the float32 product.
 #
 #   scripts/bench-match.sh [N] [M] [D] [RUNS]        defaults: 8000 8000 4096 5
 #
@@ -49,13 +51,17 @@ phase() { v=$(sed -n "s/.*match: $1 \([0-9.]*\) s.*/\1/p" "$2"); echo "${v:--}";
 
 echo "machine: $(nproc) cores, $(uname -sr); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "$MATCH match [$N, $D] against [$M, $D], L = 5, full matrix to .npy: $RUNS runs after one warm-up"
-"$MATCH" match --reference "$work/R.npy" --query "$work/Q.npy" --out "$work/D.npy" 2>/dev/null  # page cache, libraries
+PRECISION=${PRECISION:-fp32}
+"$MATCH" match --reference "$work/R.npy" --query "$work/Q.npy" --precision "$PRECISION" --out "$work/D.npy" \
+  2>"$work/log"  # page cache, libraries
+used=$(sed -n 's/.*products in \([a-z0-9]*\).*/\1/p' "$work/log" | head -n 1)
+echo "precision: $PRECISION (used: ${used:-not logged})"
 printf "%-5s %9s %9s %9s %11s %9s %9s\n" run total load "L2 norm" distances write other
 : >"$work/totals"
 for phase_name in load "L2 normalisation" "sequence distances" write; do : >"$work/${phase_name// /_}"; done
 for run in $(seq 1 "$RUNS"); do
   start=$(date +%s.%N)
-  "$MATCH" -v match --reference "$work/R.npy" --query "$work/Q.npy" --out "$work/D.npy" 2>"$work/log"
+  "$MATCH" -v match --reference "$work/R.npy" --query "$work/Q.npy" --precision "$PRECISION" --out "$work/D.npy" 2>"$work/log"
   end=$(date +%s.%N)
   total=$(awk -v a="$start" -v b="$end" 'BEGIN {printf "%.3f", b - a}')
   echo "$total" >>"$work/totals"
@@ -80,8 +86,10 @@ echo "(other: process start-up, loading LibTorch, exit)"
 
 product_report=$("$B" bench --product --n-ref "$N" --n-query "$M" --dim "$D" --repeats "$RUNS")
 echo "$product_report"
-product=$(echo "$product_report" | sed -n 's/^matrix product \[[^]]*\] x \[[^]]*\] *\([0-9.]*\) .*/\1/p')
+product_of() { echo "$product_report" | sed -n "s/^matrix product \[[^]]*\] x \[[^]]*\] $1 *\([0-9.]*\) .*/\1/p"; }
 match_median=$(median <"$work/totals")
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
-awk -v m="$match_median" -v p="$product" \
-  'BEGIN {printf "whole match %.2f s / matrix product %.2f s = %.2fx (medians)\n", m, p, m / p}'
+for p in ${used:-fp32} $( [ "${used:-fp32}" = bf16 ] && echo fp32 ); do
+  awk -v m="$match_median" -v p="$(product_of "$p")" -v name="$p" \
+    'BEGIN {printf "whole match %.2f s / %s matrix product %.2f s = %.2fx (medians)\n", m, name, p, m / p}'
+done

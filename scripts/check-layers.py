@@ -15,7 +15,8 @@ import tempfile
 # Lowest first. Folders on one line share a layer and do not include one another.
 LAYERS = [
     ["common"],
-    ["config", "plot", "runtime"],
+    ["config", "plot"],
+    ["runtime"],
     ["distributed"],
     ["data"],
     ["provenance"],

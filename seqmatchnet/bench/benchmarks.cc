@@ -381,24 +381,32 @@ BenchReport run_product_benchmark(const BenchOptions& o, const torch::Device& de
   const torch::NoGradGuard no_grad;
   BenchReport report = start_report(o, device);
   const torch::Tensor ref = unit_rows(o.n_ref, o.dim, device), qry = unit_rows(o.n_query, o.dim, device);
-  torch::Tensor product = torch::mm(ref, qry.t());  // warm-up: faults the output's memory in
-  synchronise(device);
-  std::vector<double> seconds;
-  for (int64_t r = 0; r < o.repeats; ++r) {
-    product = torch::Tensor();  // so that the next product reuses this one's memory
-    const auto start = std::chrono::steady_clock::now();
-    product = torch::mm(ref, qry.t());
-    synchronise(device);
-    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  std::sort(seconds.begin(), seconds.end());
-  const double median = seconds[seconds.size() / 2];
   const double flops = 2.0 * o.n_ref * o.n_query * o.dim;
-  report.matmul_gflops = flops / median / 1e9;
-  report.rows.push_back({fmt::format("matrix product [{}, {}] x [{}, {}]", o.n_ref, o.dim, o.dim, o.n_query), median,
-                         report.matmul_gflops, "GFLOP/s", 0.0,
-                         fmt::format("median of {}; fastest {:.4f} s, slowest {:.4f} s", seconds.size(), seconds.front(),
-                                     seconds.back())});
+  // Both precisions (runtime/precision.h), each as frame_distance_matrix computes its product.
+  for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    const ProductPrecisionScope scope(precision);
+    torch::Tensor dot = seqmatchnet::product(ref, qry.t());  // warm-up: faults the output's memory in
+    synchronise(device);
+    std::vector<double> seconds;
+    for (int64_t r = 0; r < o.repeats; ++r) {
+      dot = torch::Tensor();  // so that the next product reuses this one's memory
+      const auto start = std::chrono::steady_clock::now();
+      dot = seqmatchnet::product(ref, qry.t());
+      synchronise(device);
+      seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    std::sort(seconds.begin(), seconds.end());
+    const double median = seconds[seconds.size() / 2];
+    if (precision == Precision::kFp32) report.matmul_gflops = flops / median / 1e9;
+    report.rows.push_back({fmt::format("matrix product [{}, {}] x [{}, {}] {}", o.n_ref, o.dim, o.dim, o.n_query,
+                                       choice_name(precision)),
+                           median, flops / median / 1e9, "GFLOP/s", 0.0,
+                           fmt::format("median of {}; fastest {:.4f} s, slowest {:.4f} s", seconds.size(), seconds.front(),
+                                       seconds.back())});
+  }
+  report.rows.back().note += fmt::format("; precision auto picks {} here (bf16 instructions: {})",
+                                         choice_name(resolve_precision(Precision::kAuto, device)),
+                                         cpu_bf16_features().flags());
   report.peak_rss_mib = peak_rss_mib();
   return report;
 }

@@ -16,6 +16,7 @@
 #include "seqmatchnet/match/retriever.h"
 #include "seqmatchnet/match/shortlist.h"
 #include "seqmatchnet/model/transform.h"
+#include "seqmatchnet/runtime/precision.h"
 
 namespace seqmatchnet {
 
@@ -34,6 +35,9 @@ struct EvalOptions {
   // the paper's Eq. 4 (the L x L identity kernel); e.g. [0.8, 1, 1.25, 1.5, 2] tolerates a query
   // that drives up to twice as fast as the reference, or drops frames.
   std::vector<double> velocities = {1.0};
+  // auto | fp32 | bf16: the products of the distance matrices (runtime/precision.h); auto = bf16
+  // where the CPU computes it natively. metrics.json's retrieval.precision says which was used.
+  Precision precision = Precision::kAuto;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -41,6 +45,7 @@ struct EvalOptions {
     v("recall_at", recall_at);
     v("radii", radii);
     v("velocities", velocities);
+    v("precision", precision);
     v.section("shortlist", shortlist);
     v.section("hierarchical", hierarchical);
   }

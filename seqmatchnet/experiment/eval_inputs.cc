@@ -45,10 +45,9 @@ void load_shortlist_model(const ExperimentOptions& options, const torch::Device&
   in->shortlist_checkpoint = path;
 }
 
-}  // namespace
-
-RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& o, const torch::Device& device,
-                             Communicator* comm) {
+// evaluate_inputs in the product precision already set (runtime/precision.h).
+RecallReport evaluate_inputs_in_scope(const EvalInputs& in, const ExperimentOptions& o, const torch::Device& device,
+                                      Communicator* comm) {
   const double radius = in.data.options.radius.eval;
   if (in.shortlist_model) {
     if (in.sequence_model && !in.sequence_model->describes_frames()) {
@@ -60,6 +59,17 @@ RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& o, c
   }
   if (in.sequence_model) return evaluate_sequence_model(in.sequence_model, in.split, o.eval, radius, device, o.match, comm);
   return evaluate(in.model, in.split, o.eval, radius, device, o.match, comm);
+}
+
+}  // namespace
+
+RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& o, const torch::Device& device,
+                             Communicator* comm) {
+  const Precision precision = resolve_precision(o.eval.precision, device);
+  const ProductPrecisionScope scope(precision);
+  RecallReport report = evaluate_inputs_in_scope(in, o, device, comm);
+  report.retrieval["precision"] = choice_name(precision);
+  return report;
 }
 
 namespace {

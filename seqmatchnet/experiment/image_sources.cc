@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "seqmatchnet/common/sha256.h"
@@ -14,15 +15,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The options that change descriptors (not the batch, nor where they are cached).
+// The options that change descriptors, as resolved (patchnorm's default size written out, so that
+// `size: [64, 32]` and no size share a key), and not the batch nor where they are cached.
 std::string options_text(const DescribeOptions& o) {
-  std::string t = o.method == DescribeMethod::kModel ? "model" : "patchnorm";
-  for (int64_t s : o.size) t += " size " + std::to_string(s);
-  t += " patch " + std::to_string(o.patch) + " every_nth " + std::to_string(o.every_nth);
-  if (o.method == DescribeMethod::kModel) {
-    for (double m : o.mean) t += " mean " + std::to_string(m);
-    for (double s : o.std) t += " std " + std::to_string(s);
+  std::string t = "every_nth " + std::to_string(o.every_nth);
+  if (o.method == DescribeMethod::kPatchNorm) {
+    const PatchNormGeometry g = o.patchnorm_geometry();
+    return t + fmt::format(" patchnorm {}x{} patch {}", g.width, g.height, g.patch);
   }
+  t += " model";
+  for (int64_t s : o.size) t += " size " + std::to_string(s);
+  for (double m : o.mean) t += fmt::format(" mean {}", m);
+  for (double s : o.std) t += fmt::format(" std {}", s);
   return t;
 }
 

@@ -1,5 +1,7 @@
 #include "seqmatchnet/match/frame_distance.h"
 
+#include "seqmatchnet/runtime/precision.h"
+
 namespace seqmatchnet {
 
 torch::Tensor unit_distance_from_dot(const torch::Tensor& dot) {
@@ -7,7 +9,9 @@ torch::Tensor unit_distance_from_dot(const torch::Tensor& dot) {
 }
 
 torch::Tensor frame_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query) {
-  torch::Tensor dot = torch::matmul(reference, query.t());
+  // The product in this thread's precision (runtime/precision.h); the distances always in float32.
+  torch::Tensor dot = reference.requires_grad() || query.requires_grad() ? torch::matmul(reference, query.t())
+                                                                          : product(reference, query.t());
   if (dot.requires_grad()) return unit_distance_from_dot(dot);
   // In place on the fresh product: the out-of-place form holds three matrices of this size at once.
   return dot.mul_(-2.0).add_(2.0).clamp_min_(0.0).sqrt_();

@@ -10,7 +10,8 @@ namespace seqmatchnet {
 torch::Tensor unit_distance_from_dot(const torch::Tensor& dot);
 
 // reference: [N, D], query: [M, D] float, L2-normalised rows (all-zero rows allowed: distance
-// sqrt(2) to everything). Returns [N, M]: one batched matrix product, no per-query loop.
+// sqrt(2) to everything). Returns [N, M] float32: one batched matrix product, no per-query loop,
+// in this thread's product precision (runtime/precision.h) unless a gradient is needed.
 torch::Tensor frame_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query);
 
 // Differentiable distance of order-aligned pairs: a, b [..., D] -> [...] ||a - b||, with a tiny

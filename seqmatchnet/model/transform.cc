@@ -1,5 +1,7 @@
 #include "seqmatchnet/model/transform.h"
 
+#include "seqmatchnet/runtime/precision.h"
+
 #include "seqmatchnet/common/error.h"
 
 namespace seqmatchnet {
@@ -20,7 +22,13 @@ SeqMatchTransformImpl::SeqMatchTransformImpl(int64_t in_dim, int64_t out_dim)
   linear_ = register_module("linear", torch::nn::Linear(torch::nn::LinearOptions(in_dim, out_dim).bias(true)));
 }
 
-torch::Tensor SeqMatchTransformImpl::forward(const torch::Tensor& x) { return l2_normalise(linear_(x)); }
+torch::Tensor SeqMatchTransformImpl::forward(const torch::Tensor& x) {
+  if (product_precision() != Precision::kBf16 || x.scalar_type() != torch::kFloat32) return l2_normalise(linear_(x));
+  // bf16 operands of the product (forward, and through autograd the backward's two products too),
+  // a float32 result; the bias, the norm and the parameters' gradients stay float32.
+  const torch::Tensor y = torch::matmul(x.to(torch::kBFloat16), linear_->weight.to(torch::kBFloat16).t());
+  return l2_normalise(y.to(torch::kFloat32) + linear_->bias);
+}
 
 void SeqMatchTransformImpl::reset_to_identity() {
   const torch::NoGradGuard no_grad;

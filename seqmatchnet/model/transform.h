@@ -65,6 +65,7 @@ class SeqMatchTransformImpl : public torch::nn::Module {
   SeqMatchTransformImpl(int64_t in_dim, int64_t out_dim);
 
   // x: [..., D] float -> [..., out_dim], L2-normalised along the last axis (zero rows stay zero).
+  // The product runs in this thread's product precision (runtime/precision.h).
   torch::Tensor forward(const torch::Tensor& x);
 
   // W = I (truncated or zero-padded when out_dim != D), B = 0.

@@ -16,6 +16,7 @@
 #include "seqmatchnet/provenance/host_info.h"
 #include "seqmatchnet/provenance/options_json.h"
 #include "seqmatchnet/provenance/runtime_info.h"
+#include "seqmatchnet/runtime/precision.h"
 
 namespace seqmatchnet {
 
@@ -82,7 +83,8 @@ nlohmann::json machine_json(const std::string& device) {
           {"memory_bytes", h.memory_bytes},
           {"working_directory", h.working_directory},
           {"threads", runtime_info().torch_threads},
-          {"device", device}};
+          {"device", device},
+          {"cpu_bf16", cpu_bf16_features().flags()}};  // what precision: auto finds (runtime/precision.h)
 }
 
 }  // namespace

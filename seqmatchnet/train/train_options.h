@@ -8,6 +8,7 @@
 
 #include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
+#include "seqmatchnet/runtime/precision.h"
 
 namespace seqmatchnet {
 
@@ -47,6 +48,10 @@ struct TrainOptions {
   // the loss (seqmatch metric only): the minimum over these slopes, as eval.velocities
   // (match/velocity.h). [1.0] = Eq. 4, the paper's training.
   std::vector<double> velocities = {1.0};
+  // auto | fp32 | bf16 (runtime/precision.h): the model's forward and backward products and every
+  // distance matrix of mining, validation and the final evaluations. auto = bf16 where the CPU
+  // has avx512_bf16 or amx_bf16 (or on CUDA). Parameters, optimiser state and checkpoints stay float32.
+  Precision precision = Precision::kAuto;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -68,6 +73,7 @@ struct TrainOptions {
     v("lr_gamma", lr_gamma);
     v("patience", patience);
     v("velocities", velocities);
+    v("precision", precision);
   }
   void check(const std::string& prefix) const;
 

@@ -36,6 +36,7 @@ nlohmann::json TrainReport::to_json() const {
   if (raw_sequence_test) baseline["sequence"] = raw_sequence_test->to_json();
   j["raw_baseline"] = baseline;
   j["seconds_per_epoch"] = seconds_per_epoch;
+  j["precision"] = precision;
   j["stopped_early"] = stopped_early;
   return j;
 }
@@ -447,6 +448,10 @@ void require_trainable(const TransformOptions& model) {
 }
 
 TrainReport train_model(const TrainerInputs& in) {
+  const Precision precision = resolve_precision(in.train.precision, in.device);
+  const ProductPrecisionScope scope(precision);  // the steps, mining, validation and final evaluations
+  spdlog::info("products in {} (train.precision {}; this CPU's bf16 instructions: {})", choice_name(precision),
+               choice_name(in.train.precision), cpu_bf16_features().flags());
   const Splits splits = select_splits(in);
   TrainingRun run(in, splits);  // phase 1: start or resume
   TrainReport report;
@@ -471,6 +476,7 @@ TrainReport train_model(const TrainerInputs& in) {
     }
   }
   report.history = run.history();
+  report.precision = choice_name(precision);
   report.seconds_per_epoch = run.seconds_per_epoch();
   final_report(in, splits, run, &report);  // every rank its share; rank 0 reports
   return report;

@@ -51,6 +51,7 @@ struct TrainReport {
   std::optional<RecallReport> raw_single_test;    // raw descriptors, L = 1, on the test split
   std::optional<RecallReport> raw_sequence_test;  // raw descriptors, L = eval.seq_len
   double seconds_per_epoch = 0;                   // mean over the epochs run in this process
+  std::string precision = "fp32";                 // of the products, as train.precision resolved
   bool stopped_early = false;
   // A stop request (stop_request.h) ended training before its last epoch: last.pt holds where
   // it stopped, nothing was evaluated, and `--resume` continues. `interrupted_at` says where

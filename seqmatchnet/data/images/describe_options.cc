@@ -9,6 +9,8 @@ namespace seqmatchnet {
 void DescribeOptions::check(const std::string& prefix) const {
   require(method != DescribeMethod::kModel || !model.empty(), prefix, "model",
           "a TorchScript image model file (.pt) for method: model");
+  require(method == DescribeMethod::kModel || model.empty(), prefix, "method",
+          "model when a model is given (" + model + "), or no model for patchnorm");
   require(size.empty() || (size.size() == 2 && size[0] > 0 && size[1] > 0), prefix, "size",
           "[width, height] in pixels, both > 0 (or nothing)");
   require(patch >= 1, prefix, "patch", "a patch side >= 1 pixel, got " + std::to_string(patch));

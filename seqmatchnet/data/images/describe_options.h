@@ -52,7 +52,8 @@ struct DescribeOptions {
     v("every_nth", every_nth);
     v("cache", cache);
   }
-  // Throws UserError("<prefix>.<key>: expected ...") for a model method without a model, a size
+  // Throws UserError("<prefix>.<key>: expected ...") for a model method without a model, a model
+  // with method patchnorm (it would be ignored), a size
   // that is not two positive numbers, a patch that does not divide the size, a mean / std that
   // is not three numbers (std > 0), batch or every_nth < 1.
   void check(const std::string& prefix) const;

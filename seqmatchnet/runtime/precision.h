@@ -1,0 +1,66 @@
+#pragma once
+// The precision of the heavy matrix products: the single-frame distance matrix behind every
+// retrieval, mining and validation, and (train.precision) the model's forward and backward pass.
+//
+//   fp32  float32 throughout;
+//   bf16  bfloat16 operands, float32 accumulation inside oneDNN (LibTorch's CPU kernels) or
+//         cuBLAS; the products' results are rounded to bfloat16 (8 bits of mantissa: a cosine
+//         moves by up to ~0.004) and converted back, so distances, Eq. 4 sums, norms, the loss,
+//         optimiser state and checkpoints stay float32;
+//   auto  bf16 where the hardware computes it natively (a CPU with amx_bf16 or avx512_bf16, or a
+//         CUDA device), fp32 elsewhere, where bf16 would be emulated and slower.
+//
+// The choice is a scope, not an argument threaded through every retriever:
+//
+//   const ProductPrecisionScope scope(resolve_precision(options.eval.precision, device));
+//   ... every frame_distance_matrix() in this thread now uses it; product_precision() says which.
+
+#include <array>
+#include <string>
+
+#include <torch/torch.h>
+
+#include "seqmatchnet/config/choice.h"
+
+namespace seqmatchnet {
+
+enum class Precision { kAuto, kFp32, kBf16 };
+constexpr std::array<Choice<Precision>, 3> choices(Precision) {
+  return {{{Precision::kAuto, "auto"}, {Precision::kFp32, "fp32"}, {Precision::kBf16, "bf16"}}};
+}
+
+// The bfloat16 instructions a CPU has, from its /proc/cpuinfo flags.
+struct CpuBf16Features {
+  bool avx512_bf16 = false;  // AVX512_BF16: vdpbf16ps (Cooper Lake, Sapphire Rapids, Zen 4 and later)
+  bool amx_bf16 = false;     // AMX tiles with bf16 (Sapphire Rapids and later)
+  bool native() const { return avx512_bf16 || amx_bf16; }
+  std::string flags() const;  // "avx512_bf16 amx_bf16", "none"
+};
+
+// From a "flags : fpu vme ..." line or the whole of /proc/cpuinfo (whole words only).
+CpuBf16Features cpu_bf16_features_from(const std::string& cpuinfo);
+// This machine's (read once).
+const CpuBf16Features& cpu_bf16_features();
+
+// fp32 or bf16: `requested` itself, or for auto the choice above for `device` and `cpu`.
+Precision resolve_precision(Precision requested, const torch::Device& device,
+                            const CpuBf16Features& cpu = cpu_bf16_features());
+
+// The precision of this thread's products (fp32 unless a scope says otherwise).
+Precision product_precision();
+
+class ProductPrecisionScope {
+ public:
+  explicit ProductPrecisionScope(Precision resolved);  // fp32 or bf16 (auto is resolved first)
+  ~ProductPrecisionScope();
+  ProductPrecisionScope(const ProductPrecisionScope&) = delete;
+  ProductPrecisionScope& operator=(const ProductPrecisionScope&) = delete;
+
+ private:
+  Precision previous_;
+};
+
+// a @ b in this thread's product precision, as float32: [n, k] x [k, m] -> [n, m].
+torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b);
+
+}  // namespace seqmatchnet
