@@ -4,8 +4,17 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <unistd.h>
+
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include "seqmatchnet/bench/benchmarks.h"
+#include "seqmatchnet/bench/describe_bench.h"
 #include "seqmatchnet/bench/shortlist_bench.h"
+#include "seqmatchnet/runtime/precision.h"
 
 namespace seqmatchnet {
 namespace {
@@ -46,12 +55,17 @@ TEST(Bench, ProductModeTimesOnlyTheMatrixProductOfTheGivenSize) {
   o.dim = 16;
   o.repeats = 3;
   const BenchReport report = run_product_benchmark(o, torch::kCPU);
-  ASSERT_EQ(report.rows.size(), 1u);
-  EXPECT_EQ(report.rows[0].name, "matrix product [120, 16] x [16, 90]");
+  ASSERT_EQ(report.rows.size(), 2u);  // both precisions
+  EXPECT_EQ(report.rows[0].name, "matrix product [120, 16] x [16, 90] fp32");
+  EXPECT_EQ(report.rows[1].name, "matrix product [120, 16] x [16, 90] bf16");
   EXPECT_GT(report.rows[0].seconds, 0);
+  EXPECT_GT(report.rows[1].seconds, 0);
   EXPECT_GT(report.matmul_gflops, 0);
   const std::string text = report.format();
   EXPECT_NE(text.find("median of 3"), std::string::npos) << text;
+  EXPECT_NE(text.find("precision auto picks " + choice_name(resolve_precision(Precision::kAuto, torch::kCPU))),
+            std::string::npos)
+      << text;
   EXPECT_EQ(text.find("copy"), std::string::npos) << text;  // not measured in this mode
 }
 
@@ -76,6 +90,24 @@ TEST(Bench, ShortlistModeReportsTimesMemoryAndRecall) {
   EXPECT_NE(text.find("exhaustive"), std::string::npos) << text;
   o.shortlist.k = 0;
   EXPECT_THROW(run_shortlist_benchmark(o), UserError);
+}
+
+// bench --images: decode alone and with patchnorm (a model's rows need a TorchScript file, which
+// the describe tests make with Python; here the two rows without one).
+TEST(Bench, DescribeModeTimesDecodingAndPatchNormOfEveryImage) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("describe_bench_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (int i = 0; i < 20; ++i) cv::imwrite((dir / (std::to_string(i) + ".png")).string(), cv::Mat(32, 64, CV_8UC1, cv::Scalar(i * 10)));
+  const DescribeBenchReport report = run_describe_benchmark(dir.string(), DescribeOptions{}, torch::kCPU, 2);
+  ASSERT_EQ(report.rows.size(), 2u);
+  EXPECT_EQ(report.rows[0].what, "decode only");
+  EXPECT_EQ(report.rows[1].what, "decode + patchnorm 64x32, patches of 8");
+  for (const DescribeBenchRow& r : report.rows) {
+    EXPECT_EQ(r.images, 20) << r.what;
+    EXPECT_GT(r.images_per_second(), 0) << r.what;
+  }
+  EXPECT_NE(report.format().find("images/s"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Bench, RejectsBadSizes) {
