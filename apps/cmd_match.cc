@@ -47,7 +47,7 @@ struct MatchArgs {
   int64_t threads = 0;
   // Images instead of descriptor files: described (and cached) as data.*.images are.
   std::string reference_images, query_images, image_size;
-  Precision precision = Precision::kAuto;  // of the distance products (runtime/precision.h)
+  Precision precision = Precision::kFp32;  // of the distance products (runtime/precision.h)
   DescribeOptions describe;
 };
 
@@ -250,8 +250,8 @@ void add_match_command(CLI::App& root, Action* selected) {
   cmd->add_option("--device", a->device, "cpu or cuda");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);
   add_choice_option(cmd, "--precision", a->precision,
-                    "Products in fp32, bf16 (bf16 operands, fp32 accumulation) or auto (default: bf16 where the CPU "
-                    "has avx512_bf16 or amx_bf16, fp32 elsewhere)");
+                    "Products in fp32 (default), bf16 (bf16 operands, fp32 accumulation: ~2x faster where the CPU has "
+                    "avx512_bf16 or amx_bf16, cosines rounded by up to 0.002) or auto (bf16 where the CPU has them)");
   cmd->callback([a, selected] { *selected = [a] { return run_match(*a); }; });
 }
 

@@ -12,4 +12,6 @@ cd "$(dirname "$0")/.."
 bash scripts/build.sh
 build_dir="${SEQMATCHNET_BUILD_DIR:-build}"
 if [ -n "${SEQMATCHNET_LIBTORCH:-}" ]; then build_dir="${SEQMATCHNET_BUILD_DIR:-build-libtorch}"; fi
-"./$build_dir/apps/seqmatchnet" train configs/demo.yaml --out "${SEQMATCHNET_DEMO_OUT:-runs/demo}" --overwrite "$@"
+binary="$build_dir/apps/seqmatchnet"
+case "$binary" in /*) ;; *) binary="./$binary" ;; esac
+"$binary" train configs/demo.yaml --out "${SEQMATCHNET_DEMO_OUT:-runs/demo}" --overwrite "$@"

@@ -38,7 +38,10 @@ add_test(NAME Layers.CheckerFindsPlantedIncludes
 add_test(NAME Demo.RunsTwiceInARow
          COMMAND bash -c "set -e; out=$(mktemp -d); trap 'rm -rf $out' EXIT; for i in 1 2; do SEQMATCHNET_DEMO_OUT=$out/demo bash scripts/demo.sh; test -s $out/demo/report.html; done"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(Demo.RunsTwiceInARow PROPERTIES ENVIRONMENT "SEQMATCHNET_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 900)
+# RUN_SERIAL: the script builds first (a no-op on a built tree), and a relink must not pull the
+# binaries from under tests running beside it.
+set_tests_properties(Demo.RunsTwiceInARow PROPERTIES ENVIRONMENT "SEQMATCHNET_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 900
+                     RUN_SERIAL TRUE)
 
 # The README's tour runs as written (tests/readme/run_tour.sh): its ```sh blocks in order, from
 # the repository root. It needs the shared Nordland frames beside the checkout (../shared/data)

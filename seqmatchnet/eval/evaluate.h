@@ -35,9 +35,10 @@ struct EvalOptions {
   // the paper's Eq. 4 (the L x L identity kernel); e.g. [0.8, 1, 1.25, 1.5, 2] tolerates a query
   // that drives up to twice as fast as the reference, or drops frames.
   std::vector<double> velocities = {1.0};
-  // auto | fp32 | bf16: the products of the distance matrices (runtime/precision.h); auto = bf16
+  // fp32 | bf16 | auto: the products of the distance matrices (runtime/precision.h); auto = bf16
   // where the CPU computes it natively. metrics.json's retrieval.precision says which was used.
-  Precision precision = Precision::kAuto;
+  // fp32 by default, as train.precision (train_options.h says why).
+  Precision precision = Precision::kFp32;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {

@@ -41,11 +41,11 @@ double sample_chars(const std::vector<LegendEntry>& entries) {
   return std::any_of(entries.begin(), entries.end(), [](const LegendEntry& e) { return e.line; }) ? 3.0 : 1.2;
 }
 
-// Estimated legend size in millimetres (generous: proportional fonts average ~0.6 em).
+// Estimated legend size in millimetres (generous: proportional fonts average ~0.6 em, digits and capitals more).
 std::pair<double, double> legend_mm(const std::vector<LegendEntry>& entries, double char_height) {
   size_t longest = 0;
   for (const LegendEntry& e : entries) longest = std::max(longest, code_points(e.text));
-  const double width = (sample_chars(entries) + kTextOffset + 1.5 + 0.62 * static_cast<double>(longest)) * char_height;
+  const double width = (sample_chars(entries) + kTextOffset + 2.0 + 0.72 * static_cast<double>(longest)) * char_height;
   const double height = (kSpacing * static_cast<double>(entries.size()) + 0.5) * char_height;
   return {width, height};
 }

@@ -235,8 +235,10 @@ void write_suite_outputs(const Suite& suite, const ReproduceReport& report, cons
     }
     if (curves.empty()) continue;
     const std::string on = column_heading(report, c.name);
+    // Wider than the default: a suite's many rows put the legend beside the plot.
+    const plot::Size size{1400, 650};
     write_recall_curves((std::filesystem::path(out) / "figures" / ("recall_at_n_" + slug(c.name) + ".png")).string(),
-                        curves, suite.name + ": Recall@N on " + on);
+                        curves, suite.name + ": Recall@N on " + on, size);
     std::vector<PrCurve> pr;
     for (const CellResult& cell : report.cells) {
       if (cell.column != c.name || !cell.done || cell.pr_precision.empty()) continue;
@@ -249,7 +251,7 @@ void write_suite_outputs(const Suite& suite, const ReproduceReport& report, cons
     }
     if (pr.empty()) continue;  // cells from files written before the curves were kept
     write_pr_curves((std::filesystem::path(out) / "figures" / ("pr_curve_" + slug(c.name) + ".png")).string(), pr,
-                    suite.name + ": precision-recall on " + on);
+                    suite.name + ": precision-recall on " + on, size);
   }
   write_text_file((std::filesystem::path(out) / "report.html").string(), format_table_html(suite, report, out));
 }

@@ -1,7 +1,7 @@
 # Stand-in for Nordland built from real frames: ../shared/data/nordland-64x32 (the first 1800
 # frames of the route, summer reference, winter query, 64x32 thumbnails, patch-normalised 2048-D
 # descriptors). Localisation radius in frames, as the paper does for Nordland.
-description: "Nordland 64x32 real frames, patch-normalised (stand-in for the authors' NetVLAD Nordland; summer vs winter, radius 10 frames)"
+description: "Nordland 64x32 real frames, patch-normalised, summer vs winter"
 experiment:
   data:
     source: files
