@@ -29,6 +29,7 @@
 #include "seqmatchnet/experiment/model_provenance.h"
 #include "seqmatchnet/provenance/run_provenance.h"
 #include "seqmatchnet/report/run_report.h"
+#include "seqmatchnet/runtime/precision.h"
 
 namespace seqmatchnet::cli {
 
@@ -122,6 +123,8 @@ int run_figures(const FiguresArgs& args) {
   }
   const SeqMatchTransform& model = in.model;
   const SplitData& split = in.split;
+  const Precision precision = resolve_precision(o.eval.precision, setup.device);
+  const ProductPrecisionScope precision_scope(precision);  // as eval computes the same curves
   if (args.start < 0 || args.start >= split.query.size()) {
     throw UserError(fmt::format("--start: query frame {} is outside the {} split's query frames 0..{}", args.start,
                                 args.split, split.query.size() - 1));
@@ -178,6 +181,7 @@ int run_figures(const FiguresArgs& args) {
   if (model) metrics["model"] = model_origin_json(args.checkpoint, in.model_provenance, provenance);
   metrics["split"] = args.split;
   metrics["seq_len"] = L;
+  metrics["precision"] = choice_name(precision);
   metrics["distance_profile"] = {{"t", profile.offsets},
                                  {"single_frame_mining", profile.single},
                                  {"sequence_mining", profile.sequence},

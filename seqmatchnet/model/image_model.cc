@@ -34,6 +34,10 @@ torch::Tensor ImageModel::describe(const torch::Tensor& images, const std::strin
     std::string reason = e.what_without_backtrace();
     reason = reason.substr(0, reason.find('\n'));
     throw UserError(path_ + ": forward failed on " + shape_of(images) + " images from " + what + ": " + reason);
+  } catch (const std::exception& e) {  // a `raise` in the model's TorchScript (JITException)
+    std::string reason = e.what();
+    reason = reason.substr(0, reason.find('\n'));
+    throw UserError(path_ + ": forward failed on " + shape_of(images) + " images from " + what + ": " + reason);
   }
   if (!out.isTensor())
     throw UserError(path_ + ": forward returned " + out.tagKind() + ", expected a [B, D] descriptor tensor");

@@ -90,10 +90,10 @@ class ScratchFolder {
 };
 
 // One row of a results table: the N columns, then PR-AUC and recall at 100 % precision.
-std::vector<std::string> result_row(const std::string& name, const json& r, const std::vector<std::string>& keys) {
+std::vector<std::string> result_row(const std::string& name, json r, const std::vector<std::string>& keys) {
   std::vector<std::string> row{name};
   for (const std::string& k : keys) row.push_back(r["recall"].contains(k) ? number(r["recall"][k]) : "-");
-  const json pr = r.value("precision_recall", json());
+  json pr = r.value("precision_recall", json());
   row.push_back(pr.is_object() ? number(pr["auc"]) : "-");
   row.push_back(pr.is_object() ? number(pr["recall_at_100p"]) : "-");
   return row;
@@ -111,11 +111,11 @@ std::vector<std::string> result_header(const std::vector<std::string>& keys) {
 bool draw_pr_curves(const std::string& path, const std::vector<std::pair<std::string, json>>& evaluations,
                     const std::string& title) {
   std::vector<plot::Series> series;
-  for (const auto& [name, r] : evaluations) {
+  for (auto [name, r] : evaluations) {  // copies: operator[] of a missing key is null, not undefined
     if (!r.is_object() || !r.contains("precision_recall")) continue;
-    const json& pr = r["precision_recall"];
-    const json& curve = pr["curve"];
-    if (!curve.is_object() || curve["recall"].empty()) continue;
+    json pr = r["precision_recall"];
+    json curve = pr["curve"];
+    if (!curve.is_object() || !curve["recall"].is_array() || curve["recall"].empty() || !pr["auc"].is_number()) continue;
     series.push_back({fmt::format("{} (AUC {:.3f})", name, pr["auc"].get<double>()),
                       curve["recall"].get<std::vector<double>>(), curve["precision"].get<std::vector<double>>()});
   }
@@ -130,20 +130,20 @@ bool draw_pr_curves(const std::string& path, const std::vector<std::pair<std::st
   return true;
 }
 
-void add_training_section(HtmlPage& page, const json& metrics, const ScratchFolder& scratch) {
-  const json& history = metrics["history"];
+void add_training_section(HtmlPage& page, json metrics, const ScratchFolder& scratch) {
+  json history = metrics["history"];
   if (!history.is_array() || history.empty()) return;
   page.heading("Training");
   std::vector<double> epoch, loss;
   std::map<std::string, std::vector<double>> val;  // R@N per epoch, for the N every epoch has
-  for (const json& h : history) {
+  for (json h : history) {
     epoch.push_back(h.value("epoch", 0.0));
     loss.push_back(h.value("loss", 0.0));
   }
   const bool has_val = history[0].contains("val");
   std::vector<std::string> val_keys = has_val ? recall_keys(history[0]["val"]) : std::vector<std::string>{};
   if (val_keys.size() > 3) val_keys.resize(3);
-  for (const json& h : history)
+  for (json h : history)
     for (const std::string& k : val_keys) val[k].push_back(h.contains("val") ? h["val"].value(k, 0.0) : 0.0);
 
   plot::LinePlotOptions o;
@@ -170,7 +170,7 @@ void add_training_section(HtmlPage& page, const json& metrics, const ScratchFold
   for (const std::string& k : val_keys) header.push_back("val R@" + k);
   header.push_back("seconds");
   std::vector<std::vector<std::string>> rows;
-  for (const json& h : history) {
+  for (json h : history) {
     std::vector<std::string> row{number(h["epoch"], "{:.0f}"), number(h["loss"], "{:.4f}"), number(h["lr"], "{:.2g}"),
                                  number(h["triplets"], "{:.0f}"), number(h["skipped"], "{:.0f}")};
     for (const std::string& k : val_keys) row.push_back(h.contains("val") ? number(h["val"][k]) : "-");
@@ -180,10 +180,10 @@ void add_training_section(HtmlPage& page, const json& metrics, const ScratchFold
   page.table(header, rows);
 }
 
-void add_train_results(HtmlPage& page, const json& metrics, const ScratchFolder& scratch) {
-  const json trained = metrics.contains("test") ? metrics["test"] : metrics.value("val", json());
+void add_train_results(HtmlPage& page, json metrics, const ScratchFolder& scratch) {
+  json trained = metrics.contains("test") ? metrics["test"] : metrics.value("val", json());
   if (!trained.is_object()) return;
-  const json baseline = metrics.value("raw_baseline", json::object());
+  json baseline = metrics.value("raw_baseline", json::object());
   const std::vector<std::string> keys = recall_keys(trained["recall"]);
   const int64_t L = trained.value("seq_len", int64_t{0});
   std::vector<std::pair<std::string, json>> evaluations;
@@ -207,7 +207,7 @@ void add_train_results(HtmlPage& page, const json& metrics, const ScratchFolder&
                             "(SeqSLAM's uniqueness ratio).");
 }
 
-void add_eval_results(HtmlPage& page, const json& metrics, const ScratchFolder& scratch) {
+void add_eval_results(HtmlPage& page, json metrics, const ScratchFolder& scratch) {
   const std::vector<std::string> keys = recall_keys(metrics["recall"]);
   page.heading("Results");
   const std::string what = metrics["checkpoint"].is_string() ? "checkpoint " + metrics["checkpoint"].get<std::string>()
@@ -217,7 +217,7 @@ void add_eval_results(HtmlPage& page, const json& metrics, const ScratchFolder& 
                              what, metrics.value("split", std::string("?")), number(metrics["seq_len"], "{:.0f}"),
                              metrics.value("num_queries", int64_t{0}), number(metrics["radius"], "{:g}")));
   page.table(result_header(keys), {result_row(what, metrics, keys)});
-  const json& by_radius = metrics.value("recall_at_radius", json::object());
+  json by_radius = metrics.value("recall_at_radius", json::object());
   if (by_radius.is_object() && by_radius.size() > 1) {
     page.subheading("Recall at other radii");
     std::vector<std::string> header{"radius"};
@@ -287,7 +287,8 @@ std::string short_hash(const json& v) {
 
 }  // namespace
 
-void add_provenance(HtmlPage& page, const json& provenance) {
+void add_provenance(HtmlPage& page, const json& given) {
+  json provenance = given;  // a copy: operator[] of a key an older file lacks reads as null
   if (!provenance.is_object()) return;
   page.heading("Provenance");
   std::vector<std::pair<std::string, std::string>> facts;
@@ -295,17 +296,18 @@ void add_provenance(HtmlPage& page, const json& provenance) {
     if (!v.is_null()) facts.push_back({key, v.is_string() ? v.get<std::string>() : v.dump()});
   };
   std::string command;
-  for (const json& word : provenance.value("command_line", json::array())) command += (command.empty() ? "" : " ") + word.get<std::string>();
+  for (const json& word : provenance.value("command_line", json::array()))
+    if (word.is_string()) command += (command.empty() ? "" : " ") + word.get<std::string>();
   add("command", command);
   add("started at", provenance.value("started_at", json()));
-  const json software = provenance.value("software", json::object());
+  json software = provenance.value("software", json::object());
   if (software.contains("seqmatchnet"))
     add("seqmatchnet", software["seqmatchnet"].value("version", std::string()) + " (git " +
                            software["seqmatchnet"].value("git_commit", std::string("unknown")).substr(0, 12) + ", " +
                            software["seqmatchnet"].value("git_tree", std::string("unknown")) + ")");
   add("LibTorch", software.value("libtorch", json()));
   add("BLAS", software.value("blas", json()));
-  const json machine = provenance.value("machine", json::object());
+  json machine = provenance.value("machine", json::object());
   add("machine", machine.value("hostname", std::string()) + ": " + machine.value("cpu", std::string()) + ", " +
                      number(machine.value("cores", json()), "{:.0f}") + " cores, " +
                      fmt::format("{:.1f} GiB", machine.value("memory_bytes", 0.0) / (1024.0 * 1024 * 1024)));
@@ -314,7 +316,7 @@ void add_provenance(HtmlPage& page, const json& provenance) {
   page.facts(facts);
   if (provenance.contains("inputs") && !provenance["inputs"].empty()) {
     std::vector<std::vector<std::string>> rows;
-    for (const json& f : provenance["inputs"])
+    for (json f : provenance["inputs"])
       rows.push_back({f.value("role", std::string()), f.value("path", std::string()), number(f.value("bytes", json()), "{:.0f}"),
                       short_hash(f.value("sha256", json()))});
     page.table({"input", "path", "bytes", "SHA-256"}, rows);
@@ -335,9 +337,7 @@ std::string last_lines(const std::string& text, size_t n) {
   return text.substr(pos);
 }
 
-}  // namespace
-
-std::string run_report_html(const std::string& dir_name) {
+std::string page_of(const std::string& dir_name) {
   const fs::path dir(dir_name);
   const json metrics = read_json(dir / "metrics.json", true);
   const RunKind kind = kind_of(metrics, dir / "metrics.json");
@@ -370,6 +370,16 @@ std::string run_report_html(const std::string& dir_name) {
     page.preformatted(last_lines(*log, 60), "log.txt (last 60 lines)");
   }
   return page.html();
+}
+
+}  // namespace
+
+std::string run_report_html(const std::string& dir) {
+  try {
+    return page_of(dir);
+  } catch (const json::exception& e) {  // a value of another type than this build writes
+    throw UserError((fs::path(dir) / "metrics.json").string() + ": not the metrics this build writes (" + e.what() + ")");
+  }
 }
 
 std::string write_run_report(const std::string& dir) {

@@ -145,6 +145,17 @@ TEST_F(Images, DecodesGreyColour16BitAndDropsAlphaButNamesATruncatedFile) {
   const std::string whole = test::read_file(write_png("t.png", cv::Mat(64, 64, CV_8UC1, cv::Scalar(5))));
   const std::string cut = write_file("cut.png", whole.substr(0, whole.size() / 2));
   EXPECT_EQ(test::error_of([&] { decode_image(cut); }), cut + ": cannot decode: truncated (the file ends early)");
+  // Bytes after the end of the image (a motion photo's video, a maker's trailer) are fine; an
+  // EXIF-sized marker early in a cut JPEG does not make it whole.
+  std::vector<uchar> jpeg;
+  cv::Mat noisy(48, 64, CV_8UC3);
+  cv::randu(noisy, 0, 255);
+  ASSERT_TRUE(cv::imencode(".jpg", noisy, jpeg));
+  const std::string jpeg_bytes(jpeg.begin(), jpeg.end());
+  EXPECT_EQ(decode_image(write_file("motion.jpg", jpeg_bytes + std::string(5000, '\x42') + "\xff\xd8ftypmp42")).cols, 64);
+  EXPECT_EQ(decode_image(write_file("trailer.png", whole + "trailer bytes")).cols, 64);
+  const std::string cut_jpeg = write_file("cut.jpg", jpeg_bytes.substr(0, jpeg_bytes.size() * 2 / 3));
+  EXPECT_EQ(test::error_of([&] { decode_image(cut_jpeg); }), cut_jpeg + ": cannot decode: truncated (the file ends early)");
   const std::string junk = write_file("junk.bmp", "BM not really a bitmap");
   EXPECT_EQ(test::error_of([&] { decode_image(junk); }), junk + ": cannot decode: not an image OpenCV reads, or truncated");
   EXPECT_EQ(test::error_of([&] { decode_image(path("gone.png")); }), path("gone.png") + ": no such image file");

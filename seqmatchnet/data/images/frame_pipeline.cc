@@ -139,8 +139,8 @@ void FramePipeline::check_row_size(const FrameBatch& batch) {
 bool FramePipeline::next(FrameBatch& batch) {
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
-    // An error is given in order: the batches before the failing one are handed out first only
-    // when they are ready; a user's fix is the same either way, and nothing is written.
+    // A decoding error is thrown as soon as it is known, even when earlier batches are ready:
+    // the caller writes nothing either way, and the message names the file to fix.
     if (error_) std::rethrow_exception(error_);
     const auto it = ready_.find(next_to_give_);
     if (it != ready_.end()) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -67,20 +68,49 @@ std::vector<FrameRef> list_frames(const std::string& path) {
   return frames;
 }
 
-// False for a PNG without its closing IEND chunk or a JPEG without its end-of-image marker;
-// true for anything else (other formats are left to OpenCV).
+// Whether a PNG reaches its IEND chunk, walking the chunks by their lengths (bytes after it, as
+// some writers append, are fine).
+bool png_reaches_iend(const std::vector<uchar>& b) {
+  size_t at = 8;  // after the signature
+  while (at + 8 <= b.size()) {
+    const uint64_t length = (uint64_t{b[at]} << 24) | (uint64_t{b[at + 1]} << 16) | (uint64_t{b[at + 2]} << 8) | b[at + 3];
+    if (b[at + 4] == 'I' && b[at + 5] == 'E' && b[at + 6] == 'N' && b[at + 7] == 'D') return true;
+    at += 12 + length;  // length, type, data, CRC
+  }
+  return false;
+}
+
+// Whether a JPEG reaches the end-of-image marker of its primary image, walking the segments by
+// their lengths (so an EXIF thumbnail's marker does not count) and the entropy-coded data of each
+// scan (where 0xFF is followed by 0x00 or a restart marker). Data after the marker (the video of a
+// motion photo, a maker's trailer) is fine.
+bool jpeg_reaches_eoi(const std::vector<uchar>& b) {
+  size_t at = 2;  // after SOI
+  while (at + 4 <= b.size()) {
+    if (b[at] != 0xff) return false;
+    const uchar marker = b[at + 1];
+    if (marker == 0xff) {  // fill byte
+      ++at;
+      continue;
+    }
+    if (marker == 0xd9) return true;
+    if (marker == 0x01 || (marker >= 0xd0 && marker <= 0xd7)) {  // no length
+      at += 2;
+      continue;
+    }
+    at += 2 + ((size_t{b[at + 2]} << 8) | b[at + 3]);
+    if (marker != 0xda) continue;
+    // The scan's data runs to the next marker other than a stuffed 0xFF00 or a restart.
+    while (at + 1 < b.size() && !(b[at] == 0xff && b[at + 1] != 0x00 && !(b[at + 1] >= 0xd0 && b[at + 1] <= 0xd7))) ++at;
+  }
+  return false;
+}
+
+// False for a PNG or JPEG cut short; true for anything else (other formats are left to OpenCV).
 bool is_complete_png_or_jpeg(const std::vector<uchar>& b) {
   static const uchar kPng[] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
-  if (b.size() >= 8 && std::equal(std::begin(kPng), std::end(kPng), b.begin())) {
-    static const uchar kIend[] = {'I', 'E', 'N', 'D'};
-    return b.size() >= 8 + 12 && std::equal(std::begin(kIend), std::end(kIend), b.end() - 8);
-  }
-  if (b.size() >= 2 && b[0] == 0xff && b[1] == 0xd8) {
-    // The EOI marker, possibly followed by padding some writers add.
-    for (size_t i = b.size(); i >= 2 && b.size() - i < 64; --i)
-      if (b[i - 2] == 0xff && b[i - 1] == 0xd9) return true;
-    return false;
-  }
+  if (b.size() >= 8 && std::equal(std::begin(kPng), std::end(kPng), b.begin())) return png_reaches_iend(b);
+  if (b.size() >= 2 && b[0] == 0xff && b[1] == 0xd8) return jpeg_reaches_eoi(b);
   return true;
 }
 
