@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/data/images/frame_pipeline.h"
 #include "seqmatchnet/model/image_descriptors.h"
 #include "seqmatchnet/model/image_model.h"
@@ -13,10 +14,6 @@
 namespace seqmatchnet {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // Runs the pipeline through with `row`, returning the images decoded and the seconds taken.
 DescribeBenchRow time_pipeline(const std::string& what, const ImageSource& source, int threads, int64_t batch,

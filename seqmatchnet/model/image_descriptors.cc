@@ -12,6 +12,7 @@
 
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/progress.h"
+#include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/data/hdf5_file.h"
 #include "seqmatchnet/data/images/frame_pipeline.h"
 #include "seqmatchnet/data/matrix_io.h"
@@ -78,7 +79,7 @@ ImageDescriptors describe_images(const std::string& images, const DescribeOption
     progress.advance(n);
   }
   out.descriptors = torch::cat(parts, 0).contiguous();
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.seconds = seconds_since(start);
   progress.finish();
   spdlog::info("described {} images in {:.1f} s ({:.1f} images/s): [{}, {}] {} descriptors", out.frames.size(), out.seconds,
                static_cast<double>(out.frames.size()) / std::max(out.seconds, 1e-9), out.descriptors.size(0),

@@ -22,11 +22,7 @@ namespace cli_report_test {
 
 namespace fs = std::filesystem;
 
-size_t count_of(const std::string& text, const std::string& needle) {
-  size_t n = 0;
-  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
-  return n;
-}
+using test::count_of;
 
 class CliReport : public test::TempFolderTest {
  protected:

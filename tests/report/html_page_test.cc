@@ -15,11 +15,7 @@ using report::base64;
 using report::escape_html;
 using report::HtmlPage;
 
-size_t count_of(const std::string& text, const std::string& needle) {
-  size_t n = 0;
-  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
-  return n;
-}
+using test::count_of;
 
 TEST(HtmlPage, Base64MatchesTheRfc4648TestVectors) {
   EXPECT_EQ(base64(""), "");

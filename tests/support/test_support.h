@@ -62,6 +62,13 @@ class TempFolderTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
+// How many times `needle` occurs in `text` (overlapping occurrences counted).
+inline size_t count_of(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
 // The message of the UserError that `f` throws; "" when it throws none.
 template <typename F>
 std::string user_error_message(F f) {
