@@ -63,7 +63,7 @@ int run_eval(const EvalArgs& args) {
   ExperimentOptions& o = setup.options;
   const EvalInputs in = load_eval_inputs(o, setup.device, args.checkpoint, parse_choice_or_throw<SplitName>(args.split, "--split"));
   o.data = in.data.options;  // config.yaml shows a release's splits and radii
-  const SeqMatchTransform& model = in.model;
+  FrameEncoder model = in.model;
   open_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
   std::vector<InputFile> inputs = {{"config", args.config}};
   if (!args.checkpoint.empty()) inputs.push_back({"checkpoint", args.checkpoint});

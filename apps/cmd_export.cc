@@ -5,7 +5,9 @@
 
 #include "apps/commands.h"
 #include "seqmatchnet/model/export.h"
+#include "seqmatchnet/model/export_image.h"
 #include "seqmatchnet/model/export_sequence.h"
+#include "seqmatchnet/model/image_encoders.h"
 #include "seqmatchnet/experiment/model_provenance.h"
 #include "seqmatchnet/train/checkpoint.h"
 
@@ -43,7 +45,15 @@ int run_export(const ExportArgs& a) {
     return 0;
   }
   const int64_t seq_len = a.seq_len > 0 ? a.seq_len : loaded.state.seq_len;
-  export_torchscript(loaded.model, seq_len, a.out, export_provenance(loaded, a.checkpoint));
+  if (is_image_encoder(loaded.model)) {
+    export_image_torchscript(loaded.model, seq_len, a.out, export_provenance(loaded, a.checkpoint));
+    spdlog::info("wrote {} ({}, frames -> {} dims, seq_len {}): forward(images [B, 3, H, W]) and embed_pixels(frames "
+                 "[B, H, W, C]) in Python or C++, or `seqmatchnet describe --model {}`",
+                 a.out, loaded.state.model_kind, loaded.model->out_dim(), seq_len, a.out);
+    return 0;
+  }
+  export_torchscript(require_transform(loaded, a.checkpoint, "export"), seq_len, a.out,
+                     export_provenance(loaded, a.checkpoint));
   spdlog::info("wrote {} ({} -> {} dims, seq_len {}): torch.jit.load(\"{}\") in Python, torch::jit::load in C++",
                a.out, loaded.state.in_dim, loaded.state.out_dim, seq_len, a.out);
   return 0;

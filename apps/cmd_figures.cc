@@ -121,7 +121,7 @@ int run_figures(const FiguresArgs& args) {
     throw UserError("model.kind: the figures show sequence matching of frame descriptors; " +
                     choice_name(in.sequence_model->kind()) + " describes whole windows (use `seqmatchnet eval`)");
   }
-  const SeqMatchTransform& model = in.model;
+  FrameEncoder model = in.model;
   const SplitData& split = in.split;
   const Precision precision = resolve_precision(o.eval.precision, setup.device);
   const ProductPrecisionScope precision_scope(precision);  // as eval computes the same curves
@@ -149,7 +149,7 @@ int run_figures(const FiguresArgs& args) {
   eval.recall_at = recall_n_values(100);
   std::vector<RecallCurve> curves;
   std::vector<PrCurve> pr_curves;
-  const auto add_curves = [&](const std::string& name, SeqMatchTransform m, int64_t seq_len) {
+  const auto add_curves = [&](const std::string& name, FrameEncoder m, int64_t seq_len) {
     eval.seq_len = seq_len;
     const RecallReport report = evaluate(m, split, eval, o.data.radius.eval, setup.device, o.match);
     curves.push_back(recall_curve(name, report));

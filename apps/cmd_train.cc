@@ -23,6 +23,7 @@
 #include "seqmatchnet/experiment/image_sources.h"
 #include "seqmatchnet/experiment/trainer_inputs.h"
 #include "seqmatchnet/experiment/model_provenance.h"
+#include "seqmatchnet/model/image_encoders.h"
 #include "seqmatchnet/provenance/host_info.h"
 #include "seqmatchnet/provenance/run_provenance.h"
 #include "seqmatchnet/report/run_report.h"
@@ -47,7 +48,7 @@ int run_train_worker(const TrainArgs& args, const World& world, const Communicat
   const bool resume = !args.resume.empty();
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
   const std::string dir = run_folder_path(setup, resume ? args.resume : args.out, "train");
-  const Dataset data = load_experiment_dataset(setup.options.data, setup.device);
+  const Dataset data = load_experiment_dataset(setup.options.data, setup.device, pixel_channels_for(setup.options.model));
   setup.options.data = data.options;
   Communicator comm(world, comm_options);
   TrainerInputs inputs = trainer_inputs(setup.options, data, setup.device, dir, resume);
@@ -78,8 +79,9 @@ int run_train(const TrainArgs& args) {
   const std::string& out = resume ? args.resume : args.out;
   require_trainable(setup.options.model);
   check_run_folder(setup, out, "train", use);  // before the data is loaded: a refusal comes at once
-  const Dataset data = load_experiment_dataset(setup.options.data, setup.device);
+  const Dataset data = load_experiment_dataset(setup.options.data, setup.device, pixel_channels_for(setup.options.model));
   setup.options.data = data.options;  // config.yaml shows a release's splits and radii
+  if (!resume) require_image_model_fits(setup.options.model, data, setup.options.train.seq_len);
   open_run_folder(setup, out, "train", use);
   const nlohmann::json job = {{"workers", world.size}, {"workers_per_machine", world.local_size}};
   const nlohmann::json provenance = record_run_provenance(

@@ -1,9 +1,13 @@
 #include "seqmatchnet/data/dataset.h"
 
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/images/frame_features.h"
 #include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/npy.h"
 #include "seqmatchnet/data/release/release_presets.h"
 #include "seqmatchnet/data/release_dataset.h"
 #include "seqmatchnet/data/tensor_io.h"
@@ -29,8 +33,9 @@ void check_range(const std::vector<int64_t>& range, const std::string& key) {
 }
 
 void check_files(const TraversalFilesOptions& files, const std::string& prefix) {
-  require(!files.descriptors.empty() || !files.images.empty(), prefix, "descriptors",
-          "a descriptor file (.npy or file.h5:/dataset), or images (a folder, a .txt list or a video), for data.source: files");
+  require(!files.descriptors.empty() || !files.images.empty() || !files.pixels.empty(), prefix, "descriptors",
+          "a descriptor file (.npy or file.h5:/dataset), images (a folder, a .txt list or a video), or pixels (a uint8 "
+          ".npy), for data.source: files");
   require(!files.positions.empty(), prefix, "positions", "a positions file (.npy, .csv, .txt or HDF5) for data.source: files");
 }
 
@@ -91,10 +96,49 @@ void require_windows(const Traversal& t, int64_t seq_len, const std::string& wha
   }
 }
 
-Traversal load_traversal_files(const std::string& name, const TraversalFilesOptions& files) {
+torch::Tensor read_pixel_tensor(const std::string& path) {
+  ImageStack stack = read_npy_image_stack(path);
+  auto* owner = new std::vector<uint8_t>(std::move(stack.pixels));
+  return torch::from_blob(owner->data(), {stack.frames, stack.height, stack.width, stack.channels},
+                          [owner](void*) { delete owner; }, torch::kUInt8);
+}
+
+torch::Tensor patchnorm_of_pixels(const torch::Tensor& pixels, int64_t patch, const std::string& what) {
+  const int64_t n = pixels.size(0), h = pixels.size(1), w = pixels.size(2), c = pixels.size(3);
+  if (patch < 1 || h % patch != 0 || w % patch != 0) {
+    throw UserError(fmt::format("{}: {}x{} pixels cannot be split into {}x{} patches for the raw patchnorm descriptors "
+                                "(give data.describe.patch that divides both sides, or descriptors)",
+                                what, w, h, patch, patch));
+  }
+  const torch::Tensor frames = pixels.contiguous();
+  torch::Tensor out = torch::empty({n, h * w}, torch::kFloat32);
+  const PatchNormGeometry geometry{static_cast<int>(w), static_cast<int>(h), static_cast<int>(patch)};
+  at::parallel_for(0, n, 16, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      cv::Mat image(static_cast<int>(h), static_cast<int>(w), c == 3 ? CV_8UC3 : CV_8UC1,
+                    frames[i].data_ptr<uint8_t>());
+      cv::Mat grey = image;
+      if (c == 3) cv::cvtColor(image, grey, cv::COLOR_RGB2GRAY);
+      const std::vector<float> d = patchnorm_descriptor(grey, geometry);
+      std::copy(d.begin(), d.end(), out[i].data_ptr<float>());
+    }
+  });
+  return out;
+}
+
+Traversal load_traversal_files(const std::string& name, const TraversalFilesOptions& files, int64_t patch) {
   DescriptorStats stats;
-  torch::Tensor descriptors = read_descriptor_tensor(files.descriptors, &stats);
+  torch::Tensor pixels;
+  if (!files.pixels.empty()) pixels = read_pixel_tensor(files.pixels);
+  torch::Tensor descriptors = files.descriptors.empty() && pixels.defined()
+                                  ? patchnorm_of_pixels(pixels, patch, files.pixels)
+                                  : read_descriptor_tensor(files.descriptors, &stats);
   const int64_t frames = descriptors.size(0);
+  if (pixels.defined() && pixels.size(0) != frames) {
+    throw UserError(files.pixels + ": " + std::to_string(pixels.size(0)) + " images, expected one per frame of " +
+                    files.descriptors + " (" + std::to_string(frames) + ")");
+  }
+  const std::string frames_file = files.descriptors.empty() ? files.pixels : files.descriptors;
   if (stats.zero_rows > 0) {
     spdlog::warn("{}: {} all-zero descriptor rows (kept; their distance to every frame is sqrt(2))", files.descriptors,
                  stats.zero_rows);
@@ -109,13 +153,15 @@ Traversal load_traversal_files(const std::string& name, const TraversalFilesOpti
   const Matrix<int64_t> bounds = files.seq_bounds.empty() ? Matrix<int64_t>() : read_seq_bounds_matrix(files.seq_bounds);
   if (positions.rows != frames) {
     throw UserError(files.positions + ": " + std::to_string(positions.rows) + " positions, expected one per frame of " +
-                    files.descriptors + " (" + std::to_string(frames) + ")");
+                    frames_file + " (" + std::to_string(frames) + ")");
   }
   if (!bounds.empty() && bounds.rows != frames) {
     throw UserError(files.seq_bounds + ": " + std::to_string(bounds.rows) + " rows, expected one per frame of " +
-                    files.descriptors + " (" + std::to_string(frames) + ")");
+                    frames_file + " (" + std::to_string(frames) + ")");
   }
-  return make_traversal(name, std::move(descriptors), positions, bounds);
+  Traversal t = make_traversal(name, std::move(descriptors), positions, bounds);
+  t.pixels = pixels;
+  return t;
 }
 
 Dataset load_dataset(const DataOptions& options) {
@@ -130,9 +176,20 @@ Dataset load_dataset(const DataOptions& options) {
                                     route.reference.seq_bounds);
     data.query = make_traversal("query", route.query.descriptors, route.query.positions, route.query.seq_bounds);
   } else {
-    data.reference = load_traversal_files("reference", options.reference);
-    data.query = load_traversal_files("query", options.query);
-    require_same_dim(data.reference, data.query, options.reference.descriptors, options.query.descriptors);
+    data.reference = load_traversal_files("reference", options.reference, options.describe.patch);
+    data.query = load_traversal_files("query", options.query, options.describe.patch);
+    const auto frames_file = [](const TraversalFilesOptions& f) { return f.descriptors.empty() ? f.pixels : f.descriptors; };
+    require_same_dim(data.reference, data.query, frames_file(options.reference), frames_file(options.query));
+    if (data.reference.has_pixels() != data.query.has_pixels() ||
+        (data.reference.has_pixels() && data.reference.pixels.sizes().slice(1) != data.query.pixels.sizes().slice(1))) {
+      const auto shape = [](const Traversal& t) {
+        return t.has_pixels() ? fmt::format("[{}]", fmt::join(t.pixels.sizes().slice(1), ", ")) : std::string("none");
+      };
+      throw UserError(fmt::format("{}: pixels of each frame are {}, expected {} like {}",
+                                  options.query.pixels.empty() ? "data.query.pixels" : options.query.pixels,
+                                  shape(data.query), shape(data.reference),
+                                  options.reference.pixels.empty() ? "data.reference.pixels" : options.reference.pixels));
+    }
     if (data.reference.positions.size(1) != data.query.positions.size(1)) {
       throw UserError(options.query.positions + ": positions have " + std::to_string(data.query.positions.size(1)) +
                       " columns, expected " + std::to_string(data.reference.positions.size(1)) + " like " +

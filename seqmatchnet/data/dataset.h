@@ -41,6 +41,11 @@ struct TraversalFilesOptions {
   // With images, `descriptors` is ignored on input and set to the cached file when loading (so a
   // run's config.yaml names both).
   std::string images;
+  // The frames as pixels, for image models (model.kind cnn, image_model): a uint8 .npy
+  // [N, H, W] (grey) or [N, H, W, 3] (RGB). Without `descriptors`, the raw descriptors (the
+  // baselines, mining's start) are the pixels' patch-normalised thumbnails (data.describe.patch).
+  // With `images` and an image model, set when loading to the decoded frames' cache file.
+  std::string pixels;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -48,6 +53,7 @@ struct TraversalFilesOptions {
     v("positions", positions);
     v("seq_bounds", seq_bounds);
     v("images", images);
+    v("pixels", pixels);
   }
 };
 
@@ -175,8 +181,17 @@ void require_same_dim(const Traversal& reference, const Traversal& query, const 
 // where its sequences come from.
 void require_windows(const Traversal& t, int64_t seq_len, const std::string& what, const std::string& bounds);
 
-// Loads one traversal from files (the `match` command uses this without a config).
-Traversal load_traversal_files(const std::string& name, const TraversalFilesOptions& files);
+// Loads one traversal from files (the `match` command uses this without a config). Pixels
+// without descriptors are described by patchnorm with patches of `patch` pixels.
+Traversal load_traversal_files(const std::string& name, const TraversalFilesOptions& files, int64_t patch = 8);
+
+// The pixels of an [N, H, W] / [N, H, W, 3] uint8 .npy as a [N, H, W, C] tensor (UserError
+// naming the file for another dtype or shape).
+torch::Tensor read_pixel_tensor(const std::string& path);
+
+// Patch-normalised descriptors [N, H * W] of pixels [N, H, W, C] (frame_features.h's
+// patchnorm at the pixels' own size); UserError naming `what` when `patch` divides neither side.
+torch::Tensor patchnorm_of_pixels(const torch::Tensor& pixels, int64_t patch, const std::string& what);
 
 // One split of both traversals.
 struct SplitData {

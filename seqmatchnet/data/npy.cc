@@ -463,10 +463,11 @@ std::string padded_header(const std::string& dict, size_t preamble) {
   return dict + std::string((64 - unpadded % 64) % 64, ' ') + "\n";
 }
 
-template <typename T>
-void write_npy_as(const std::string& path, MatrixView<T> m, const char* descr) {
-  const std::string dict = std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" +
-                           std::to_string(m.rows) + ", " + std::to_string(m.cols) + "), }";
+// Writes one C-order array: `shape` as NumPy prints its tuple ("3, 4" or "5,"), `bytes` of data.
+void write_npy_bytes(const std::string& path, const char* descr, const std::string& shape, const void* data,
+                     size_t bytes) {
+  const std::string dict =
+      std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" + shape + "), }";
   int major = 1;
   std::string header = padded_header(dict, 10);
   if (header.size() > 0xffff) {
@@ -482,8 +483,13 @@ void write_npy_as(const std::string& path, MatrixView<T> m, const char* descr) {
     for (int i = 0; i < (major == 1 ? 2 : 4); ++i) out.put(static_cast<char>((length >> (8 * i)) & 0xff));
     out << header;
     // One write: libstdc++ hands a block larger than its buffer to the kernel as it is.
-    out.write(reinterpret_cast<const char*>(m.values), static_cast<std::streamsize>(m.size() * sizeof(T)));
+    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
   });
+}
+
+template <typename T>
+void write_npy_as(const std::string& path, MatrixView<T> m, const char* descr) {
+  write_npy_bytes(path, descr, std::to_string(m.rows) + ", " + std::to_string(m.cols), m.values, m.size() * sizeof(T));
 }
 
 }  // namespace
@@ -551,5 +557,47 @@ Matrix<int64_t> read_npy_int64(const std::string& path, int* file_rank) {
 void write_npy(const std::string& path, MatrixView<float> m) { write_npy_as(path, m, "<f4"); }
 void write_npy(const std::string& path, MatrixView<double> m) { write_npy_as(path, m, "<f8"); }
 void write_npy(const std::string& path, MatrixView<int64_t> m) { write_npy_as(path, m, "<i8"); }
+
+ImageStack read_npy_image_stack(const std::string& path) {
+  NpyFile f = open_npy(path);
+  const Header& h = f.header;
+  if (h.kind != 'u' || h.itemsize != 1) {
+    fail(path, "expected a uint8 image stack [N, H, W] or [N, H, W, 3], found dtype '" + h.descr + "'");
+  }
+  if (h.rank() != 3 && h.rank() != 4) {
+    fail(path, "expected a uint8 image stack [N, H, W] or [N, H, W, 3], found " + std::to_string(h.rank()) + "-D " +
+                   shape_text(h.shape));
+  }
+  if (h.rank() == 4 && h.shape[3] != 3 && h.shape[3] != 1) {
+    fail(path, "expected 1 or 3 channels in the last axis of [N, H, W, C], found " + shape_text(h.shape));
+  }
+  if (h.fortran_order) fail(path, "an image stack in Fortran order is not supported (save it with np.ascontiguousarray)");
+  ImageStack stack;
+  stack.frames = h.shape[0];
+  stack.height = h.shape[1];
+  stack.width = h.shape[2];
+  stack.channels = h.rank() == 4 ? h.shape[3] : 1;
+  if (stack.height == 0 || stack.width == 0) fail(path, "images of size 0 in " + shape_text(h.shape));
+  const int64_t bytes = stack.frames * stack.height * stack.width * stack.channels;
+  const int64_t available = f.file_size - h.data_offset;
+  if (bytes > available) {
+    fail(path, "truncated: header says " + shape_text(h.shape) + " uint8 (" + std::to_string(bytes) +
+                   " bytes of data), file has " + std::to_string(available) + " bytes of data after its " +
+                   std::to_string(h.data_offset) + "-byte header");
+  }
+  try {
+    stack.pixels.resize(static_cast<size_t>(bytes));
+  } catch (const std::bad_alloc&) {
+    fail(path, "not enough memory to load " + shape_text(h.shape) + " uint8");
+  }
+  if (bytes > 0) read_bytes(path, f, stack.pixels.data(), bytes);
+  return stack;
+}
+
+void write_npy_image_stack(const std::string& path, const ImageStack& stack) {
+  std::string shape = std::to_string(stack.frames) + ", " + std::to_string(stack.height) + ", " + std::to_string(stack.width);
+  if (stack.channels != 1) shape += ", " + std::to_string(stack.channels);
+  write_npy_bytes(path, "|u1", shape, stack.pixels.data(), stack.pixels.size());
+}
 
 }  // namespace seqmatchnet

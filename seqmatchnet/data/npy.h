@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "seqmatchnet/common/matrix.h"
 
@@ -64,5 +65,20 @@ Matrix<int64_t> read_npy_int64(const std::string& path, int* file_rank = nullptr
 void write_npy(const std::string& path, MatrixView<float> m);
 void write_npy(const std::string& path, MatrixView<double> m);
 void write_npy(const std::string& path, MatrixView<int64_t> m);
+
+// A stack of equally sized 8-bit images, frame-major: pixel (n, y, x, c) is
+// pixels[((n * height + y) * width + x) * channels + c]. Colour is RGB.
+struct ImageStack {
+  int64_t frames = 0, height = 0, width = 0, channels = 1;  // channels 1 (grey) or 3 (RGB)
+  std::vector<uint8_t> pixels;
+};
+
+// Reads a C-order uint8 ('|u1') array [N, H, W] (grey) or [N, H, W, C] with C 1 or 3, in one
+// read. Errors: "p.npy: expected a uint8 image stack [N, H, W] or [N, H, W, 3], found dtype
+// '<f4'" (or "found 2-D [1800, 2048]"), "expected 1 or 3 channels ...", truncated data.
+ImageStack read_npy_image_stack(const std::string& path);
+
+// Writes `stack` as '|u1' [N, H, W] (grey) or [N, H, W, 3], atomically.
+void write_npy_image_stack(const std::string& path, const ImageStack& stack);
 
 }  // namespace seqmatchnet

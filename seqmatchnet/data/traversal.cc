@@ -13,12 +13,13 @@ Traversal Traversal::slice(int64_t begin, int64_t end) const {
   out.descriptors = descriptors.slice(0, begin, end);
   out.positions = positions.slice(0, begin, end);
   out.seq_bounds = (seq_bounds.slice(0, begin, end).clamp(begin, end) - begin).contiguous();
+  if (has_pixels()) out.pixels = pixels.slice(0, begin, end);
   return out;
 }
 
 Traversal Traversal::slice(const std::vector<std::pair<int64_t, int64_t>>& ranges) const {
   if (ranges.size() <= 1) return ranges.empty() ? slice(0, 0) : slice(ranges[0].first, ranges[0].second);
-  std::vector<torch::Tensor> descriptor_parts, position_parts, bound_parts;
+  std::vector<torch::Tensor> descriptor_parts, position_parts, bound_parts, pixel_parts;
   std::string ranges_text;
   int64_t offset = 0;
   for (const auto& [begin, end] : ranges) {
@@ -26,6 +27,7 @@ Traversal Traversal::slice(const std::vector<std::pair<int64_t, int64_t>>& range
     descriptor_parts.push_back(part.descriptors);
     position_parts.push_back(part.positions);
     bound_parts.push_back(part.seq_bounds + offset);
+    if (has_pixels()) pixel_parts.push_back(part.pixels);
     offset += end - begin;
     ranges_text += (ranges_text.empty() ? "" : ",") + std::to_string(begin) + ":" + std::to_string(end);
   }
@@ -34,6 +36,7 @@ Traversal Traversal::slice(const std::vector<std::pair<int64_t, int64_t>>& range
   out.descriptors = torch::cat(descriptor_parts);
   out.positions = torch::cat(position_parts);
   out.seq_bounds = torch::cat(bound_parts).contiguous();
+  if (has_pixels()) out.pixels = torch::cat(pixel_parts);
   return out;
 }
 
@@ -65,6 +68,7 @@ Traversal Traversal::drop_frames(double fraction, uint64_t seed) const {
   out.descriptors = descriptors.index_select(0, index.to(descriptors.device()));
   out.positions = positions.index_select(0, index.to(positions.device()));
   out.seq_bounds = torch::tensor(kept_bounds, torch::kInt64).view({n, 2});
+  if (has_pixels()) out.pixels = pixels.index_select(0, index.to(pixels.device()));
   return out;
 }
 

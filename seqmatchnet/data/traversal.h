@@ -17,6 +17,11 @@ struct Traversal {
   torch::Tensor descriptors;  // [N, D] float32 (as read; the model L2-normalises)
   torch::Tensor positions;    // [N, P] float64, P in 1..3: frame index or UTM metres
   torch::Tensor seq_bounds;   // [N, 2] int64: [start, end) of the disjoint sequence holding frame i
+  // [N, H, W, C] uint8, C 1 (grey) or 3 (RGB): the frames themselves, for image models
+  // (model/frame_encoder.h); undefined when the traversal was given as descriptors only.
+  torch::Tensor pixels;
+
+  bool has_pixels() const { return pixels.defined(); }
 
   int64_t size() const { return descriptors.size(0); }
   int64_t dim() const { return descriptors.size(1); }

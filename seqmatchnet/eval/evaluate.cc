@@ -25,8 +25,8 @@ void EvalOptions::check(const std::string& prefix) const {
               ") when the shortlist is enabled, got " + std::to_string(shortlist.k));
 }
 
-EmbeddedTraversal embed_traversal(SeqMatchTransform model, const Traversal& traversal, const torch::Device& device) {
-  return {embed_frames(model, traversal.descriptors, device), traversal.seq_bounds};
+EmbeddedTraversal embed_traversal(FrameEncoder model, const Traversal& traversal, const torch::Device& device) {
+  return {embed_traversal_frames(model, traversal, device), traversal.seq_bounds};
 }
 
 RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchOptions& match) {
@@ -55,7 +55,7 @@ PrecisionRecall best_match_precision_recall(const Retrieval& top, const SplitDat
 
 }  // namespace
 
-RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const EvalOptions& options, double radius,
+RecallReport evaluate(FrameEncoder model, const SplitData& split, const EvalOptions& options, double radius,
                       const torch::Device& device, const MatchOptions& match, Communicator* comm) {
   const std::unique_ptr<Retriever> retriever = make_retriever(eval_retriever_options(options, match));
   return evaluate_retrieval(*retriever, embed_traversal(model, split.reference, device),

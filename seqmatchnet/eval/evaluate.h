@@ -55,7 +55,7 @@ struct EvalOptions {
 
 // A traversal's frames through `model` (raw, L2-normalised descriptors when `model` is empty),
 // on `device`, with its sequence bounds: what a Retriever matches.
-EmbeddedTraversal embed_traversal(SeqMatchTransform model, const Traversal& traversal, const torch::Device& device);
+EmbeddedTraversal embed_traversal(FrameEncoder model, const Traversal& traversal, const torch::Device& device);
 
 // The retriever evaluation uses: the shortlist when options.shortlist.enabled, else exhaustive.
 RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchOptions& match);
@@ -73,7 +73,7 @@ RecallReport evaluate_retrieval(Retriever& retriever, const EmbeddedTraversal& r
 // Evaluates `model` (or the raw descriptors when empty) on `split` with localisation radius
 // `radius`, through the retriever eval_retriever_options() picks; the report's `retrieval` says
 // what it used.
-RecallReport evaluate(SeqMatchTransform model, const SplitData& split, const EvalOptions& options, double radius,
+RecallReport evaluate(FrameEncoder model, const SplitData& split, const EvalOptions& options, double radius,
                       const torch::Device& device, const MatchOptions& match = {}, Communicator* comm = nullptr);
 
 }  // namespace seqmatchnet

@@ -31,7 +31,7 @@ RecallReport evaluate_sequence_model(SequenceDescriptor model, const SplitData& 
   return report;
 }
 
-RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, SeqMatchTransform transform,
+RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, FrameEncoder transform,
                                    SequenceDescriptor frame_model, const SplitData& split, const EvalOptions& options,
                                    double radius, const torch::Device& device, const MatchOptions& match,
                                    Communicator* comm) {
@@ -50,7 +50,7 @@ RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, SeqMatchTransfo
       evaluate_retrieval(*retriever, frames(split.reference), frames(split.query), split, options, radius, comm);
   report.retrieval["shortlist_model"] = choice_name(shortlist->kind());
   report.retrieval["reranking_model"] =
-      frame_model ? std::string("seqnet S1") : transform ? std::string("transform") : std::string("raw descriptors");
+      frame_model ? std::string("seqnet S1") : transform ? transform->kind_name() : std::string("raw descriptors");
   return report;
 }
 

@@ -31,7 +31,7 @@ RecallReport evaluate_sequence_model(SequenceDescriptor model, const SplitData& 
 // Hierarchical retrieval (HVPR): the top eval.hierarchical.k windows by `shortlist` (a
 // sequence-descriptor model) re-ranked by sequence matching at eval.seq_len of the frame model:
 // `frame_model` (S1) when given, else `transform` (the raw descriptors when empty too).
-RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, SeqMatchTransform transform,
+RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, FrameEncoder transform,
                                    SequenceDescriptor frame_model, const SplitData& split, const EvalOptions& options,
                                    double radius, const torch::Device& device, const MatchOptions& match = {},
                                    Communicator* comm = nullptr);

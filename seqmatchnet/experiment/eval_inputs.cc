@@ -4,15 +4,16 @@
 
 #include "seqmatchnet/eval/evaluate_sequence.h"
 #include "seqmatchnet/experiment/image_sources.h"
+#include "seqmatchnet/model/image_encoders.h"
 #include "seqmatchnet/train/checkpoint.h"
 
 namespace seqmatchnet {
 
-SeqMatchTransform load_model_for(const std::string& checkpoint, const torch::Device& device, const std::string& data_name,
-                                 int64_t data_dim) {
+FrameEncoder load_model_for(const std::string& checkpoint, const torch::Device& device, const std::string& data_name,
+                            int64_t data_dim) {
   if (checkpoint.empty()) return nullptr;
-  SeqMatchTransform model = require_transform(load_model(checkpoint, device), checkpoint, "this evaluation");
-  require_input_dim(checkpoint, model->in_dim(), data_name, data_dim);
+  FrameEncoder model = require_frame_model(load_model(checkpoint, device), checkpoint, "this evaluation");
+  if (model->input() == FrameInput::kDescriptors) require_input_dim(checkpoint, model->in_dim(), data_name, data_dim);
   return model;
 }
 
@@ -106,7 +107,10 @@ void complete_eval_inputs(const ExperimentOptions& options, const torch::Device&
                           SplitName split, const std::string& data_name, EvalInputs* out) {
   EvalInputs& in = *out;
   const ModelKind kind = options.model.kind;
-  if (in.model) require_input_dim(checkpoint, in.model->in_dim(), data_name, in.data.reference.dim());
+  if (in.model && in.model->input() == FrameInput::kDescriptors) {
+    require_input_dim(checkpoint, in.model->in_dim(), data_name, in.data.reference.dim());
+  }
+  if (in.model && in.model->input() == FrameInput::kPixels) pixels_of(in.data.reference, in.model->kind_name());
   if (in.sequence_model) require_input_dim(checkpoint, in.sequence_model->in_dim(), data_name, in.data.reference.dim());
   if (options.eval.hierarchical.enabled()) load_shortlist_model(options, device, in.data.reference.dim(), &in);
   if (is_fixed_kind(kind)) {
@@ -123,7 +127,10 @@ EvalInputs load_eval_inputs(const ExperimentOptions& options, const torch::Devic
   EvalInputs in;
   // The model first: a bad checkpoint should fail before minutes of loading data.
   load_checkpoint_model(options, device, checkpoint, &in);
-  in.data = load_experiment_dataset(options.data, device);
+  // Pixels for an image model: the checkpoint's kind decides (eval of a cnn run with its config
+  // has model.kind cnn too; a transform's config does not need them).
+  const int64_t channels = pixel_channels_of(in.model);
+  in.data = load_experiment_dataset(options.data, device, channels);
   complete_eval_inputs(options, device, checkpoint, split, data_name, &in);
   return in;
 }

@@ -15,7 +15,7 @@
 namespace seqmatchnet {
 
 struct EvalInputs {
-  SeqMatchTransform model{nullptr};  // on the device, in eval mode; empty = raw descriptors
+  FrameEncoder model{nullptr};  // transform or image model, on the device, in eval mode; empty = raw descriptors
   // A sequence-descriptor model instead (model.kind smoothing or delta: built from the options
   // for windows of eval.seq_len; seqnet: from its checkpoint); empty otherwise.
   SequenceDescriptor sequence_model{nullptr};
@@ -48,9 +48,9 @@ EvalInputs eval_inputs_for(const ExperimentOptions& options, const Dataset& data
 RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& options, const torch::Device& device,
                              Communicator* comm = nullptr);
 
-// The model of `checkpoint` on `device` for data of dimension `data_dim` (empty when
-// `checkpoint` is empty): load_model plus the dimension check.
-SeqMatchTransform load_model_for(const std::string& checkpoint, const torch::Device& device, const std::string& data_name,
+// The per-frame model of `checkpoint` on `device` for data of dimension `data_dim` (empty when
+// `checkpoint` is empty): load_model plus, for a transform, the dimension check.
+FrameEncoder load_model_for(const std::string& checkpoint, const torch::Device& device, const std::string& data_name,
                                  int64_t data_dim);
 
 }  // namespace seqmatchnet

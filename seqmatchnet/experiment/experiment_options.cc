@@ -14,6 +14,8 @@ void ExperimentOptions::check() const {
   match.check("match");
   train.check("train");
   eval.check("eval");
+  require(is_image_kind(model.kind) || !train.augment.enabled(), "train", "augment",
+          "all zero for model.kind " + choice_name(model.kind) + " (only an image model's frames are augmented)");
   // A SeqNet's kernel has to fit in the windows it trains on (Conv1d without padding).
   require(model.kind != ModelKind::kSeqNet || model.kernel_size <= train.seq_len, "model", "kernel_size",
           "at most train.seq_len (" + std::to_string(train.seq_len) + ") for model.kind seqnet, got " +

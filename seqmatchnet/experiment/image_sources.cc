@@ -39,11 +39,14 @@ std::string cache_file_for(const std::string& images, const DescribeOptions& o, 
 
 }  // namespace
 
-std::string image_descriptor_key(const std::string& images, const DescribeOptions& o) {
+namespace {
+
+// The SHA-256 of `text`, then (with_model) the describe model's contents, then every frame's
+// name and contents (or the video's).
+std::string source_key(const std::string& images, const DescribeOptions& o, std::string text, bool with_model) {
   const ImageSource source = open_image_source(images, o.every_nth);
   FileHasher hasher((fs::path(o.cache) / ".hash-cache.json").string());
-  std::string text = "seqmatchnet image descriptors v1\n" + options_text(o) + "\n";
-  if (o.method == DescribeMethod::kModel) text += "model " + hasher.hash(o.model).sha256 + "\n";
+  if (with_model) text += "model " + hasher.hash(o.model).sha256 + "\n";
   if (source.kind == ImageSourceKind::kVideo) {
     text += "video " + hasher.hash(images).sha256 + "\n";
   } else {
@@ -51,6 +54,32 @@ std::string image_descriptor_key(const std::string& images, const DescribeOption
   }
   if (fs::is_directory(o.cache)) hasher.save();
   return sha256_hex(text);
+}
+
+}  // namespace
+
+std::string image_descriptor_key(const std::string& images, const DescribeOptions& o) {
+  return source_key(images, o, "seqmatchnet image descriptors v1\n" + options_text(o) + "\n",
+                    o.method == DescribeMethod::kModel);
+}
+
+std::string cached_image_pixels(const std::string& images, const DescribeOptions& o, int64_t channels) {
+  fs::create_directories(o.cache);
+  std::string size = "own size";
+  if (!o.size.empty()) size = fmt::format("{}x{}", o.size[0], o.size[1]);
+  const std::string key = source_key(images, o, fmt::format("seqmatchnet image pixels v1\nevery_nth {} size {} channels {}\n",
+                                                              o.every_nth, size, channels),
+                                     /*with_model=*/false);
+  const std::string file = (fs::path(cache_file_for(images, o, key)).replace_extension("").string()) + "-pixels.npy";
+  if (fs::is_regular_file(file)) {
+    spdlog::info("{}: pixels from the cache, {}", images, file);
+    return file;
+  }
+  const ImageStack stack = decode_image_pixels(images, o, channels);
+  write_npy_image_stack(file, stack);
+  spdlog::info("{}: {} frames decoded ({}x{}, {} channel{}), cached as {}", images, stack.frames, stack.width, stack.height,
+               channels, channels == 1 ? "" : "s", file);
+  return file;
 }
 
 std::string cached_image_descriptors(const std::string& images, const DescribeOptions& o, const torch::Device& device) {
@@ -67,17 +96,19 @@ std::string cached_image_descriptors(const std::string& images, const DescribeOp
   return file;
 }
 
-DataOptions resolve_image_sources(const DataOptions& data, const torch::Device& device) {
+DataOptions resolve_image_sources(const DataOptions& data, const torch::Device& device, int64_t pixel_channels) {
   DataOptions out = data;
   if (data.source != DataSource::kFiles) return out;
   for (TraversalFilesOptions* t : {&out.reference, &out.query}) {
-    if (!t->images.empty()) t->descriptors = cached_image_descriptors(t->images, data.describe, device);
+    if (t->images.empty()) continue;
+    t->descriptors = cached_image_descriptors(t->images, data.describe, device);
+    if (pixel_channels > 0) t->pixels = cached_image_pixels(t->images, data.describe, pixel_channels);
   }
   return out;
 }
 
-Dataset load_experiment_dataset(const DataOptions& data, const torch::Device& device) {
-  return load_dataset(resolve_image_sources(data, device));
+Dataset load_experiment_dataset(const DataOptions& data, const torch::Device& device, int64_t pixel_channels) {
+  return load_dataset(resolve_image_sources(data, device, pixel_channels));
 }
 
 }  // namespace seqmatchnet

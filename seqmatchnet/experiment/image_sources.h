@@ -22,10 +22,16 @@ std::string image_descriptor_key(const std::string& images, const DescribeOption
 std::string cached_image_descriptors(const std::string& images, const DescribeOptions& options,
                                      const torch::Device& device);
 
-// `data` with the descriptors of every traversal given as images set to its cached file.
-DataOptions resolve_image_sources(const DataOptions& data, const torch::Device& device);
+// The cached 8-bit frames of `images` ([N, H, W, C] uint8 .npy, C = `channels`, at
+// data.describe.size or the images' own), decoded now when absent: <cache>/<name>-<key>-pixels.npy.
+std::string cached_image_pixels(const std::string& images, const DescribeOptions& options, int64_t channels);
+
+// `data` with the descriptors of every traversal given as images set to its cached file, and
+// with pixel_channels > 0 (an image model reads them) its pixels too.
+DataOptions resolve_image_sources(const DataOptions& data, const torch::Device& device, int64_t pixel_channels = 0);
 
 // load_dataset of resolve_image_sources: what every experiment command loads its data with.
-Dataset load_experiment_dataset(const DataOptions& data, const torch::Device& device);
+// pixel_channels: pixel_channels_for(options.model) (model/image_encoders.h).
+Dataset load_experiment_dataset(const DataOptions& data, const torch::Device& device, int64_t pixel_channels = 0);
 
 }  // namespace seqmatchnet

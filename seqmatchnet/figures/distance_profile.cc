@@ -35,7 +35,7 @@ torch::Tensor evenly_spaced(const torch::Tensor& frames, int64_t count) {
 
 }  // namespace
 
-DistanceProfile distance_profile(SeqMatchTransform model, const SplitData& split,
+DistanceProfile distance_profile(FrameEncoder model, const SplitData& split,
                                  const DistanceProfileOptions& options, const torch::Device& device) {
   torch::NoGradGuard no_grad;
   const int64_t L = options.seq_len, half = L / 2;
@@ -50,8 +50,8 @@ DistanceProfile distance_profile(SeqMatchTransform model, const SplitData& split
   const torch::Tensor queries = evenly_spaced(fitting_queries, std::max<int64_t>(options.max_queries, 1));
   const int64_t n_ref = reference.size();
 
-  const torch::Tensor ref = embed_frames(model, reference.descriptors, device);
-  const torch::Tensor qry = embed_frames(model, query.descriptors, device);
+  const torch::Tensor ref = embed_traversal_frames(model, reference, device);
+  const torch::Tensor qry = embed_traversal_frames(model, query, device);
   const torch::Tensor on_device = queries.to(device);
 
   // Potential negatives [N_ref, K]: the reference window fits and the place is far enough away.

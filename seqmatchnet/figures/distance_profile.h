@@ -57,7 +57,7 @@ struct DistanceProfile {
 // `model` is empty) on `device`. Distances come from frame_distance_matrix (one product per t)
 // and sequence_distance_columns (Eq. 4 for the chosen queries), no per-query loop. Throws
 // UserError when no query's centred window fits, or no query has a negative.
-DistanceProfile distance_profile(SeqMatchTransform model, const SplitData& split,
+DistanceProfile distance_profile(FrameEncoder model, const SplitData& split,
                                  const DistanceProfileOptions& options, const torch::Device& device);
 
 // Plots both profiles against t (sequence mining blue, single-frame mining orange, as in the

@@ -39,7 +39,7 @@ std::vector<MatchPick> picks(const Retrieval& top, const SplitData& split, doubl
 
 }  // namespace
 
-std::vector<MatchExample> match_examples(SeqMatchTransform model, const SplitData& split, const MatchExamplesOptions& o,
+std::vector<MatchExample> match_examples(FrameEncoder model, const SplitData& split, const MatchExamplesOptions& o,
                                          const torch::Device& device) {
   if (o.examples < 1) throw UserError("--examples: expected at least 1 query frame, got " + std::to_string(o.examples));
   const EmbeddedTraversal reference = embed_traversal(model, split.reference, device);

@@ -44,7 +44,7 @@ struct MatchExamplesOptions {
 
 // The picks of `model` (raw descriptors when empty) for `examples` query frames of `split`.
 // UserError when examples < 1.
-std::vector<MatchExample> match_examples(SeqMatchTransform model, const SplitData& split, const MatchExamplesOptions& options,
+std::vector<MatchExample> match_examples(FrameEncoder model, const SplitData& split, const MatchExamplesOptions& options,
                                          const torch::Device& device);
 
 // The image of a frame of the split, and its name (e.g. its file name): reference (true) or

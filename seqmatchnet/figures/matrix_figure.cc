@@ -54,7 +54,7 @@ MatrixPanelData panel(const torch::Tensor& distances, const torch::Tensor& true_
 
 }  // namespace
 
-MatrixFigure matrix_figure(SeqMatchTransform model, const SplitData& split, const MatrixFigureOptions& options,
+MatrixFigure matrix_figure(FrameEncoder model, const SplitData& split, const MatrixFigureOptions& options,
                            const torch::Device& device) {
   torch::NoGradGuard no_grad;
   const Traversal& reference = split.reference;
@@ -83,8 +83,8 @@ MatrixFigure matrix_figure(SeqMatchTransform model, const SplitData& split, cons
     f.truth.push_back({static_cast<double>(cells[i][1]), static_cast<double>(cells[i][0])});
   }
 
-  const torch::Tensor ref = embed_frames(model, reference.descriptors, device);
-  const torch::Tensor qry = embed_frames(model, query.descriptors, device);
+  const torch::Tensor ref = embed_traversal_frames(model, reference, device);
+  const torch::Tensor qry = embed_traversal_frames(model, query, device);
   f.single = panel(frame_distance_matrix(ref, qry.slice(0, f.query_begin, f.query_end)), true_match,
                    f.reference_begin, f.reference_end);
   f.sequence = panel(sequence_columns(ref, qry, reference, query, f.query_begin, f.query_end, options.seq_len),

@@ -56,7 +56,7 @@ struct MatrixFigure {
 // in the stretch, plus `margin` frames on each side (a route that revisits a place widens them). Retrieval
 // (top-1) is over the whole reference traversal of the split, as in evaluation. Throws
 // UserError when `start` is outside the query traversal or `frames` < 1.
-MatrixFigure matrix_figure(SeqMatchTransform model, const SplitData& split, const MatrixFigureOptions& options,
+MatrixFigure matrix_figure(FrameEncoder model, const SplitData& split, const MatrixFigureOptions& options,
                            const torch::Device& device);
 
 // Writes the two panels side by side. Their titles say which distance, which L, and the share of

@@ -87,6 +87,31 @@ ImageDescriptors describe_images(const std::string& images, const DescribeOption
   return out;
 }
 
+ImageStack decode_image_pixels(const std::string& images, const DescribeOptions& o, int64_t channels) {
+  const ImageSource source = open_image_source(images, o.every_nth);
+  FramePipelineOptions pipeline_options;
+  pipeline_options.batch = 256;
+  pipeline_options.threads = decoding_threads(DescribeMethod::kPatchNorm, 0);
+  pipeline_options.same_size = o.size.empty();
+  const int width = o.size.empty() ? 0 : static_cast<int>(o.size[0]), height = o.size.empty() ? 0 : static_cast<int>(o.size[1]);
+  const int c = static_cast<int>(channels);
+  FramePipeline pipeline(source, pipeline_options,
+                         [width, height, c](const cv::Mat& image) { return thumbnail_pixels(image, width, height, c); });
+  ImageStack stack;
+  stack.channels = channels;
+  Progress progress("decode " + images, pipeline.expected_frames(), "images");
+  FrameBatch batch;
+  while (pipeline.next(batch)) {
+    stack.height = height > 0 ? height : batch.height;
+    stack.width = width > 0 ? width : batch.width;
+    stack.frames += static_cast<int64_t>(batch.frames.size());
+    for (float v : batch.values) stack.pixels.push_back(static_cast<uint8_t>(v));
+    progress.advance(static_cast<int64_t>(batch.frames.size()));
+  }
+  progress.finish();
+  return stack;
+}
+
 std::string names_file_for(const std::string& spec) { return output_stem(spec) + "_names.txt"; }
 std::string frames_file_for(const std::string& spec) { return output_stem(spec) + "_frames.csv"; }
 

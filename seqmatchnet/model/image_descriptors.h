@@ -14,6 +14,7 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/data/images/describe_options.h"
+#include "seqmatchnet/data/npy.h"
 #include "seqmatchnet/data/images/image_source.h"
 
 namespace seqmatchnet {
@@ -36,6 +37,12 @@ ImageDescriptors describe_images(const std::string& images, const DescribeOption
 // The decoding threads describe_images uses for `threads` (0 = every core): all of them for
 // patchnorm (decoding is the whole work), a quarter (at least one) beside a model.
 int decoding_threads(DescribeMethod method, int64_t threads);
+
+// The frames of `images` as 8-bit pixels for an image model (frame_features.h's thumbnail_pixels):
+// grey (channels 1) or RGB (3), resized to options.size, or each image's own size when it is
+// empty (then every image must have one size: UserError naming the first that differs);
+// options.every_nth as describe_images. Decoded on every core, with progress.
+ImageStack decode_image_pixels(const std::string& images, const DescribeOptions& options, int64_t channels);
 
 // Where the frame names go beside a descriptor output "x.npy" or "x.h5:/desc": x_names.txt (one
 // name per line, row order), and for a video x_frames.csv ("frame,seconds").

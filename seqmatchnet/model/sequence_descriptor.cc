@@ -36,6 +36,8 @@ torch::Tensor SequenceDescriptorImpl::forward(const torch::Tensor& windows) {
       }
       return l2_normalise(conv_(windows.permute({0, 2, 1})).mean(-1));
     case ModelKind::kTransform:
+    case ModelKind::kCnn:
+    case ModelKind::kImageModel:
       break;
   }
   throw std::logic_error("SequenceDescriptor::forward: not a sequence-descriptor kind");

@@ -15,6 +15,21 @@ void TransformOptions::check(const std::string& prefix) const {
   require(kind == ModelKind::kSeqNet || kernel_size == 1, prefix, "kernel_size",
           "1 for model.kind " + choice_name(kind) + " (only seqnet has a temporal kernel), got " +
               std::to_string(kernel_size));
+  if (kind == ModelKind::kCnn) cnn.check(config_key(prefix, "cnn"));
+  require(kind != ModelKind::kImageModel || !image_model.empty(), prefix, "image_model",
+          "a TorchScript backbone file for model.kind image_model (forward: [B, 3, H, W] images -> [B, D])");
+  require(kind == ModelKind::kImageModel || image_model.empty(), prefix, "image_model",
+          "no file unless model.kind is image_model (it would be ignored), got '" + image_model + "'");
+  require(kind == ModelKind::kImageModel || freeze.empty(), prefix, "freeze",
+          "no prefixes unless model.kind is image_model (only a backbone has layers to freeze)");
+  require(kind == ModelKind::kImageModel || head == ImageHead::kNone, prefix, "head",
+          "none unless model.kind is image_model (cnn: model.out_dim > 0 adds its linear layer)");
+  require(kind != ModelKind::kImageModel || head == ImageHead::kLinear || out_dim == 0, prefix, "out_dim",
+          "0 with model.head none (the backbone's output is used as it is), or set model.head: linear");
+  for (const auto& [key, v] : {std::pair{"input_mean", &input_mean}, {"input_std", &input_std}}) {
+    require(v->size() == 3, prefix, key, "three numbers (R, G, B), got " + std::to_string(v->size()));
+  }
+  for (double s : input_std) require(s > 0, prefix, "input_std", "positive values, got " + std::to_string(s));
 }
 
 SeqMatchTransformImpl::SeqMatchTransformImpl(int64_t in_dim, int64_t out_dim)
@@ -67,14 +82,6 @@ torch::Tensor map_row_chunks(const torch::Tensor& x, int64_t chunk,
   for (int64_t i = 0; i < x.size(0); i += chunk) parts.push_back(transform(x.slice(0, i, i + chunk)));
   // cat always copies; one chunk (up to 8192 frames by default) is already the result.
   return parts.size() == 1 ? parts[0] : torch::cat(parts, 0);
-}
-
-torch::Tensor embed_frames(SeqMatchTransform model, const torch::Tensor& descriptors, const torch::Device& device,
-                           int64_t chunk) {
-  return map_row_chunks(descriptors, chunk, [&](const torch::Tensor& rows) {
-    const torch::Tensor x = rows.to(device);
-    return model ? model->forward(x) : l2_normalise(x);
-  });
 }
 
 }  // namespace seqmatchnet

@@ -9,6 +9,8 @@
 
 #include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
+#include "seqmatchnet/model/cnn_options.h"
+#include "seqmatchnet/model/frame_encoder.h"
 
 namespace seqmatchnet {
 
@@ -18,12 +20,28 @@ enum class ModelKind {
   kSmoothing,  // the mean of a window's L frames, then L2 (no parameters)
   kDelta,      // the window's second half minus its first half, weights +-1/(L/2), then L2 (no parameters)
   kSeqNet,     // SeqNet: Conv1d over the window's frames, mean over time, then L2; with L = 1, w = 1 it is S1
+  kCnn,        // an image model built in (model/cnn_encoder.h), trained from pixels end to end
+  kImageModel, // a TorchScript backbone (model.image_model), fine-tuned from pixels (model/backbone_encoder.h)
 };
-constexpr std::array<Choice<ModelKind>, 4> choices(ModelKind) {
+constexpr std::array<Choice<ModelKind>, 6> choices(ModelKind) {
   return {{{ModelKind::kTransform, "transform"},
            {ModelKind::kSmoothing, "smoothing"},
            {ModelKind::kDelta, "delta"},
-           {ModelKind::kSeqNet, "seqnet"}}};
+           {ModelKind::kSeqNet, "seqnet"},
+           {ModelKind::kCnn, "cnn"},
+           {ModelKind::kImageModel, "image_model"}}};
+}
+
+// True for the kinds that read pixels instead of descriptors (cnn, image_model).
+inline bool is_image_kind(ModelKind kind) { return kind == ModelKind::kCnn || kind == ModelKind::kImageModel; }
+
+// What follows an image model's backbone (model.head).
+enum class ImageHead {
+  kNone,    // the backbone's output, L2-normalised
+  kLinear,  // a linear layer to model.out_dim (0: the backbone's dimension), then L2
+};
+constexpr std::array<Choice<ImageHead>, 2> choices(ImageHead) {
+  return {{{ImageHead::kNone, "none"}, {ImageHead::kLinear, "linear"}}};
 }
 
 // True for the kinds without learnt parameters (smoothing, delta): eval uses them without a checkpoint.
@@ -48,6 +66,16 @@ struct TransformOptions {
   TransformInit init = TransformInit::kIdentity;  // identity | random (transform and seqnet)
   int64_t kernel_size = 1;                      // seqnet: the Conv1d's temporal width w (SeqNet S5: 3; S1: 1),
                                                 // at most the sequence length; 1 for the other kinds
+  // Image models (kind cnn or image_model; out_dim > 0 adds a linear layer to that dimension).
+  CnnOptions cnn;                               // kind cnn: the built-in encoder's layers
+  std::string image_model;                      // kind image_model: the TorchScript backbone file
+  std::vector<std::string> freeze;              // image_model: parameters whose dotted names start with one of
+                                                // these stay fixed (e.g. [conv1, layer1])
+  ImageHead head = ImageHead::kNone;            // image_model: none | linear
+  // image_model: the backbone's input is RGB in [0, 1], each channel (x - mean) / std (ImageNet's
+  // by default, as `describe --model`), [B, 3, H, W]
+  std::vector<double> input_mean = {0.485, 0.456, 0.406};
+  std::vector<double> input_std = {0.229, 0.224, 0.225};
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -55,24 +83,31 @@ struct TransformOptions {
     v("out_dim", out_dim);
     v("init", init);
     v("kernel_size", kernel_size);
+    v.section("cnn", cnn);
+    v("image_model", image_model);
+    v("freeze", freeze);
+    v("head", head);
+    v("input_mean", input_mean);
+    v("input_std", input_std);
   }
   void check(const std::string& prefix) const;
 };
 
-class SeqMatchTransformImpl : public torch::nn::Module {
+class SeqMatchTransformImpl : public FrameEncoderImpl {
  public:
   // in_dim: descriptor dimension D; out_dim: resolved output dimension (> 0).
   SeqMatchTransformImpl(int64_t in_dim, int64_t out_dim);
 
   // x: [..., D] float -> [..., out_dim], L2-normalised along the last axis (zero rows stay zero).
   // The product runs in this thread's product precision (runtime/precision.h).
-  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward(const torch::Tensor& x) override;
+  std::string kind_name() const override { return "transform"; }
 
   // W = I (truncated or zero-padded when out_dim != D), B = 0.
   void reset_to_identity();
 
-  int64_t in_dim() const { return in_dim_; }
-  int64_t out_dim() const { return out_dim_; }
+  int64_t in_dim() const override { return in_dim_; }
+  int64_t out_dim() const override { return out_dim_; }
   torch::nn::Linear& linear() { return linear_; }
 
  private:
@@ -101,10 +136,5 @@ torch::Tensor& l2_normalise_(torch::Tensor& x);
 // memory of intermediate activations for long traversals.
 torch::Tensor map_row_chunks(const torch::Tensor& x, int64_t chunk,
                              const std::function<torch::Tensor(const torch::Tensor&)>& transform);
-
-// Applies `model` (or only L2 normalisation when it is empty) to descriptors [N, D] in chunks,
-// without gradients, on the model's device. Returns [N, out_dim].
-torch::Tensor embed_frames(SeqMatchTransform model, const torch::Tensor& descriptors,
-                           const torch::Device& device, int64_t chunk = 8192);
 
 }  // namespace seqmatchnet

@@ -29,7 +29,8 @@ std::string spec_file(const std::string& spec) {
 }
 
 void add_traversal_files(const TraversalFilesOptions& t, const std::string& prefix, std::vector<InputFile>& out) {
-  out.push_back({prefix + ".descriptors", spec_file(t.descriptors)});
+  if (!t.descriptors.empty()) out.push_back({prefix + ".descriptors", spec_file(t.descriptors)});
+  if (!t.pixels.empty()) out.push_back({prefix + ".pixels", t.pixels});
   out.push_back({prefix + ".positions", spec_file(t.positions)});
   if (!t.seq_bounds.empty()) out.push_back({prefix + ".seq_bounds", spec_file(t.seq_bounds)});
 }

@@ -1,5 +1,7 @@
 #include "seqmatchnet/reproduce/runner.h"
 
+#include "seqmatchnet/model/image_encoders.h"
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -53,7 +55,7 @@ std::vector<std::string> data_files(const YAML::Node& data) {
   std::vector<std::string> files;
   if (!data || !data["source"] || data["source"].as<std::string>() != choice_name(DataSource::kFiles)) return files;
   for (const char* traversal : {"reference", "query"}) {
-    for (const char* key : {"descriptors", "positions", "seq_bounds"}) {
+    for (const char* key : {"descriptors", "pixels", "positions", "seq_bounds"}) {
       const YAML::Node v = data[traversal][key];
       if (!v || !v.IsScalar() || v.as<std::string>().empty()) continue;
       const std::string path = v.as<std::string>();
@@ -66,12 +68,13 @@ std::vector<std::string> data_files(const YAML::Node& data) {
 
 // One process-wide cache of loaded datasets, keyed by their data section: suites evaluate many
 // cells on the same data. Each Dataset holds its resolved options (a release's splits and radii).
-const Dataset& cached_dataset(const DataOptions& options) {
+// `pixel_channels`: what the cell's model reads (pixel_channels_for), part of the key.
+const Dataset& cached_dataset(const DataOptions& options, int64_t pixel_channels) {
   static std::map<std::string, std::unique_ptr<Dataset>> cache;
   YAML::Emitter key;
   key << YamlWriter::write(options);
-  auto& slot = cache[key.c_str()];
-  if (!slot) slot = std::make_unique<Dataset>(load_experiment_dataset(options, torch::kCPU));
+  auto& slot = cache[std::string(key.c_str()) + "\npixel channels " + std::to_string(pixel_channels)];
+  if (!slot) slot = std::make_unique<Dataset>(load_experiment_dataset(options, torch::kCPU, pixel_channels));
   return *slot;
 }
 
@@ -89,7 +92,7 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   const auto start = std::chrono::steady_clock::now();
   ExperimentOptions o = experiment_from_assignments(assignments, what);
   const torch::Device device = resolve_device(o.device);
-  const Dataset& data = cached_dataset(o.data);
+  const Dataset& data = cached_dataset(o.data, pixel_channels_for(o.model));
   const bool resume = fs::exists(fs::path(dir) / "checkpoints" / "last.pt");
   o.data = data.options;
   RunFolder run(dir, RunFolderUse::kResume);  // finished runs were skipped above; a partial one resumes
@@ -114,7 +117,7 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
     report::write_run_report(dir);
     return seconds_since(start);
   }
-  const SeqMatchTransform model = loaded.model;
+  const FrameEncoder model = loaded.model;
   DistanceProfileOptions profile_options;
   profile_options.seq_len = o.train.seq_len;
   profile_options.negative_radius = data.options.radius.train_negative;
@@ -284,7 +287,7 @@ void evaluate_cell(const Suite& suite, const SuiteCell& cell, const ReproduceOpt
       concat({&suite.base, &cell.test.assignments, &cell.row.set, &cell.column.set, &options.overrides, &full_recall}),
       cell.what);
   const torch::Device device = resolve_device(o.device);
-  const Dataset& data = cached_dataset(o.data);
+  const Dataset& data = cached_dataset(o.data, pixel_channels_for(o.model));
   const EvalInputs in = eval_inputs_for(o, data, device, checkpoint, SplitName::kTest, result.test_data);
   const RecallReport r = evaluate_inputs(in, o, device);
   result.done = true;

@@ -1,5 +1,7 @@
 #include "seqmatchnet/train/checkpoint.h"
 
+#include "seqmatchnet/model/image_encoders.h"
+
 #include <filesystem>
 #include <sstream>
 
@@ -183,6 +185,8 @@ void write_state(OutputArchive& archive, const CheckpointState& state) {
   }
   archive.write("provenance_json", string_tensor(state.provenance_json));
   archive.write("results_json", string_tensor(state.results_json));
+  if (!state.image_config_json.empty()) archive.write("image_config_json", string_tensor(state.image_config_json));
+  if (!state.backbone_bytes.empty()) archive.write("backbone_torchscript", string_tensor(state.backbone_bytes));
 }
 
 // Adds the checksum table of everything `archive` holds, then writes it to `path` atomically.
@@ -206,7 +210,9 @@ CheckpointState read_state(const std::string& path, InputArchive& archive) {
   CheckpointState s;
   const std::string kind = read_optional_string(archive, "model_kind");
   if (!kind.empty()) {
-    if (kind != "seqnet") throw UserError(path + ": model_kind '" + kind + "' is not one this seqmatchnet reads (transform, seqnet)");
+    if (kind != "seqnet" && kind != "cnn" && kind != "image_model") {
+      throw UserError(path + ": model_kind '" + kind + "' is not one this seqmatchnet reads (transform, seqnet, cnn, image_model)");
+    }
     s.model_kind = kind;
     s.kernel_size = read(archive, "kernel_size").item<int64_t>();
     if (s.kernel_size <= 0) throw UserError(path + ": damaged: impossible kernel_size");
@@ -229,6 +235,8 @@ CheckpointState read_state(const std::string& path, InputArchive& archive) {
   s.provenance_json = read_optional_string(archive, "provenance_json");
   s.results_json = read_optional_string(archive, "results_json");
   s.epoch_position_json = read_optional_string(archive, "epoch_position_json");
+  s.image_config_json = read_optional_string(archive, "image_config_json");
+  s.backbone_bytes = read_optional_string(archive, "backbone_torchscript");
   if (s.mid_epoch()) {
     s.epoch_order = read(archive, "epoch_order");
     s.chunk_triplets = read(archive, "chunk_triplets");
@@ -244,6 +252,27 @@ SequenceDescriptor read_sequence_model(const std::string& path, InputArchive& ar
   if (model->conv()->weight.sizes() != torch::IntArrayRef{s.out_dim, s.in_dim, s.kernel_size} ||
       model->conv()->bias.sizes() != torch::IntArrayRef{s.out_dim}) {
     throw UserError(path + ": damaged: the stored weight's shape disagrees with dims");
+  }
+  return model;
+}
+
+// An image model: rebuilt from its record, then its parameters and buffers loaded, each of the
+// shape the rebuilt module has (Module::load would take any shape).
+FrameEncoder read_image_model(const std::string& path, InputArchive& archive, const CheckpointState& s) {
+  if (s.image_config_json.empty()) throw UserError(path + ": damaged: a " + s.model_kind + " checkpoint without image_config_json");
+  FrameEncoder model = rebuild_image_encoder({s.model_kind, s.image_config_json, s.backbone_bytes}, path);
+  std::vector<std::vector<int64_t>> shapes;
+  for (const torch::Tensor& t : model->parameters()) shapes.push_back(t.sizes().vec());
+  for (const torch::Tensor& t : model->buffers()) shapes.push_back(t.sizes().vec());
+  InputArchive model_archive;
+  archive.read("model", model_archive);
+  model->load(model_archive);
+  size_t i = 0;
+  for (const torch::Tensor& t : model->parameters()) {
+    if (t.sizes().vec() != shapes[i++]) throw UserError(path + ": damaged: a stored weight's shape disagrees with the model");
+  }
+  for (const torch::Tensor& t : model->buffers()) {
+    if (t.sizes().vec() != shapes[i++]) throw UserError(path + ": damaged: a stored buffer's shape disagrees with the model");
   }
   return model;
 }
@@ -283,9 +312,18 @@ void save_module_checkpoint(const std::string& path, const torch::nn::Module& mo
 
 }  // namespace
 
-void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::optim::Optimizer* optimizer,
+void save_checkpoint(const std::string& path, FrameEncoder model, torch::optim::Optimizer* optimizer,
                      const CheckpointState& state) {
-  save_module_checkpoint(path, *model, optimizer, state);
+  if (!is_image_encoder(model)) {
+    save_module_checkpoint(path, *model, optimizer, state);
+    return;
+  }
+  CheckpointState s = state;
+  const ImageEncoderRecord record = record_image_encoder(model);
+  s.model_kind = record.kind;
+  s.image_config_json = record.config_json;
+  s.backbone_bytes = record.backbone;
+  save_module_checkpoint(path, *model, optimizer, s);
 }
 
 void save_checkpoint(const std::string& path, SequenceDescriptor model, torch::optim::Optimizer* optimizer,
@@ -304,6 +342,8 @@ LoadedCheckpoint load_checkpoint(const std::string& path) {
     out.state = read_state(path, archive);
     if (out.state.model_kind == "seqnet") {
       out.sequence_model = read_sequence_model(path, archive, out.state);
+    } else if (out.state.model_kind == "cnn" || out.state.model_kind == "image_model") {
+      out.model = read_image_model(path, archive, out.state);
     } else {
       out.model = read_model(path, archive, out.state);
     }
@@ -324,7 +364,13 @@ LoadedCheckpoint load_model(const std::string& path, const torch::Device& device
 }
 
 SeqMatchTransform require_transform(const LoadedCheckpoint& loaded, const std::string& path, const std::string& use) {
-  if (!loaded.model) throw UserError(path + ": a " + loaded.state.model_kind + " checkpoint: " + use + " takes a model.kind transform one");
+  SeqMatchTransform transform = loaded.transform();
+  if (!transform) throw UserError(path + ": a " + loaded.state.model_kind + " checkpoint: " + use + " takes a model.kind transform one");
+  return transform;
+}
+
+FrameEncoder require_frame_model(const LoadedCheckpoint& loaded, const std::string& path, const std::string& use) {
+  if (!loaded.model) throw UserError(path + ": a " + loaded.state.model_kind + " checkpoint: " + use + " takes a per-frame model (transform, cnn or image_model)");
   return loaded.model;
 }
 

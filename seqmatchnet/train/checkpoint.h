@@ -28,7 +28,7 @@
 namespace seqmatchnet {
 
 struct CheckpointState {
-  std::string model_kind = "transform";  // transform | seqnet (entry "model_kind"; absent = transform)
+  std::string model_kind = "transform";  // transform | seqnet | cnn | image_model (entry "model_kind"; absent = transform)
   int64_t kernel_size = 1;       // seqnet: the Conv1d's temporal width w
   int64_t in_dim = 0;            // descriptor dimension D
   int64_t out_dim = 0;           // output dimension
@@ -52,10 +52,16 @@ struct CheckpointState {
                                  // (provenance/run_provenance.h); "" = not recorded (format 1)
   std::string results_json;      // final Recall@N of this model, {"val": {...}, "test": {...}}
                                  // (RecallReport::to_json); "" = not evaluated yet
+  // Image models (model/image_encoders.h): what rebuilds the module before its parameters load;
+  // the TorchScript backbone's file travels inside the checkpoint, so eval, export and resume
+  // need no other file.
+  std::string image_config_json;  // entry "image_config_json"
+  std::string backbone_bytes;     // entry "backbone_torchscript" (uint8), image_model only
 };
 
 // Writes `model`, `optimizer` (may be null) and `state` to `path` atomically, with checksums.
-void save_checkpoint(const std::string& path, SeqMatchTransform model, torch::optim::Optimizer* optimizer,
+// `model` is a transform or an image model (its kind and record are written with it).
+void save_checkpoint(const std::string& path, FrameEncoder model, torch::optim::Optimizer* optimizer,
                      const CheckpointState& state);
 // The same for a SeqNet (state.model_kind "seqnet"): its parameters as "model/conv.weight",
 // "model/conv.bias", the kind and kernel width as entries "model_kind" and "kernel_size".
@@ -70,7 +76,12 @@ struct CheckpointIntegrity {
 };
 
 struct LoadedCheckpoint {
-  SeqMatchTransform model{nullptr};               // model_kind transform
+  FrameEncoder model{nullptr};                    // model_kind transform, cnn or image_model
+  // `model` as the transform it is; empty for the other kinds.
+  SeqMatchTransform transform() const {
+    auto t = std::dynamic_pointer_cast<SeqMatchTransformImpl>(model.is_empty() ? nullptr : model.ptr());
+    return t ? SeqMatchTransform(t) : SeqMatchTransform(nullptr);
+  }
   SequenceDescriptor sequence_model{nullptr};     // model_kind seqnet (then `model` is empty)
   CheckpointState state;
   CheckpointIntegrity integrity;
@@ -89,6 +100,9 @@ LoadedCheckpoint load_model(const std::string& path, const torch::Device& device
 // The transform of `loaded`; UserError("<path>: a seqnet checkpoint: <use> takes a
 // model.kind transform one") for a SeqNet.
 SeqMatchTransform require_transform(const LoadedCheckpoint& loaded, const std::string& path, const std::string& use);
+
+// The per-frame model of `loaded` (transform, cnn or image_model); UserError for a SeqNet.
+FrameEncoder require_frame_model(const LoadedCheckpoint& loaded, const std::string& path, const std::string& use);
 
 // Restores the optimiser state stored in `path` into `optimizer` (built over the loaded model's
 // parameters, of the kind state.optimizer names). Verifies the file again; one-line UserError

@@ -4,6 +4,7 @@
 #include <map>
 #include <numeric>
 
+#include "seqmatchnet/common/splitmix.h"
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/train/triplet_tensor.h"
 
@@ -11,16 +12,8 @@ namespace seqmatchnet {
 
 namespace {
 
-// SplitMix64's finaliser: a bijection that spreads every input bit over the output.
-uint64_t mix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 uint64_t key(uint64_t seed, int64_t epoch, int64_t query) {
-  return mix(mix(mix(seed) ^ static_cast<uint64_t>(epoch)) ^ static_cast<uint64_t>(query));
+  return splitmix64(splitmix64(splitmix64(seed) ^ static_cast<uint64_t>(epoch)) ^ static_cast<uint64_t>(query));
 }
 
 int64_t pair_count(std::vector<Triplet>::const_iterator begin, std::vector<Triplet>::const_iterator end) {
@@ -70,15 +63,15 @@ void DataParallel::synchronise(const std::vector<torch::Tensor>& parameters) {
   }
 }
 
-std::vector<Triplet> DataParallel::mine_chunk(NegativeMiner& miner, const TrainingSet& set, SeqMatchTransform model,
+std::vector<Triplet> DataParallel::mine_chunk(NegativeMiner& miner, const TrainingSet& set, FrameEncoder model,
                                               const std::vector<int64_t>& chunk, int64_t epoch,
                                               const torch::Device& device, MiningStats* stats) {
   const torch::NoGradGuard no_grad;
   // This rank's rows of the reference embedding, then all of them.
-  const torch::Tensor& descriptors = set.reference->descriptors;
-  const Shard rows = shard_of(static_cast<size_t>(descriptors.size(0)), rank(), size());
+  const torch::Tensor& frames = frames_of(*set.reference, model);
+  const Shard rows = shard_of(static_cast<size_t>(frames.size(0)), rank(), size());
   torch::Tensor reference = embed_frames(
-      model, descriptors.narrow(0, static_cast<int64_t>(rows.begin), static_cast<int64_t>(rows.size())), device);
+      model, frames.narrow(0, static_cast<int64_t>(rows.begin), static_cast<int64_t>(rows.size())), device);
   if (size() > 1) reference = comm_->all_gather_rows(reference.to(torch::kCPU)).to(device);
 
   const Shard mine = shard_of(chunk.size(), rank(), size());

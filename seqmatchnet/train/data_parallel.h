@@ -58,7 +58,7 @@ class DataParallel {
   // One cache refresh and mining of `chunk` (indices into set.queries) as the header says;
   // returns the chunk's triplets (the same on every rank) and counts mined / skipped over all
   // ranks into *stats.
-  std::vector<Triplet> mine_chunk(NegativeMiner& miner, const TrainingSet& set, SeqMatchTransform model,
+  std::vector<Triplet> mine_chunk(NegativeMiner& miner, const TrainingSet& set, FrameEncoder model,
                                   const std::vector<int64_t>& chunk, int64_t epoch, const torch::Device& device,
                                   MiningStats* stats);
 

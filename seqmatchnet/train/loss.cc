@@ -19,12 +19,12 @@ torch::Tensor triplet_margin_loss(const torch::Tensor& anchor, const torch::Tens
 
 namespace {
 
-// Embeds the distinct frames of `windows` [K, L] of traversal descriptors [N, D] once and
-// returns the embedded windows [K, L, D'].
-torch::Tensor embed_windows(SeqMatchTransform model, const torch::Tensor& descriptors, const torch::Tensor& windows,
-                            const torch::Device& device) {
+// Embeds the distinct frames of `windows` [K, L] of `traversal` once (its descriptors or pixels,
+// as the model reads them) and returns the embedded windows [K, L, D'].
+torch::Tensor embed_windows(FrameEncoder model, const Traversal& traversal, AugmentTraversal which,
+                            const torch::Tensor& windows, const StepFrames& step, const torch::Device& device) {
   const auto [distinct, position] = at::_unique(windows.flatten(), /*sorted=*/true, /*return_inverse=*/true);
-  const torch::Tensor embedded = model->forward(descriptors.index_select(0, distinct).to(device));
+  const torch::Tensor embedded = embed_step_frames(model, frames_of(traversal, model), distinct, which, step, device);
   return embedded.index_select(0, position.to(device)).view({windows.size(0), windows.size(1), -1});
 }
 
@@ -34,9 +34,9 @@ namespace {
 
 // Anchor-to-reference distances [R] of `references` (positives then negatives) along every slope
 // of `slopes`, the minimum over the slopes; anchors: [R, L, D'] the anchor of each reference.
-torch::Tensor slope_distances(SeqMatchTransform model, const TrainingSet& set, const std::vector<int64_t>& references,
+torch::Tensor slope_distances(FrameEncoder model, const TrainingSet& set, const std::vector<int64_t>& references,
                               const torch::Tensor& anchors, const std::vector<SlopeWindow>& slopes,
-                              const torch::Device& device) {
+                              const StepFrames& step, const torch::Device& device) {
   const torch::Tensor index = torch::tensor(references);
   const int64_t r = index.size(0), last = set.reference->size() - 1;
   std::vector<torch::Tensor> windows, fits;
@@ -47,8 +47,9 @@ torch::Tensor slope_distances(SeqMatchTransform model, const TrainingSet& set, c
   }
   const auto count = static_cast<int64_t>(slopes.size());
   // One embedding of every frame any slope touches.
-  const torch::Tensor refs = embed_windows(model, set.reference->descriptors, torch::cat(windows), device)
-                                 .view({count, r, set.seq_len, -1});
+  const torch::Tensor refs =
+      embed_windows(model, *set.reference, AugmentTraversal::kReference, torch::cat(windows), step, device)
+          .view({count, r, set.seq_len, -1});
   const torch::Tensor no_fit = ~torch::stack(fits).to(device);                    // [S, R]
   const torch::Tensor d = sequence_distance(anchors.unsqueeze(0).expand_as(refs), refs);  // [S, R]
   return d.masked_fill(no_fit, std::numeric_limits<float>::infinity()).amin(0);
@@ -56,9 +57,9 @@ torch::Tensor slope_distances(SeqMatchTransform model, const TrainingSet& set, c
 
 }  // namespace
 
-torch::Tensor batch_loss(SeqMatchTransform model, const TrainingSet& set, const std::vector<Triplet>& batch,
+torch::Tensor batch_loss(FrameEncoder model, const TrainingSet& set, const std::vector<Triplet>& batch,
                          TripletMetric metric, double margin, const torch::Device& device,
-                         const std::vector<double>& velocities) {
+                         const std::vector<double>& velocities, const StepFrames& step) {
   std::vector<int64_t> queries, references, pair_anchor;
   for (size_t b = 0; b < batch.size(); ++b) {
     queries.push_back(batch[b].query);
@@ -74,15 +75,15 @@ torch::Tensor batch_loss(SeqMatchTransform model, const TrainingSet& set, const 
   const torch::Tensor q_windows = window_frames(set.query_starts.index_select(0, torch::tensor(queries)), set.seq_len);
   const torch::Tensor r_windows =
       window_frames(set.reference_starts.index_select(0, torch::tensor(references)), set.seq_len);
-  const torch::Tensor anchor = embed_windows(model, set.query->descriptors, q_windows, device);
+  const torch::Tensor anchor = embed_windows(model, *set.query, AugmentTraversal::kQuery, q_windows, step, device);
   const std::vector<SlopeWindow> slopes = slope_windows(velocities, set.seq_len);
   if (metric == TripletMetric::kSeqMatch && !(slopes.size() == 1 && slopes[0].identity())) {
     const torch::Tensor pairs = torch::tensor(pair_anchor).to(device);
     const torch::Tensor anchors = torch::cat({anchor, anchor.index_select(0, pairs)});
-    const torch::Tensor d = slope_distances(model, set, references, anchors, slopes, device);
+    const torch::Tensor d = slope_distances(model, set, references, anchors, slopes, step, device);
     return torch::relu(d.slice(0, 0, batch_size).index_select(0, pairs) - d.slice(0, batch_size) + margin).mean();
   }
-  const torch::Tensor refs = embed_windows(model, set.reference->descriptors, r_windows, device);
+  const torch::Tensor refs = embed_windows(model, *set.reference, AugmentTraversal::kReference, r_windows, step, device);
   return triplet_margin_loss(anchor, refs.slice(0, 0, batch_size), refs.slice(0, batch_size),
                              torch::tensor(pair_anchor).to(device), metric, margin);
 }

@@ -8,6 +8,7 @@
 
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/mining.h"
+#include "seqmatchnet/train/step_frames.h"
 #include "seqmatchnet/train/training_set.h"
 
 namespace seqmatchnet {
@@ -25,8 +26,10 @@ torch::Tensor triplet_margin_loss(const torch::Tensor& anchor, const torch::Tens
 // `velocities` other than [1.0] (train.velocities) and the seqmatch metric, each reference
 // window is taken along every slope (match/velocity.h) and its distance to the anchor is the
 // minimum over the slopes (differentiable: the gradient flows through the nearest slope).
-torch::Tensor batch_loss(SeqMatchTransform model, const TrainingSet& set, const std::vector<Triplet>& batch,
+// Image models read the windows' pixels, augmented and in micro-batches as `step` says
+// (train/step_frames.h).
+torch::Tensor batch_loss(FrameEncoder model, const TrainingSet& set, const std::vector<Triplet>& batch,
                          TripletMetric metric, double margin, const torch::Device& device,
-                         const std::vector<double>& velocities = {1.0});
+                         const std::vector<double>& velocities = {1.0}, const StepFrames& step = {});
 
 }  // namespace seqmatchnet

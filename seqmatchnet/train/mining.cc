@@ -31,22 +31,22 @@ torch::Tensor NegativeMiner::mining_distances(const std::vector<int64_t>& chunk,
   return d.masked_fill_(~(set_.reference_starts >= 0).to(d.device()).unsqueeze(1), std::numeric_limits<float>::infinity());
 }
 
-torch::Tensor embed_query_windows(SeqMatchTransform model, const TrainingSet& set, const std::vector<int64_t>& entries,
+torch::Tensor embed_query_windows(FrameEncoder model, const TrainingSet& set, const std::vector<int64_t>& entries,
                                   const torch::Device& device) {
   std::vector<int64_t> centres;
   centres.reserve(entries.size());
   for (int64_t k : entries) centres.push_back(set.queries[static_cast<size_t>(k)]);
   const torch::Tensor starts = set.query_starts.index_select(0, torch::tensor(centres, torch::kInt64));
   const torch::Tensor used = std::get<0>(at::_unique(window_frames(starts, set.seq_len).flatten(), /*sorted=*/true));
-  const torch::Tensor embedded = embed_frames(model, set.query->descriptors.index_select(0, used), device);
+  const torch::Tensor embedded = embed_frames(model, frames_of(*set.query, model).index_select(0, used), device);
   torch::Tensor query = torch::zeros({set.query->size(), embedded.size(1)}, embedded.options());
   query.index_copy_(0, used.to(device), embedded);
   return query;
 }
 
-torch::Tensor NegativeMiner::refresh(SeqMatchTransform model, const std::vector<int64_t>& chunk,
+torch::Tensor NegativeMiner::refresh(FrameEncoder model, const std::vector<int64_t>& chunk,
                                      const torch::Device& device) const {
-  const torch::Tensor reference = embed_frames(model, set_.reference->descriptors, device);
+  const torch::Tensor reference = embed_traversal_frames(model, *set_.reference, device);
   return mining_distances(chunk, reference, embed_query_windows(model, set_, chunk, device));
 }
 

@@ -38,7 +38,7 @@ struct MiningStats {
 
 // The query traversal as mining reads it: only the frames the windows of `entries` (indices
 // into set.queries) use are transformed by `model`, the rest stay zero ([M, D']).
-torch::Tensor embed_query_windows(SeqMatchTransform model, const TrainingSet& set, const std::vector<int64_t>& entries,
+torch::Tensor embed_query_windows(FrameEncoder model, const TrainingSet& set, const std::vector<int64_t>& entries,
                                   const torch::Device& device);
 
 class NegativeMiner {
@@ -63,7 +63,7 @@ class NegativeMiner {
   // empty), and of the query traversal only the frames the chunk's windows use, since mining
   // reads no other (the release transforms every query frame at every refresh); then
   // mining_distances. Same numbers as embedding everything.
-  torch::Tensor refresh(SeqMatchTransform model, const std::vector<int64_t>& chunk, const torch::Device& device) const;
+  torch::Tensor refresh(FrameEncoder model, const std::vector<int64_t>& chunk, const torch::Device& device) const;
 
   // Per query frame: its negatives of the previous round (for checkpoints and tests).
   const std::unordered_map<int64_t, std::vector<int64_t>>& negative_cache() const { return cache_; }

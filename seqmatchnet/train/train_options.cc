@@ -27,6 +27,14 @@ void TrainOptions::check(const std::string& p) const {
   require(lr_step >= 1, p, "lr_step", "an integer >= 1, got " + str(lr_step));
   require(lr_gamma > 0 && lr_gamma <= 1, p, "lr_gamma", "a number in (0, 1], got " + str(lr_gamma));
   require(patience >= 0, p, "patience", "an integer >= 0 (0 = no early stopping), got " + str(patience));
+  require(frames_per_pass >= 1, p, "frames_per_pass", "an integer >= 1, got " + str(frames_per_pass));
+  augment.check(config_key(p, "augment"));
+}
+
+void AugmentOptions::check(const std::string& p) const {
+  require(brightness >= 0 && brightness <= 1, p, "brightness", "a share of the 0..255 range in [0, 1], got " + str(brightness));
+  require(contrast >= 0 && contrast < 1, p, "contrast", "a number in [0, 1), got " + str(contrast));
+  require(shift >= 0, p, "shift", "a number of pixels >= 0, got " + str(shift));
 }
 
 double TrainOptions::hinge_margin() const { return std::sqrt(margin); }

@@ -26,6 +26,24 @@ constexpr std::array<Choice<OptimizerKind>, 2> choices(OptimizerKind) {
   return {{{OptimizerKind::kSgd, "sgd"}, {OptimizerKind::kAdam, "adam"}}};
 }
 
+// Random changes to training frames (image models only; train.augment). Each frame's draw is a
+// fixed function of (seed, epoch, traversal, frame), so a resumed run augments exactly as an
+// uninterrupted one. All zero (the default): no augmentation.
+struct AugmentOptions {
+  double brightness = 0;  // add U(-b, b) * 255 to every pixel of the frame
+  double contrast = 0;    // scale the frame around its mean by U(1 - c, 1 + c)
+  int64_t shift = 0;      // translate by up to this many pixels in x and in y (edges repeated)
+
+  template <class Visitor>
+  void visit_fields(Visitor& v) {
+    v("brightness", brightness);
+    v("contrast", contrast);
+    v("shift", shift);
+  }
+  void check(const std::string& prefix) const;
+  bool enabled() const { return brightness > 0 || contrast > 0 || shift > 0; }
+};
+
 struct TrainOptions {
   int64_t seq_len = 5;               // L of the training sequences
   TripletMetric loss = TripletMetric::kSeqMatch;    // single | seqmatch: the loss's distance
@@ -55,6 +73,12 @@ struct TrainOptions {
   // duplicate are ~0.06 apart instead of 0, and train, eval, match and the export would no longer
   // agree to 1e-5.
   Precision precision = Precision::kFp32;
+  // Image models: at most this many frames through the model in one pass. A step's distinct
+  // frames beyond it are embedded in micro-batches and their gradients accumulated (exactly the
+  // one-pass gradient, at the cost of a second forward pass), so a large backbone's activations
+  // stay bounded; mining and validation embed in chunks of this size too.
+  int64_t frames_per_pass = 1024;
+  AugmentOptions augment;  // image models: brightness/contrast jitter and shifts; off by default
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
@@ -77,6 +101,8 @@ struct TrainOptions {
     v("patience", patience);
     v("velocities", velocities);
     v("precision", precision);
+    v("frames_per_pass", frames_per_pass);
+    v.section("augment", augment);
   }
   void check(const std::string& prefix) const;
 

@@ -14,6 +14,7 @@
 #include "seqmatchnet/common/progress.h"
 #include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/common/stop_request.h"
+#include "seqmatchnet/model/image_encoders.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "seqmatchnet/train/data_parallel.h"
 #include "seqmatchnet/train/loss.h"
@@ -55,7 +56,7 @@ std::unique_ptr<torch::optim::Optimizer> make_optimizer(const TrainOptions& o, c
 // its descriptors (S1 by sequence matching of its frame outputs). In a data-parallel job every
 // rank calls it with the same model and retrieves its share of the queries
 // (eval/shared_retrieval.h); all get the whole report.
-RecallReport evaluate_trained(SeqMatchTransform transform, SequenceDescriptor sequence, const SplitData& split,
+RecallReport evaluate_trained(FrameEncoder transform, SequenceDescriptor sequence, const SplitData& split,
                               const TrainerInputs& in) {
   const double radius = in.data->options.radius.eval;
   if (sequence) return evaluate_sequence_model(sequence, split, in.eval, radius, in.device, in.match, in.comm);
@@ -162,11 +163,18 @@ class TrainingRun {
       state_.out_dim = sequence_model_->out_dim();
       state_.model_kind = "seqnet";
       state_.kernel_size = sequence_model_->kernel_size();
-    } else {
-      model_ = make_transform(in.model, splits.train.reference.dim());
-      state_.in_dim = model_->in_dim();
+    } else if (is_image_kind(in.model.kind)) {
+      const torch::Tensor& pixels = pixels_of(splits.train.reference, choice_name(in.model.kind));
+      model_ = make_image_encoder(in.model, pixels);
+      state_.in_dim = pixels[0].numel();  // values per frame
       state_.out_dim = model_->out_dim();
+    } else {
+      SeqMatchTransform transform = make_transform(in.model, splits.train.reference.dim());
+      state_.in_dim = transform->in_dim();
+      state_.out_dim = transform->out_dim();
+      model_ = transform;
     }
+    if (model_) model_->set_inference_chunk(o_.frames_per_pass);
     if (!in.resume) {
       state_.seq_len = o_.seq_len;
       state_.optimizer = choice_name(o_.optimizer);
@@ -174,7 +182,7 @@ class TrainingRun {
     if (!in.provenance_json.empty()) state_.provenance_json = in.provenance_json;  // a resumed run records its resumption
     module().to(in.device);
     parallel_.synchronise(module().parameters());
-    optimizer_ = make_optimizer(o_, module().parameters());
+    optimizer_ = make_optimizer(o_, trainable_parameters(module()));
     if (in.resume) load_optimizer_state(last_path_, *optimizer_);
   }
 
@@ -189,6 +197,7 @@ class TrainingRun {
     EpochPosition& p = *position;
     if (p.order.empty()) p.order = epoch_order(set_.queries.size(), in_.seed, epoch);
     set_learning_rate(*optimizer_, learning_rate(epoch));
+    epoch_ = epoch;
     const auto start = std::chrono::steady_clock::now();
     Progress progress(fmt::format("epoch {}/{}", epoch, o_.epochs), static_cast<int64_t>(p.order.size()), "queries");
     progress.advance(static_cast<int64_t>(p.chunk_start));
@@ -207,7 +216,7 @@ class TrainingRun {
       while (p.next_batch < p.triplets.size()) {
         const size_t end = std::min(p.triplets.size(), p.next_batch + batch);
         const StepResult result =
-            parallel_.step(module().parameters(), *optimizer_,
+            parallel_.step(trainable_parameters(module()), *optimizer_,
                            std::vector<Triplet>(p.triplets.begin() + static_cast<std::ptrdiff_t>(p.next_batch),
                                                 p.triplets.begin() + static_cast<std::ptrdiff_t>(end)),
                            [this](const std::vector<Triplet>& t) { return batch_loss_of(t); }, stop_requested());
@@ -325,7 +334,7 @@ class TrainingRun {
     model_ = loaded.model;
     sequence_model_ = loaded.sequence_model;
     state_ = loaded.state;
-    require_input_dim(last_path_, state_.in_dim, "the data", data_dim);
+    if (!is_image_encoder(model_)) require_input_dim(last_path_, state_.in_dim, "the data", data_dim);
     history_ = nlohmann::json::parse(state_.history_json);
     if (state_.negative_cache.defined()) miner_.import_cache(state_.negative_cache);
     if (state_.mid_epoch()) {
@@ -366,7 +375,8 @@ class TrainingRun {
   // The loss of some triplets under the model being trained, for DataParallel::step.
   torch::Tensor batch_loss_of(const std::vector<Triplet>& triplets) {
     return sequence_model_ ? sequence_batch_loss(sequence_model_, set_, triplets, o_.hinge_margin(), in_.device)
-                           : batch_loss(model_, set_, triplets, o_.loss, o_.hinge_margin(), in_.device, o_.velocities);
+                           : batch_loss(model_, set_, triplets, o_.loss, o_.hinge_margin(), in_.device, o_.velocities,
+                                        StepFrames{o_.frames_per_pass, &o_.augment, in_.seed, epoch_});
   }
 
   void fill_state(const EpochPosition& p) {
@@ -410,8 +420,9 @@ class TrainingRun {
   TrainingSet set_;
   NegativeMiner miner_;
   DataParallel parallel_;
-  SeqMatchTransform model_{nullptr};
+  FrameEncoder model_{nullptr};                 // transform, cnn or image_model
   SequenceDescriptor sequence_model_{nullptr};  // model.kind seqnet instead of model_
+  int64_t epoch_ = 0;                           // the epoch being trained (augmentation's key)
   std::unique_ptr<torch::optim::Optimizer> optimizer_;
   CheckpointState state_;
   nlohmann::json history_ = nlohmann::json::array();
@@ -445,6 +456,13 @@ void require_trainable(const TransformOptions& model) {
     throw UserError("model.kind: " + choice_name(model.kind) + " has no parameters to train (evaluate it with "
                     "`seqmatchnet eval CONFIG --set model.kind=" + choice_name(model.kind) + "`)");
   }
+}
+
+void require_image_model_fits(const TransformOptions& model, const Dataset& data, int64_t seq_len) {
+  if (!is_image_kind(model.kind)) return;
+  const SplitData train = *select_split(data, SplitName::kTrain, /*whole_if_unset=*/true, seq_len);
+  make_image_encoder(model, pixels_of(train.reference, choice_name(model.kind)));
+  pixels_of(train.query, choice_name(model.kind));
 }
 
 TrainReport train_model(const TrainerInputs& in) {

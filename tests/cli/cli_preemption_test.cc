@@ -99,8 +99,8 @@ TEST_F(CliPreemption, SigtermSavesThePositionAndResumeEqualsAnUninterruptedRun) 
   LoadedCheckpoint a = load_checkpoint((dir() / "full/checkpoints/last.pt").string());
   LoadedCheckpoint b = load_checkpoint((dir() / "stopped/checkpoints/last.pt").string());
   EXPECT_EQ(b.state.epoch, 6);
-  EXPECT_TRUE(torch::allclose(a.model->linear()->weight, b.model->linear()->weight, 1e-6, 1e-7));
-  EXPECT_TRUE(torch::allclose(a.model->linear()->bias, b.model->linear()->bias, 1e-6, 1e-7));
+  EXPECT_TRUE(torch::allclose(a.transform()->linear()->weight, b.transform()->linear()->weight, 1e-6, 1e-7));
+  EXPECT_TRUE(torch::allclose(a.transform()->linear()->bias, b.transform()->linear()->bias, 1e-6, 1e-7));
 }
 
 }  // namespace cli_preemption_test

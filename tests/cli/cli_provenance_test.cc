@@ -94,7 +94,7 @@ class CliProvenance : public ::testing::Test {
   // A copy of `from` with the bytes of the stored model weight flipped in the middle.
   static fs::path damaged_copy(const fs::path& from, const fs::path& to) {
     std::string bytes = test::read_file(from.string());
-    const std::string needle = raw_bytes(load_checkpoint(from.string()).model->linear()->weight);
+    const std::string needle = raw_bytes(load_checkpoint(from.string()).transform()->linear()->weight);
     const size_t at = bytes.find(needle);
     EXPECT_NE(at, std::string::npos);
     bytes[at + needle.size() / 2] ^= 0x5a;
@@ -285,7 +285,7 @@ TEST_F(CliProvenance, ExportCarriesProvenanceAndInfoDescribesEachKind) {
 
   // A damaged export: refused by match --model and by info, one line naming the tensor.
   std::string bytes = test::read_file((root / "model.pt").string());
-  const std::string needle = raw_bytes(load_checkpoint((root / "run/checkpoints/best.pt").string()).model->linear()->weight);
+  const std::string needle = raw_bytes(load_checkpoint((root / "run/checkpoints/best.pt").string()).transform()->linear()->weight);
   const size_t at = bytes.find(needle);
   ASSERT_NE(at, std::string::npos);
   bytes[at + needle.size() / 2] ^= 0x5a;

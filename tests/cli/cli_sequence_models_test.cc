@@ -96,7 +96,7 @@ TEST_F(CliSequenceModels, BadModelKeysAreOneLineErrorsNamingTheKey) {
                              "(the raw descriptors are model.kind transform without one)")
       << log;
   EXPECT_EQ(run("eval route.yaml --set model.kind=smooth --out ev", &log), 2);
-  EXPECT_TRUE(test::contains(error_line(log), "model.kind: expected transform, smoothing, delta or seqnet, got 'smooth'"))
+  EXPECT_TRUE(test::contains(error_line(log), "model.kind: expected transform, smoothing, delta, seqnet, cnn or image_model, got 'smooth'"))
       << log;
   EXPECT_EQ(run("train route.yaml --set model.kind=smoothing --out tr", &log), 2);
   EXPECT_TRUE(test::contains(error_line(log), "model.kind: smoothing has no parameters to train")) << log;

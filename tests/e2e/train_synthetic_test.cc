@@ -102,10 +102,10 @@ TEST_F(TrainSynthetic, ResumeEqualsUninterruptedRun) {
   LoadedCheckpoint b = load_checkpoint((root / "resumed/checkpoints/last.pt").string());
   EXPECT_EQ(a.state.epoch, 3);
   EXPECT_EQ(b.state.epoch, 3);
-  EXPECT_TRUE(torch::allclose(a.model->linear()->weight, b.model->linear()->weight, 1e-5, 1e-6));
-  EXPECT_TRUE(torch::allclose(a.model->linear()->bias, b.model->linear()->bias, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(a.transform()->linear()->weight, b.transform()->linear()->weight, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(a.transform()->linear()->bias, b.transform()->linear()->bias, 1e-5, 1e-6));
   // And training moved the weights away from the identity start.
-  EXPECT_GT((a.model->linear()->weight - torch::eye(16)).abs().max().item<double>(), 1e-3);
+  EXPECT_GT((a.transform()->linear()->weight - torch::eye(16)).abs().max().item<double>(), 1e-3);
 }
 
 // A stop request (what SIGTERM sets) before every run: each run trains one step, saves its
@@ -148,8 +148,8 @@ TEST_F(TrainSynthetic, InterruptedAfterEveryStepAndResumedEqualsUninterruptedRun
   }
   LoadedCheckpoint a = load_checkpoint((root / "full/checkpoints/last.pt").string());
   LoadedCheckpoint b = load_checkpoint((root / "piecewise/checkpoints/last.pt").string());
-  EXPECT_TRUE(torch::allclose(a.model->linear()->weight, b.model->linear()->weight, 1e-6, 1e-7));
-  EXPECT_TRUE(torch::allclose(a.model->linear()->bias, b.model->linear()->bias, 1e-6, 1e-7));
+  EXPECT_TRUE(torch::allclose(a.transform()->linear()->weight, b.transform()->linear()->weight, 1e-6, 1e-7));
+  EXPECT_TRUE(torch::allclose(a.transform()->linear()->bias, b.transform()->linear()->bias, 1e-6, 1e-7));
   EXPECT_FALSE(b.state.mid_epoch());
   EXPECT_DOUBLE_EQ(last.val->at(1), uninterrupted.val->at(1));
 }

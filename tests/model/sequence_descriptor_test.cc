@@ -110,7 +110,7 @@ std::string experiment_error(const std::vector<std::string>& assignments) {
 TEST(SequenceDescriptor, ModelKeysAreValidatedWithOneLineNamingTheKey) {
   EXPECT_EQ(experiment_error({"model.kind=smoothing"}), "");
   EXPECT_EQ(experiment_error({"model.kind=seqnet", "model.kernel_size=3"}), "");
-  EXPECT_EQ(experiment_error({"model.kind=foo"}), "model.kind: expected transform, smoothing, delta or seqnet, got 'foo'");
+  EXPECT_EQ(experiment_error({"model.kind=foo"}), "model.kind: expected transform, smoothing, delta, seqnet, cnn or image_model, got 'foo'");
   EXPECT_EQ(experiment_error({"model.kind=delta", "model.out_dim=8"}),
             "model.out_dim: expected 0 for model.kind delta (no parameters: its output has the input's dimension), "
             "got 8");

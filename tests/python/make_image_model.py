@@ -6,6 +6,8 @@ Usage: make_image_model.py OUT_DIR
   OUT_DIR/bad.pt      [B, 16, 2]: not a descriptor shape
   OUT_DIR/cnn4.pt     a four-layer CNN (3x3 convolutions of 32, 64, 128, 128 channels, max-pool after
                       the first three, flattened): the small image model of docs/images.md's timings
+  OUT_DIR/bn.pt       a backbone to fine-tune (model.kind image_model): conv 3x3 (conv1), batch norm
+                      (bn1), ReLU, conv 3x3 stride 2 (layer2.0), ReLU, global average pool -> [B, 16]
 """
 import sys
 
@@ -48,6 +50,18 @@ class FourLayerCnn(torch.nn.Module):
         return torch.nn.functional.normalize(self.features(x).flatten(1), dim=1)
 
 
+class BatchNormBackbone(torch.nn.Module):
+    def __init__(self):
+        super().__init__()
+        self.conv1 = torch.nn.Conv2d(3, 8, 3, padding=1)
+        self.bn1 = torch.nn.BatchNorm2d(8)
+        self.layer2 = torch.nn.Sequential(torch.nn.Conv2d(8, 16, 3, padding=1, stride=2))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        y = torch.relu(self.layer2(torch.relu(self.bn1(self.conv1(x)))))
+        return y.mean(dim=(2, 3))
+
+
 def main() -> None:
     out = sys.argv[1]
     torch.manual_seed(7)
@@ -58,6 +72,7 @@ def main() -> None:
     torch.jit.script(cnn4d).save(f"{out}/cnn4d.pt")
     torch.jit.script(Bad()).save(f"{out}/bad.pt")
     torch.jit.script(FourLayerCnn().eval()).save(f"{out}/cnn4.pt")
+    torch.jit.script(BatchNormBackbone().eval()).save(f"{out}/bn.pt")
 
 
 if __name__ == "__main__":

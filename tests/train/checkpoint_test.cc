@@ -84,8 +84,8 @@ TEST_F(CheckpointTest, IntactFileLoadsExactlyAndIsVerified) {
   EXPECT_EQ(c.integrity.format_version, 2);
   EXPECT_TRUE(c.integrity.verified);
   EXPECT_GT(c.integrity.entries, 10);
-  EXPECT_TRUE(torch::equal(c.model->linear()->weight, model->linear()->weight));
-  EXPECT_TRUE(torch::equal(c.model->linear()->bias, model->linear()->bias));
+  EXPECT_TRUE(torch::equal(c.transform()->linear()->weight, model->linear()->weight));
+  EXPECT_TRUE(torch::equal(c.transform()->linear()->bias, model->linear()->bias));
   EXPECT_EQ(c.state.epoch, 4);
   EXPECT_EQ(c.state.best_epoch, 3);
   EXPECT_EQ(c.state.history_json, state.history_json);
@@ -132,8 +132,8 @@ TEST_F(CheckpointTest, FlippingAnyByteGivesOneLineOrTheSameCheckpoint) {
     const std::string damaged = flipped(at);
     try {
       LoadedCheckpoint c = load_checkpoint(damaged);
-      ASSERT_TRUE(torch::equal(c.model->linear()->weight, model->linear()->weight)) << "byte " << at;
-      ASSERT_TRUE(torch::equal(c.model->linear()->bias, model->linear()->bias)) << "byte " << at;
+      ASSERT_TRUE(torch::equal(c.transform()->linear()->weight, model->linear()->weight)) << "byte " << at;
+      ASSERT_TRUE(torch::equal(c.transform()->linear()->bias, model->linear()->bias)) << "byte " << at;
       ASSERT_EQ(c.state.history_json, state.history_json) << "byte " << at;
       ASSERT_TRUE(torch::equal(c.state.negative_cache, state.negative_cache)) << "byte " << at;
       ++same;
@@ -186,7 +186,7 @@ TEST_F(CheckpointTest, FormatOneWithoutChecksumsStillLoads) {
   EXPECT_EQ(c.integrity.format_version, 1);
   EXPECT_FALSE(c.integrity.verified);
   EXPECT_TRUE(c.state.provenance_json.empty());
-  EXPECT_TRUE(torch::equal(c.model->linear()->weight, model->linear()->weight));
+  EXPECT_TRUE(torch::equal(c.transform()->linear()->weight, model->linear()->weight));
   // An inconsistent negative cache (count past the end) is damage, not a crash.
   archive.write("negative_cache", torch::tensor(std::vector<int64_t>{3, 1000, 1}));
   archive.save_to(old);
@@ -199,7 +199,7 @@ TEST_F(CheckpointTest, RecordedResultsKeepEverythingElse) {
   EXPECT_TRUE(c.integrity.verified);
   EXPECT_EQ(c.state.results_json, R"({"best_epoch": 3, "test": {"recall": {"1": 0.75}}})");
   EXPECT_EQ(c.state.provenance_json, state.provenance_json);
-  EXPECT_TRUE(torch::equal(c.model->linear()->weight, model->linear()->weight));
+  EXPECT_TRUE(torch::equal(c.transform()->linear()->weight, model->linear()->weight));
   torch::optim::SGD restored(c.model->parameters(), torch::optim::SGDOptions(0.5));
   load_optimizer_state(file, restored);
   // The optimiser state survived the copy byte for byte (weight and bias buffers differ in size).

@@ -73,4 +73,26 @@ std::vector<float> model_input(const cv::Mat& image, const ModelInputOptions& o)
   return out;
 }
 
+std::vector<float> thumbnail_pixels(const cv::Mat& image, int width, int height, int channels) {
+  cv::Mat converted;
+  if (channels == 1) {
+    converted = image;
+    if (image.channels() == 3) cv::cvtColor(image, converted, cv::COLOR_BGR2GRAY);
+  } else if (image.channels() == 1) {
+    cv::cvtColor(image, converted, cv::COLOR_GRAY2RGB);
+  } else {
+    cv::cvtColor(image, converted, cv::COLOR_BGR2RGB);
+  }
+  cv::Mat eight;
+  converted.convertTo(eight, CV_8U, image.depth() == CV_16U ? 1.0 / 257.0 : 1.0);
+  const cv::Mat sized = resized(eight, width, height);
+  std::vector<float> out;
+  out.reserve(sized.total() * static_cast<size_t>(sized.channels()));
+  for (int y = 0; y < sized.rows; ++y) {
+    const uint8_t* row = sized.ptr<uint8_t>(y);
+    for (int x = 0; x < sized.cols * sized.channels(); ++x) out.push_back(static_cast<float>(row[x]));
+  }
+  return out;
+}
+
 }  // namespace seqmatchnet

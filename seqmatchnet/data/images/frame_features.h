@@ -36,4 +36,11 @@ struct ModelInputOptions {
 };
 std::vector<float> model_input(const cv::Mat& image, const ModelInputOptions& options);
 
+// The image as 8-bit pixels, for image models trained from frames (Traversal::pixels): grey
+// (channels 1; OpenCV's BGR -> grey) or RGB (channels 3; grey repeated), resized to width x height
+// when both are > 0 (area interpolation when shrinking, bilinear when enlarging) after the
+// channel conversion, 16-bit images divided by 257, rounded to 0..255; laid out [H, W, C] as
+// floats (the frame pipeline's rows), each an integer.
+std::vector<float> thumbnail_pixels(const cv::Mat& image, int width, int height, int channels);
+
 }  // namespace seqmatchnet

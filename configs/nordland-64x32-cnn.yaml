@@ -1,0 +1,42 @@
+# The image model trained end to end on the shared Nordland thumbnails: the built-in CNN reads the
+# 64x32 grey pixels themselves (summer reference, winter query), with the splits, radii, L and
+# epochs of configs/nordland-64x32.yaml (the linear transform on patch-normalised descriptors),
+# so the two compare directly. The raw baselines are the pixels' patchnorm descriptors, which
+# equal the shared *_patchnorm.npy. Run from the repository root:
+#   ./build/apps/seqmatchnet train configs/nordland-64x32-cnn.yaml
+name: nordland-64x32-cnn
+seed: 123
+
+data:
+  source: files
+  reference:
+    pixels: ../shared/data/nordland-64x32/summer_pixels.npy
+    positions: ../shared/data/nordland-64x32/summer_positions.npy
+  query:
+    pixels: ../shared/data/nordland-64x32/winter_pixels.npy
+    positions: ../shared/data/nordland-64x32/winter_positions.npy
+  splits:
+    # Frames 0..16 are one frame repeated; training starts at 20.
+    train: {reference: [20, 1500], query: [20, 1500]}
+    test:  {reference: [1500, 1800], query: [1500, 1800]}
+  radius:
+    eval: 2              # frames
+    train_positive: 2
+    train_negative: 10
+
+model:
+  kind: cnn              # the defaults of model.cnn: 32-64-128-128 channels, 3x3, flatten
+
+train:
+  seq_len: 5
+  loss: seqmatch
+  mining: seqmatch
+  epochs: 5
+  optimizer: adam
+  lr: 0.0001
+  weight_decay: 0.0
+  lr_step: 3
+
+eval:
+  seq_len: 5
+  radii: [1, 2, 5, 10, 20]
