@@ -24,6 +24,11 @@ find_package(faiss REQUIRED)   # shortlist mode (libfaiss-dev)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)           # the authors' .db struct files
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++ plplot)  # figures (plsabort is C only)
+# Routes from a camera log (seqmatchnet/data/route/): latitude/longitude to UTM, GPX tracks, and
+# the GPS positions in images' EXIF.
+pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
+pkg_check_modules(PUGIXML REQUIRED IMPORTED_TARGET pugixml)
+pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
 # Images and videos in (describe): OpenCV's core, imgproc, imgcodecs and videoio modules alone.
 # Debian ships OpenCVConfig.cmake only in libopencv-dev, which pulls in every module (VTK and MPI
 # among their needs); the four modules' -dev packages have headers and libraries but no config.

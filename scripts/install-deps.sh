@@ -13,8 +13,10 @@ packages=(
   libfaiss-dev                       # shortlist mode: top-K candidates from single-frame descriptors
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev  # images and videos in
   libssl-dev                         # libcrypto's SHA-256: checkpoint checksums, input file hashes
+  libgeographiclib-dev libpugixml-dev libexiv2-dev  # routes from a camera log: lat/lon to UTM, GPX, EXIF GPS
   zlib1g-dev                         # CRC-32 of the zip entries of checkpoints and exports
   python3-torch python3-numpy        # only for the test that loads an export with torch.jit.load
+  python3-scipy                      # only for the test that reads a written .db file with scipy.io.loadmat
   chromium                           # only for the test that renders report.html in a real browser
 )
 

@@ -1,6 +1,6 @@
 # Two libraries, so that code without LibTorch compiles in seconds:
-#  - seqmatchnet_core: file formats, the route simulator, YAML reading, run folders, file hashes
-#                      and build/host provenance (no LibTorch);
+#  - seqmatchnet_core: file formats, the route simulator, routes from a camera log, YAML reading,
+#                      run folders, file hashes and build/host provenance (no LibTorch);
 #  - seqmatchnet_lib:  everything on tensors (windows, matching, model, training, evaluation).
 file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc
@@ -12,6 +12,7 @@ file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/release/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/images/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/route/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/provenance/build_info.cc
@@ -37,7 +38,8 @@ target_include_directories(seqmatchnet_core PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_
 target_include_directories(seqmatchnet_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(seqmatchnet_core
   PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads ${HDF5_C_LIBRARIES}
-         PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB seqmatchnet_opencv)
+         PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB seqmatchnet_opencv
+         PkgConfig::GEOGRAPHICLIB PkgConfig::PUGIXML PkgConfig::EXIV2)
 
 add_library(seqmatchnet_lib STATIC ${SEQMATCHNET_TORCH_SOURCES})
 target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss)
