@@ -19,6 +19,7 @@ void add_bench_command(CLI::App& root, Action* selected);
 void add_reproduce_command(CLI::App& root, Action* selected);
 void add_figures_command(CLI::App& root, Action* selected);
 void add_info_command(CLI::App& root, Action* selected);
+void add_dataset_command(CLI::App& root, Action* selected);
 void add_report_command(CLI::App& root, Action* selected);
 void add_describe_command(CLI::App& root, Action* selected);
 

@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   cli::add_info_command(app, &selected);
   cli::add_report_command(app, &selected);
   cli::add_describe_command(app, &selected);
+  cli::add_dataset_command(app, &selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -15,6 +15,8 @@
 // page faults to 11 000, and on this project's VMs each fault is expensive (common/allocator.h).
 // Where THP is off, or glibc is older, the tunable does nothing. A hugetlb setting the user has
 // made in GLIBC_TUNABLES is left as it is.
+//
+// And it bounds oneDNN's primitive cache, read once as well (main() says why).
 
 #include <unistd.h>
 
@@ -39,6 +41,13 @@ void enable_malloc_huge_pages() {
 
 int main(int /*argc*/, char** argv) {
   setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+  // oneDNN (inside LibTorch) caches one primitive per convolution shape, up to 1024, each with
+  // its scratch memory; an image model's steps see a new shape whenever their count of distinct
+  // frames changes, so the cache grew by ~0.4 GB an epoch (a 64x32 CNN peaked at 6.3 GB after 5
+  // Nordland epochs). A few entries keep the reuse that matters (mining and validation chunks of
+  // one size) at the same speed: 3 epochs on 200 frames took 1:32 either way, peaking at 0.79 GB
+  // instead of 1.80 GB. Read once, when oneDNN first creates a primitive; a user's value stays.
+  setenv("ONEDNN_PRIMITIVE_CACHE_CAPACITY", "8", /*overwrite=*/0);
   enable_malloc_huge_pages();
   char self[PATH_MAX];
   const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);

@@ -33,6 +33,14 @@ void check_range(const std::vector<int64_t>& range, const std::string& key) {
 }
 
 void check_files(const TraversalFilesOptions& files, const std::string& prefix) {
+  if (!files.traversal.empty()) {
+    for (const auto& [key, value] : {std::pair{"images", &files.images}, {"positions", &files.positions},
+                                     {"seq_bounds", &files.seq_bounds}, {"descriptors", &files.descriptors}}) {
+      require(value->empty(), prefix, key, "no file with traversal (the folder " + files.traversal + " holds them), got '" +
+                                               *value + "'");
+    }
+    return;
+  }
   require(!files.descriptors.empty() || !files.images.empty() || !files.pixels.empty(), prefix, "descriptors",
           "a descriptor file (.npy or file.h5:/dataset), images (a folder, a .txt list or a video), or pixels (a uint8 "
           ".npy), for data.source: files");
@@ -54,7 +62,9 @@ void DataOptions::check(const std::string& prefix) const {
   if (source == DataSource::kFiles) {
     check_files(reference, config_key(prefix, "reference"));
     check_files(query, config_key(prefix, "query"));
-    if (!reference.images.empty() || !query.images.empty()) describe.check(config_key(prefix, "describe"));
+    if (!reference.images.empty() || !query.images.empty() || !reference.traversal.empty() || !query.traversal.empty()) {
+      describe.check(config_key(prefix, "describe"));
+    }
   }
   if (source == DataSource::kSeqnetRelease) seqnet_release.check(config_key(prefix, "seqnet_release"));
   for (const auto& [name, split] : {std::pair{"train", &splits.train}, {"val", &splits.val}, {"test", &splits.test}}) {

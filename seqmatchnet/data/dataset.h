@@ -46,9 +46,15 @@ struct TraversalFilesOptions {
   // baselines, mining's start) are the pixels' patch-normalised thumbnails (data.describe.patch).
   // With `images` and an image model, set when loading to the decoded frames' cache file.
   std::string pixels;
+  // (Last, so that the brace-initialised {descriptors, positions, ...} of callers keep their
+  // meaning.) A traversal folder (`seqmatchnet dataset --out`): its images.txt, positions.npy and
+  // seq_bounds.npy stand for images, positions and seq_bounds (which are then not given), the
+  // images described by data.describe (experiment/image_sources.h).
+  std::string traversal;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
+    v("traversal", traversal);
     v("descriptors", descriptors);
     v("positions", positions);
     v("seq_bounds", seq_bounds);

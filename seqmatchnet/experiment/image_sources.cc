@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "seqmatchnet/common/sha256.h"
+#include "seqmatchnet/data/route/traversal_folder.h"
 #include "seqmatchnet/model/image_descriptors.h"
 #include "seqmatchnet/provenance/file_hasher.h"
 
@@ -34,6 +35,10 @@ std::string cache_file_for(const std::string& images, const DescribeOptions& o, 
   std::string stem = fs::path(images).lexically_normal().filename().string();
   if (stem.empty() || stem == ".") stem = fs::path(images).lexically_normal().parent_path().filename().string();
   stem = fs::path(stem).stem().string();
+  // A traversal folder's list (DIR/images.txt) is named by its folder.
+  if (stem == "images" && fs::path(images).extension() == ".txt") {
+    stem = fs::path(images).lexically_normal().parent_path().filename().string();
+  }
   return (fs::path(o.cache) / (stem + "-" + key.substr(0, 16) + ".npy")).string();
 }
 
@@ -100,6 +105,13 @@ DataOptions resolve_image_sources(const DataOptions& data, const torch::Device& 
   DataOptions out = data;
   if (data.source != DataSource::kFiles) return out;
   for (TraversalFilesOptions* t : {&out.reference, &out.query}) {
+    if (!t->traversal.empty()) {
+      const TraversalFolder folder = read_traversal_folder(t->traversal);
+      t->images = folder.images;
+      t->positions = folder.positions;
+      t->seq_bounds = folder.seq_bounds;
+      t->traversal.clear();  // resolved: the run's config.yaml names the folder's files
+    }
     if (t->images.empty()) continue;
     t->descriptors = cached_image_descriptors(t->images, data.describe, device);
     if (pixel_channels > 0) t->pixels = cached_image_pixels(t->images, data.describe, pixel_channels);

@@ -26,7 +26,8 @@ std::string cached_image_descriptors(const std::string& images, const DescribeOp
 // data.describe.size or the images' own), decoded now when absent: <cache>/<name>-<key>-pixels.npy.
 std::string cached_image_pixels(const std::string& images, const DescribeOptions& options, int64_t channels);
 
-// `data` with the descriptors of every traversal given as images set to its cached file, and
+// `data` with every traversal folder (data.*.traversal) resolved to its images, positions and
+// sequence bounds, the descriptors of every traversal given as images set to its cached file, and
 // with pixel_channels > 0 (an image model reads them) its pixels too.
 DataOptions resolve_image_sources(const DataOptions& data, const torch::Device& device, int64_t pixel_channels = 0);
 

@@ -27,23 +27,9 @@ def forward(self, x: Tensor) -> Tensor:
     norm = torch.linalg_vector_norm(y, 2.0, [-1], True)
     return y / torch.clamp_min(norm, 1e-12)
 
-def window_starts(self, n: int) -> Tensor:
-    half = self.seq_len // 2
-    starts = torch.arange(n) - half
-    return torch.clamp(starts, 0, n - self.seq_len)
-
 def match(self, reference: Tensor, query: Tensor) -> Tensor:
-    n = reference.size(0)
-    m = query.size(0)
-    assert n >= self.seq_len and m >= self.seq_len, "match: reference and query need at least seq_len frames each"
-    r = self.forward(reference)
-    q = self.forward(query)
-    single = torch.sqrt(torch.clamp_min(2.0 - 2.0 * torch.matmul(r, q.t()), 0.0))
-    kernel = torch.eye(self.seq_len, dtype=single.dtype, device=single.device) / float(self.seq_len)
-    valid = torch.conv2d(single.unsqueeze(0).unsqueeze(0), kernel.unsqueeze(0).unsqueeze(0))[0, 0]
-    rows = self.window_starts(n).to(single.device)
-    cols = self.window_starts(m).to(single.device)
-    return valid.index_select(0, rows).index_select(1, cols)
+    assert reference.size(0) >= self.seq_len and query.size(0) >= self.seq_len, "match: reference and query need at least seq_len frames each"
+    return self.sequence_distances(self.forward(reference), self.forward(query))
 
 def compute_checksum(self) -> str:
     shape = "shape:" + str(self.in_dim) + ":" + str(self.out_dim) + ":" + str(self.seq_len) + ";"
@@ -51,6 +37,23 @@ def compute_checksum(self) -> str:
 )JIT";
 
 }  // namespace
+
+// Eq. 4 of two traversals' L2-normalised descriptors, with the release's borders: what match()
+// of every frame-model export returns.
+const char* const kSequenceDistanceSource = R"JIT(
+def window_starts(self, n: int) -> Tensor:
+    half = self.seq_len // 2
+    starts = torch.arange(n) - half
+    return torch.clamp(starts, 0, n - self.seq_len)
+
+def sequence_distances(self, r: Tensor, q: Tensor) -> Tensor:
+    single = torch.sqrt(torch.clamp_min(2.0 - 2.0 * torch.matmul(r, q.t()), 0.0))
+    kernel = torch.eye(self.seq_len, dtype=single.dtype, device=single.device) / float(self.seq_len)
+    valid = torch.conv2d(single.unsqueeze(0).unsqueeze(0), kernel.unsqueeze(0).unsqueeze(0))[0, 0]
+    rows = self.window_starts(r.size(0)).to(single.device)
+    cols = self.window_starts(q.size(0)).to(single.device)
+    return valid.index_select(0, rows).index_select(1, cols)
+)JIT";
 
 // The checksum methods every export has; compute_checksum() is the module's own.
 const char* const kChecksumSource = R"JIT(
@@ -177,7 +180,7 @@ void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::str
   module.register_parameter("bias", bias, /*is_buffer=*/false);
   register_export_metadata(module, "transform", seq_len, model->in_dim(), model->out_dim(),
                            {{"weight", weight}, {"bias", bias}}, provenance);
-  finish_export(module, kTransformSource, path);
+  finish_export(module, std::string(kTransformSource) + kSequenceDistanceSource, path);
 }
 
 }  // namespace seqmatchnet

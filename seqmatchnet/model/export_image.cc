@@ -31,21 +31,9 @@ def to_channels(self, x: Tensor, channels: int) -> Tensor:
         return (x * weights).sum(1, True)
     return x.expand([x.size(0), 3, x.size(2), x.size(3)])
 
-def window_starts(self, n: int) -> Tensor:
-    half = self.seq_len // 2
-    starts = torch.arange(n) - half
-    return torch.clamp(starts, 0, n - self.seq_len)
-
 def match(self, reference: Tensor, query: Tensor) -> Tensor:
-    n = reference.size(0)
-    m = query.size(0)
-    assert n >= self.seq_len and m >= self.seq_len, "match: reference and query need at least seq_len frames each"
-    single = torch.sqrt(torch.clamp_min(2.0 - 2.0 * torch.matmul(reference, query.t()), 0.0))
-    kernel = torch.eye(self.seq_len, dtype=single.dtype, device=single.device) / float(self.seq_len)
-    valid = torch.conv2d(single.unsqueeze(0).unsqueeze(0), kernel.unsqueeze(0).unsqueeze(0))[0, 0]
-    rows = self.window_starts(n).to(single.device)
-    cols = self.window_starts(m).to(single.device)
-    return valid.index_select(0, rows).index_select(1, cols)
+    assert reference.size(0) >= self.seq_len and query.size(0) >= self.seq_len, "match: reference and query need at least seq_len frames each"
+    return self.sequence_distances(reference, query)
 )JIT";
 
 // The cnn's layers, unrolled from its options. float32 is ScalarType 6.
@@ -143,7 +131,7 @@ void export_image_torchscript(FrameEncoder model, int64_t seq_len, const std::st
   model->eval();
   torch::jit::Module module("SeqMatchNetImageModel");
   std::map<std::string, torch::Tensor> parameters, covered;
-  std::string source = kImageCommonSource;
+  std::string source = std::string(kImageCommonSource) + kSequenceDistanceSource;
   int64_t height = 0, width = 0, channels = 3;
   std::vector<double> mean = {0.485, 0.456, 0.406}, std = {0.229, 0.224, 0.225};  // describe's defaults
   if (auto* cnn = dynamic_cast<CnnEncoderImpl*>(model.get())) {

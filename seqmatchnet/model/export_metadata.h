@@ -17,6 +17,10 @@ namespace seqmatchnet {
 // compute_checksum() -> str over its parameters and shape.
 extern const char* const kChecksumSource;
 
+// TorchScript source of window_starts(n) and sequence_distances(r, q): the Eq. 4 matrix of two
+// traversals' descriptors at L = self.seq_len, windows shifted inward at the ends.
+extern const char* const kSequenceDistanceSource;
+
 // Registers kind, seq_len, in_dim, out_dim, an empty checksum, parameter_sha256 of
 // `parameters` (name -> tensor, as the module's state_dict names them), the seqmatchnet
 // version and commit and the provenance attributes with their metadata_sha256.

@@ -104,6 +104,11 @@ TEST_F(CliImageModel, TrainEvalExportAndDescribeAgree) {
   ASSERT_EQ(evaluated.exit_code, 0) << evaluated.output;
   EXPECT_DOUBLE_EQ(metrics("ev")["recall"]["1"].get<double>(), r1);
 
+  // figures of the checkpoint: the trained curve beside the raw ones.
+  const test::RunResult figures = run("figures " + cfg + " --checkpoint run/checkpoints/best.pt --out fig");
+  ASSERT_EQ(figures.exit_code, 0) << figures.output;
+  EXPECT_TRUE(fs::exists(path("fig/recall_at_n.png")));
+
   // The export: loaded back in C++ it gives the checkpoint's descriptors.
   const test::RunResult exported = run("export --checkpoint run/checkpoints/best.pt --out model.pt");
   ASSERT_EQ(exported.exit_code, 0) << exported.output;
@@ -138,6 +143,44 @@ TEST_F(CliImageModel, TrainEvalExportAndDescribeAgree) {
   EXPECT_TRUE(torch::allclose(load("embed_pixels.npy", expected.size(1)), expected, 1e-5, 1e-6));
   EXPECT_TRUE(torch::allclose(load("forward.npy", expected.size(1)), expected, 1e-4, 1e-5));
   EXPECT_LT(load("match.npy", pixels.size(0)).diagonal().abs().max().item<double>(), 1e-3);
+}
+
+// data.*.images with an image model: the frames are decoded once into the cache as pixels
+// (beside the patchnorm descriptors of the raw baselines), and a second run reads them from it.
+TEST_F(CliImageModel, ImagesAreDecodedOnceIntoPixelsForACnn) {
+  write_route(60);
+  for (const std::string& which : {"ref", "qry"}) {
+    const torch::Tensor pixels = read_pixel_tensor(path(which + ".npy"));
+    fs::create_directories(path(which));
+    for (int64_t i = 0; i < pixels.size(0); ++i) {
+      const torch::Tensor frame = pixels[i].contiguous();
+      cv::imwrite(path(which + "/" + std::to_string(i) + ".png"), cv::Mat(16, 32, CV_8UC1, frame.data_ptr<uint8_t>()));
+    }
+  }
+  std::string text = test::read_file(config("{kind: cnn, cnn: {channels: [4, 8]}}"));
+  text.replace(text.find("pixels: ref.npy"), 15, "images: ref");
+  text.replace(text.find("pixels: qry.npy"), 15, "images: qry");
+  text.replace(text.find("[60, 90]"), 8, "[40, 60]");
+  text.replace(text.find("[60, 90]"), 8, "[40, 60]");
+  text.replace(text.find("[0, 60]"), 7, "[0, 40]");
+  text.replace(text.find("[0, 60]"), 7, "[0, 40]");
+  text.replace(text.find("  splits:"), 0, "  describe: {size: [32, 16], patch: 8, cache: cache}\n");
+  const std::string cfg = write_file("images.yaml", text);
+  const test::RunResult first = run("train " + cfg + " --out a");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("frames decoded (32x16, 1 channel)"), std::string::npos) << first.output;
+  const test::RunResult second = run("train " + cfg + " --out b");
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_NE(second.output.find("pixels from the cache"), std::string::npos) << second.output;
+  EXPECT_EQ(metrics("a")["test"]["recall"]["1"], metrics("b")["test"]["recall"]["1"]);
+  // The decoded frames are the PNGs' pixels.
+  std::string cached;
+  for (const auto& e : fs::directory_iterator(path("cache"))) {
+    if (e.path().string().find("qry-") != std::string::npos && e.path().string().find("-pixels.npy") != std::string::npos)
+      cached = e.path().string();
+  }
+  ASSERT_FALSE(cached.empty());
+  EXPECT_TRUE(torch::equal(read_pixel_tensor(cached), read_pixel_tensor(path("qry.npy"))));
 }
 
 TEST_F(CliImageModel, TwoWorkersTrainTheOneProcessCnn) {

@@ -1,0 +1,189 @@
+// seqmatchnet dataset --images DIR|LIST|VIDEO [--positions FILE.csv|FILE.gpx] --out DIR
+//                     [--every-metres M] [--gap-seconds S] [--jump-metres J] [--name NAME]
+//                     [--utm-zone Z] [--start-time T]
+// seqmatchnet dataset --config-stub FILE.yaml --reference DIR --query DIR
+// seqmatchnet dataset --release-db OUT.db --reference DIR --query DIR [--split train|val|test]
+//                     [--name DATASET] [--eval-radius 25] [--positive-radius 10]
+//
+// A camera log to a traversal folder (data/route/): the frames kept, their UTM positions and
+// sequence bounds; then, from two traversal folders of one route, an experiment file that
+// train and eval take as it is, or the authors' .db struct with its name and bound lists.
+
+#include <filesystem>
+#include <iostream>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "apps/commands.h"
+#include "seqmatchnet/common/atomic_file.h"
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/images/image_source.h"
+#include "seqmatchnet/data/route/gps_track.h"
+#include "seqmatchnet/data/route/release_db_writer.h"
+#include "seqmatchnet/data/route/route_builder.h"
+#include "seqmatchnet/data/route/route_text.h"
+#include "seqmatchnet/data/route/traversal_folder.h"
+
+namespace seqmatchnet::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct DatasetArgs {
+  std::string images, positions, out, name, start_time;
+  RouteOptions route;
+  int utm_zone = 0;
+  std::string config_stub, release_db, reference, query, split = "test";
+  double eval_radius = 25, positive_radius = 10;
+};
+
+// The frames of the source as route candidates: images by their listed name (the CSV's image
+// column matches the file name), video frames with their time on the track's clock.
+std::vector<RouteFrame> candidate_frames(const DatasetArgs& a) {
+  const ImageSource source = open_image_source(a.images);
+  std::vector<RouteFrame> out;
+  if (source.kind != ImageSourceKind::kVideo) {
+    for (const FrameRef& f : source.frames) out.push_back({f.file, fs::path(f.file).filename().string()});
+    return out;
+  }
+  double start = 0;
+  if (!a.start_time.empty() && !parse_number(a.start_time, &start)) start = parse_iso8601(a.start_time, "--start-time");
+  VideoFrames video(a.images);
+  DecodedFrame frame;
+  while (video.next(frame)) {
+    RouteFrame r;
+    r.name = frame.ref.name;
+    r.t = start + frame.ref.seconds;
+    out.push_back(r);
+  }
+  return out;
+}
+
+GpsTrack read_track(const DatasetArgs& a, const std::vector<RouteFrame>& frames) {
+  if (a.positions.empty()) {
+    std::vector<std::string> files;
+    for (const RouteFrame& f : frames) {
+      if (f.file.empty()) throw UserError(a.images + ": a video's frames carry no EXIF: give --positions (a CSV or GPX track)");
+      files.push_back(f.file);
+    }
+    return read_exif_track(files, a.utm_zone);
+  }
+  const std::string ext = fs::path(a.positions).extension().string();
+  if (ext == ".gpx") return read_gpx_track(a.positions, a.utm_zone);
+  if (ext == ".csv" || ext == ".txt") return read_csv_track(a.positions, a.utm_zone);
+  throw UserError("--positions: " + a.positions + ": expected a .csv or .gpx track");
+}
+
+int run_build(const DatasetArgs& a) {
+  if (a.out.empty()) throw UserError("--out: expected the traversal folder to write");
+  a.route.check("--route");
+  const std::vector<RouteFrame> frames = candidate_frames(a);
+  const GpsTrack track = read_track(a, frames);
+  const BuiltRoute route = build_route(frames, track, a.route);
+  std::vector<std::string> sources;
+  if (!a.positions.empty()) sources.push_back(a.positions);
+  if (fs::is_regular_file(a.images)) sources.push_back(a.images);  // a list or a video
+  const std::string name = a.name.empty() ? fs::path(a.out).lexically_normal().filename().string() : a.name;
+  write_traversal_folder(a.out, name, route, track, sources, a.route);
+  std::cout << fmt::format("{}: {} frames in {} sequences ({} of {} dropped), {}\n", a.out, route.frames.size(),
+                           sequence_count(route.seq_bounds),
+                           route.dropped_unmatched + route.dropped_outside_track + route.dropped_spacing, frames.size(),
+                           track.projected ? fmt::format("UTM zone {}{}", track.zone, track.north ? "N" : "S")
+                                           : std::string("x, y metres"));
+  return 0;
+}
+
+TraversalFolder folder_option(const std::string& dir, const char* option) {
+  if (dir.empty()) throw UserError(std::string(option) + ": expected a traversal folder (written by `seqmatchnet dataset --out`)");
+  return read_traversal_folder(dir);
+}
+
+// An experiment on the two folders that train and eval take as it is: images described by
+// patchnorm, every frame trained and tested (set data.splits to hold some out), the authors'
+// radii in metres.
+std::string config_stub_text(const DatasetArgs& a, const TraversalFolder& r, const TraversalFolder& q) {
+  make_db_struct(r, q, "train", "stub", a.eval_radius, a.positive_radius);  // the same checks: one zone
+  const auto rel = [&](const std::string& dir) {
+    return fs::path(dir).lexically_normal().string();
+  };
+  return fmt::format(
+      "# Written by `seqmatchnet dataset --config-stub`: {} (reference) against {} (query).\n"
+      "# Paths are as given to the command (relative to where it ran). Radii in metres, as the\n"
+      "# authors' (10 m training positives, 25 m localisation); splits: set data.splits to hold\n"
+      "# frames out for a test.\n"
+      "name: {}\n"
+      "data:\n"
+      "  source: files\n"
+      "  reference: {{traversal: {}}}\n"
+      "  query: {{traversal: {}}}\n"
+      "  describe: {{method: patchnorm, size: [64, 32]}}\n"
+      "  radius: {{eval: {}, train_positive: {}, train_negative: {}}}\n"
+      "train: {{seq_len: 5, epochs: 5, optimizer: adam, lr: 0.0001, weight_decay: 0}}\n"
+      "eval: {{seq_len: 5}}\n",
+      rel(r.dir), rel(q.dir), r.name + "-" + q.name, rel(r.dir), rel(q.dir), a.eval_radius, a.positive_radius,
+      a.eval_radius);
+}
+
+int run_config_stub(const DatasetArgs& a) {
+  const TraversalFolder r = folder_option(a.reference, "--reference"), q = folder_option(a.query, "--query");
+  write_text_file(a.config_stub, config_stub_text(a, r, q));
+  std::cout << fmt::format("wrote {}: `seqmatchnet train {}`\n", a.config_stub, a.config_stub);
+  return 0;
+}
+
+int run_release_db(const DatasetArgs& a) {
+  const TraversalFolder r = folder_option(a.reference, "--reference"), q = folder_option(a.query, "--query");
+  if (a.split != "train" && a.split != "val" && a.split != "test") {
+    throw UserError("--split: expected train, val or test, got '" + a.split + "'");
+  }
+  const std::string dataset = a.name.empty() ? q.name : a.name;
+  const DbStruct db = make_db_struct(r, q, a.split, dataset, a.eval_radius, a.positive_radius);  // checks first
+  if (!fs::path(a.release_db).parent_path().empty()) fs::create_directories(fs::path(a.release_db).parent_path());
+  write_db_struct(a.release_db, db);
+  const std::string side = fs::path(a.release_db).parent_path().string();
+  write_release_side_files(side.empty() ? "." : side, dataset, r, q);
+  std::cout << fmt::format("wrote {} ({} set: {} database and {} query images) and its imageNamesFiles/ and "
+                           "seqBoundsFiles/ beside it\n",
+                           a.release_db, a.split, r.frames, q.frames);
+  return 0;
+}
+
+int run_dataset(const DatasetArgs& a) {
+  if (!a.config_stub.empty() && !a.release_db.empty()) throw UserError("--config-stub and --release-db: give one of them");
+  if (!a.config_stub.empty()) return run_config_stub(a);
+  if (!a.release_db.empty()) return run_release_db(a);
+  if (a.images.empty()) throw UserError("--images: expected a folder, a .txt list or a video (or --config-stub / --release-db)");
+  return run_build(a);
+}
+
+}  // namespace
+
+void add_dataset_command(CLI::App& root, Action* selected) {
+  auto a = std::make_shared<DatasetArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "dataset", "A camera log (images or a video, and a GPS track or EXIF) to a traversal folder; two folders to an "
+                 "experiment file or the authors' .db struct");
+  cmd->add_option("--images", a->images, "A folder, a .txt list or a video: the drive's frames");
+  cmd->add_option("--positions", a->positions,
+                  "A CSV (x,y metres or lat,lon degrees; optional t and image columns) or a GPX track; none: the "
+                  "images' EXIF GPS");
+  cmd->add_option("--out", a->out, "The traversal folder to write");
+  cmd->add_option("--name", a->name, "The traversal's name (default: the --out folder's); with --release-db the dataset's");
+  cmd->add_option("--every-metres", a->route.every_metres, "Keep a frame only this far from the last one kept (0: all)");
+  cmd->add_option("--gap-seconds", a->route.gap_seconds, "A time gap above this starts a new sequence (0: off)");
+  cmd->add_option("--jump-metres", a->route.jump_metres, "A jump above this between kept frames starts a new sequence (0: off)");
+  cmd->add_option("--utm-zone", a->utm_zone, "UTM zone 1-60 for every fix (default: the first fix's)")->check(CLI::Range(0, 60));
+  cmd->add_option("--start-time", a->start_time, "A video's frame 0 on the track's clock: ISO 8601 or seconds (default 0)");
+  cmd->add_option("--config-stub", a->config_stub, "Write an experiment file for --reference and --query");
+  cmd->add_option("--release-db", a->release_db, "Write the authors' dbStruct .db for --reference and --query");
+  cmd->add_option("--reference", a->reference, "Traversal folder: the map (database)");
+  cmd->add_option("--query", a->query, "Traversal folder: the drive to localise");
+  cmd->add_option("--split", a->split, "--release-db: whichSet, train | val | test (default test)");
+  cmd->add_option("--eval-radius", a->eval_radius, "Metres: a match within this localises (posDistThr; default 25)");
+  cmd->add_option("--positive-radius", a->positive_radius, "Metres: training positives (nonTrivPosDistSqThr = r^2; default 10)");
+  cmd->callback([a, selected] { *selected = [a] { return run_dataset(*a); }; });
+}
+
+}  // namespace seqmatchnet::cli
