@@ -37,7 +37,7 @@ def match(self, reference: Tensor, query: Tensor) -> Tensor:
 )JIT";
 
 // The cnn's layers, unrolled from its options. float32 is ScalarType 6.
-std::string cnn_source(const CnnEncoderImpl& cnn, std::map<std::string, torch::Tensor>* parameters) {
+std::string cnn_source(CnnEncoderImpl& cnn, std::map<std::string, torch::Tensor>* parameters) {
   const CnnOptions& o = cnn.options();
   std::string s = "\ndef normalise_pixels(self, x: Tensor) -> Tensor:\n";
   if (o.normalisation == CnnNormalisation::kStandardise) {
@@ -62,25 +62,24 @@ std::string cnn_source(const CnnEncoderImpl& cnn, std::map<std::string, torch::T
       if (o.pool > 1) s += fmt::format("    x = torch.max_pool2d(x, [{0}, {0}], [{0}, {0}])\n", o.pool);
     }
   }
-  auto& m = const_cast<CnnEncoderImpl&>(cnn);
   if (o.pooling == CnnPooling::kFlatten) {
     s += "    x = torch.flatten(x, 1)\n";
   } else if (o.pooling == CnnPooling::kGem) {
     s += "    x = torch.clamp_min(x, 1e-6).pow(self.gem_p.view([1, 1, 1, 1])).mean([2, 3]).pow(1.0 / self.gem_p)\n";
-    (*parameters)["gem_p"] = m.gem_p();
+    (*parameters)["gem_p"] = cnn.gem_p();
   } else {
     s += "    local = self.l2(x.flatten(2).transpose(1, 2))\n"
          "    assign = torch.softmax(torch.conv2d(x, self.vlad_assign_weight, self.vlad_assign_bias).flatten(2), 1)\n"
          "    vlad = torch.bmm(assign, local) - assign.sum(2, True) * self.vlad_centres.unsqueeze(0)\n"
          "    x = self.l2(vlad).flatten(1)\n";
-    (*parameters)["vlad_assign_weight"] = m.vlad_assign()->weight;
-    (*parameters)["vlad_assign_bias"] = m.vlad_assign()->bias;
-    (*parameters)["vlad_centres"] = m.vlad_centres();
+    (*parameters)["vlad_assign_weight"] = cnn.vlad_assign()->weight;
+    (*parameters)["vlad_assign_bias"] = cnn.vlad_assign()->bias;
+    (*parameters)["vlad_centres"] = cnn.vlad_centres();
   }
-  if (!m.head().is_empty()) {
+  if (!cnn.head().is_empty()) {
     s += "    x = torch.matmul(x, self.head_weight.t()) + self.head_bias\n";
-    (*parameters)["head_weight"] = m.head()->weight;
-    (*parameters)["head_bias"] = m.head()->bias;
+    (*parameters)["head_weight"] = cnn.head()->weight;
+    (*parameters)["head_bias"] = cnn.head()->bias;
   }
   s += "    return self.l2(x)\n";
   s += fmt::format(R"JIT(

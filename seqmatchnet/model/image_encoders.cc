@@ -1,7 +1,9 @@
 #include "seqmatchnet/model/image_encoders.h"
 
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "seqmatchnet/common/error.h"
 #include "seqmatchnet/model/backbone_encoder.h"
 #include "seqmatchnet/model/cnn_encoder.h"
 
@@ -33,14 +35,6 @@ FrameEncoder make_image_encoder(const TransformOptions& model, const torch::Tens
                backbone->frozen_parameters(), backbone->backbone().named_parameters(true).size());
   return backbone;
 }
-
-}  // namespace seqmatchnet
-
-#include <nlohmann/json.hpp>
-
-#include "seqmatchnet/common/error.h"
-
-namespace seqmatchnet {
 
 namespace {
 

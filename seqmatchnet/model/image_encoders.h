@@ -1,6 +1,8 @@
 #pragma once
 // Builds the image model model.kind asks for (cnn, image_model) for frames like `pixels`.
 
+#include <string>
+
 #include <torch/torch.h>
 
 #include "seqmatchnet/model/frame_encoder.h"
@@ -14,10 +16,6 @@ namespace seqmatchnet {
 // identity, so training starts from the backbone's own descriptors; a cnn starts from LibTorch's
 // default initialisation (seeded by the experiment's seed).
 FrameEncoder make_image_encoder(const TransformOptions& model, const torch::Tensor& pixels);
-
-}  // namespace seqmatchnet
-
-namespace seqmatchnet {
 
 // What rebuilds an image encoder: its kind's options and the frames' size as JSON text, and for
 // a backbone the TorchScript file's bytes. Checkpoints store both (train/checkpoint.h).
