@@ -29,6 +29,27 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++ plplot)  # figures 
 pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
 pkg_check_modules(PUGIXML REQUIRED IMPORTED_TARGET pugixml)
 pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
+# ROS 1 bags (rosbag_storage and the sensor_msgs headers). Debian lays pluginlib, class_loader, ament_index_cpp,
+# rcpputils and rcutils out ROS 2 style (/usr/include/<pkg>/<pkg>/...), which rosbag/bag.h
+# includes as <pkg/...>, and rosbag_storage.pc requires a pluginlib.pc Debian does not ship:
+# the folders and libraries are found one by one instead.
+find_path(ROSBAG_INCLUDE_DIR rosbag/bag.h REQUIRED)
+find_path(SENSOR_MSGS_INCLUDE_DIR sensor_msgs/NavSatFix.h REQUIRED)
+add_library(seqmatchnet_rosbag INTERFACE)
+foreach(dir ${ROSBAG_INCLUDE_DIR} ${SENSOR_MSGS_INCLUDE_DIR})
+  # /usr/include itself must not be named: a -isystem /usr/include breaks libstdc++'s #include_next.
+  if(NOT dir IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES)
+    target_include_directories(seqmatchnet_rosbag SYSTEM INTERFACE ${dir})
+  endif()
+endforeach()
+foreach(package pluginlib class_loader rcpputils rcutils ament_index_cpp)
+  find_path(ROSBAG_${package}_INCLUDE_DIR ${package} PATHS /usr/include/${package} NO_DEFAULT_PATH REQUIRED)
+  target_include_directories(seqmatchnet_rosbag SYSTEM INTERFACE ${ROSBAG_${package}_INCLUDE_DIR})
+endforeach()
+foreach(library rosbag_storage roscpp_serialization rostime cpp_common console_bridge)
+  find_library(ROSBAG_${library}_LIBRARY ${library} REQUIRED)
+  target_link_libraries(seqmatchnet_rosbag INTERFACE ${ROSBAG_${library}_LIBRARY})
+endforeach()
 # Images and videos in (describe): OpenCV's core, imgproc, imgcodecs and videoio modules alone.
 # Debian ships OpenCVConfig.cmake only in libopencv-dev, which pulls in every module (VTK and MPI
 # among their needs); the four modules' -dev packages have headers and libraries but no config.

@@ -1,12 +1,13 @@
 // seqmatchnet dataset --images DIR|LIST|VIDEO [--positions FILE.csv|FILE.gpx] --out DIR
 //                     [--every-metres M] [--gap-seconds S] [--jump-metres J] [--name NAME]
 //                     [--utm-zone Z] [--start-time T]
+// seqmatchnet dataset --bag FILE.bag --image-topic T --gps-topic G --out DIR [the route options above]
 // seqmatchnet dataset --config-stub FILE.yaml --reference DIR --query DIR
 // seqmatchnet dataset --release-db OUT.db --reference DIR --query DIR [--split train|val|test]
 //                     [--name DATASET] [--eval-radius 25] [--positive-radius 10]
 //
 // A camera log to a traversal folder (data/route/): the frames kept, their UTM positions and
-// sequence bounds; then, from two traversal folders of one route, an experiment file that
+// sequence bounds (a ROS bag's frames written into the folder, as it holds them inside it); then, from two traversal folders of one route, an experiment file that
 // train and eval take as it is, or the authors' .db struct with its name and bound lists.
 
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include "seqmatchnet/data/route/gps_track.h"
 #include "seqmatchnet/data/route/release_db_writer.h"
 #include "seqmatchnet/data/route/route_builder.h"
+#include "seqmatchnet/data/route/ros_bag.h"
 #include "seqmatchnet/data/route/route_text.h"
 #include "seqmatchnet/data/route/traversal_folder.h"
 
@@ -33,6 +35,8 @@ namespace {
 
 struct DatasetArgs {
   std::string images, positions, out, name, start_time;
+  std::string bag;
+  RosBagTopics topics;
   RouteOptions route;
   int utm_zone = 0;
   std::string config_stub, release_db, reference, query, split = "test";
@@ -76,6 +80,18 @@ GpsTrack read_track(const DatasetArgs& a, const std::vector<RouteFrame>& frames)
   throw UserError("--positions: " + a.positions + ": expected a .csv or .gpx track");
 }
 
+std::string traversal_name(const DatasetArgs& a) {
+  return a.name.empty() ? fs::path(a.out).lexically_normal().filename().string() : a.name;
+}
+
+void print_built(const DatasetArgs& a, const BuiltRoute& route, const GpsTrack& track, const std::vector<RouteFrame>& frames) {
+  std::cout << fmt::format("{}: {} frames in {} sequences ({} of {} dropped), {}\n", a.out, route.frames.size(),
+                           sequence_count(route.seq_bounds),
+                           route.dropped_unmatched + route.dropped_outside_track + route.dropped_spacing, frames.size(),
+                           track.projected ? fmt::format("UTM zone {}{}", track.zone, track.north ? "N" : "S")
+                                           : std::string("x, y metres"));
+}
+
 int run_build(const DatasetArgs& a) {
   if (a.out.empty()) throw UserError("--out: expected the traversal folder to write");
   a.route.check("--route");
@@ -85,13 +101,30 @@ int run_build(const DatasetArgs& a) {
   std::vector<std::string> sources;
   if (!a.positions.empty()) sources.push_back(a.positions);
   if (fs::is_regular_file(a.images)) sources.push_back(a.images);  // a list or a video
-  const std::string name = a.name.empty() ? fs::path(a.out).lexically_normal().filename().string() : a.name;
-  write_traversal_folder(a.out, name, route, track, sources, a.route);
-  std::cout << fmt::format("{}: {} frames in {} sequences ({} of {} dropped), {}\n", a.out, route.frames.size(),
-                           sequence_count(route.seq_bounds),
-                           route.dropped_unmatched + route.dropped_outside_track + route.dropped_spacing, frames.size(),
-                           track.projected ? fmt::format("UTM zone {}{}", track.zone, track.north ? "N" : "S")
-                                           : std::string("x, y metres"));
+  write_traversal_folder(a.out, traversal_name(a), route, track, sources, a.route);
+  print_built(a, route, track, frames);
+  return 0;
+}
+
+// A ROS bag: the image topic's frames on the NavSatFix topic's track, by header stamp; the frames
+// kept are written into the folder's frames/ (the bag is read and checked first).
+int run_build_from_bag(const DatasetArgs& a) {
+  if (!a.images.empty() || !a.positions.empty()) {
+    throw UserError("--bag: the bag holds the frames and the track; give it without --images and --positions");
+  }
+  if (a.out.empty()) throw UserError("--out: expected the traversal folder to write");
+  a.route.check("--route");
+  const RosBagLog log = read_ros_bag_log(a.bag, a.topics, a.utm_zone);
+  const std::string frames_dir = traversal_frames_folder(a.out);
+  const std::vector<RouteFrame> frames = ros_bag_candidates(log, frames_dir);
+  const BuiltRoute route = build_route(frames, log.track, a.route);
+  if (log.fixes_without_position > 0) {
+    spdlog::info("{}: {} {} messages without a position (status NO_FIX or NaN) skipped", a.bag,
+                 log.fixes_without_position, a.topics.gps_topic);
+  }
+  write_traversal_folder(a.out, traversal_name(a), route, log.track, {a.bag}, a.route,
+                         [&] { write_ros_bag_frames(log, frames_dir, route.frames); });
+  print_built(a, route, log.track, frames);
   return 0;
 }
 
@@ -154,7 +187,13 @@ int run_dataset(const DatasetArgs& a) {
   if (!a.config_stub.empty() && !a.release_db.empty()) throw UserError("--config-stub and --release-db: give one of them");
   if (!a.config_stub.empty()) return run_config_stub(a);
   if (!a.release_db.empty()) return run_release_db(a);
-  if (a.images.empty()) throw UserError("--images: expected a folder, a .txt list or a video (or --config-stub / --release-db)");
+  if (!a.bag.empty()) return run_build_from_bag(a);
+  if (!a.topics.image_topic.empty() || !a.topics.gps_topic.empty()) {
+    throw UserError("--image-topic / --gps-topic: name topics of a ROS bag; give the bag with --bag");
+  }
+  if (a.images.empty()) {
+    throw UserError("--images: expected a folder, a .txt list or a video, or --bag (or --config-stub / --release-db)");
+  }
   return run_build(a);
 }
 
@@ -163,12 +202,15 @@ int run_dataset(const DatasetArgs& a) {
 void add_dataset_command(CLI::App& root, Action* selected) {
   auto a = std::make_shared<DatasetArgs>();
   CLI::App* cmd = root.add_subcommand(
-      "dataset", "A camera log (images or a video, and a GPS track or EXIF) to a traversal folder; two folders to an "
+      "dataset", "A camera log (images or a video with a GPS track or EXIF, or a ROS bag) to a traversal folder; two folders to an "
                  "experiment file or the authors' .db struct");
   cmd->add_option("--images", a->images, "A folder, a .txt list or a video: the drive's frames");
   cmd->add_option("--positions", a->positions,
                   "A CSV (x,y metres or lat,lon degrees; optional t and image columns) or a GPX track; none: the "
                   "images' EXIF GPS");
+  cmd->add_option("--bag", a->bag, "A ROS 1 bag holding the frames and the GPS track (with --image-topic, --gps-topic)");
+  cmd->add_option("--image-topic", a->topics.image_topic, "--bag: the sensor_msgs/Image or CompressedImage topic");
+  cmd->add_option("--gps-topic", a->topics.gps_topic, "--bag: the sensor_msgs/NavSatFix topic");
   cmd->add_option("--out", a->out, "The traversal folder to write");
   cmd->add_option("--name", a->name, "The traversal's name (default: the --out folder's); with --release-db the dataset's");
   cmd->add_option("--every-metres", a->route.every_metres, "Keep a frame only this far from the last one kept (0: all)");

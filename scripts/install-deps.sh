@@ -14,9 +14,11 @@ packages=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev  # images and videos in
   libssl-dev                         # libcrypto's SHA-256: checkpoint checksums, input file hashes
   libgeographiclib-dev libpugixml-dev libexiv2-dev  # routes from a camera log: lat/lon to UTM, GPX, EXIF GPS
+  librosbag-storage-dev libsensor-msgs-dev libroscpp-core-dev  # routes from a ROS 1 bag: image and NavSatFix topics
   zlib1g-dev                         # CRC-32 of the zip entries of checkpoints and exports
   python3-torch python3-numpy        # only for the test that loads an export with torch.jit.load
   python3-scipy                      # only for the test that reads a written .db file with scipy.io.loadmat
+  python3-rosbag python3-sensor-msgs # only for scripts/nordland-to-bag.py (the camera-log walkthrough's bag)
   chromium                           # only for the test that renders report.html in a real browser
 )
 

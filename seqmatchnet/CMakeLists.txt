@@ -40,6 +40,8 @@ target_link_libraries(seqmatchnet_core
   PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads ${HDF5_C_LIBRARIES}
          PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB seqmatchnet_opencv
          PkgConfig::GEOGRAPHICLIB PkgConfig::PUGIXML PkgConfig::EXIV2)
+# Only data/route/ros_bag.cc includes the ROS headers (and Boost through them).
+target_link_libraries(seqmatchnet_core PRIVATE seqmatchnet_rosbag)
 
 add_library(seqmatchnet_lib STATIC ${SEQMATCHNET_TORCH_SOURCES})
 target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss)

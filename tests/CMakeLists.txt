@@ -5,7 +5,8 @@ include(GoogleTest)
 file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/data/*_test.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/plot/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/report/*_test.cc)
 add_executable(seqmatchnet_core_tests ${CORE_TEST_SOURCES})
-target_link_libraries(seqmatchnet_core_tests PRIVATE seqmatchnet_core GTest::gtest GTest::gtest_main)
+target_link_libraries(seqmatchnet_core_tests PRIVATE seqmatchnet_core GTest::gtest GTest::gtest_main
+                      seqmatchnet_rosbag)  # the ROS bag tests write their bags
 # Tests of the authors' data release read ../shared beside the checkout (and skip without it).
 target_compile_definitions(seqmatchnet_core_tests PRIVATE SEQMATCHNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SEQMATCHNET_PROJECT_VERSION="${PROJECT_VERSION}")
@@ -24,6 +25,14 @@ target_compile_definitions(seqmatchnet_tests PRIVATE
   SEQMATCHNET_PROJECT_VERSION="${PROJECT_VERSION}"
   SEQMATCHNET_BINARY="$<TARGET_FILE:seqmatchnet>")
 add_dependencies(seqmatchnet_tests seqmatchnet)
+# The one file that writes ROS bags gets their headers (and Boost's) alone, outside the unity
+# batches, so that the other files' compile lines stay as they are.
+set(ROS_BAG_CLI_TEST ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_dataset_bag_test.cc)
+get_target_property(ROS_BAG_INCLUDE_DIRS seqmatchnet_rosbag INTERFACE_INCLUDE_DIRECTORIES)
+get_target_property(ROS_BAG_LIBRARIES seqmatchnet_rosbag INTERFACE_LINK_LIBRARIES)
+set_source_files_properties(${ROS_BAG_CLI_TEST} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON
+                            INCLUDE_DIRECTORIES "${ROS_BAG_INCLUDE_DIRS}")
+target_link_libraries(seqmatchnet_tests PRIVATE ${ROS_BAG_LIBRARIES})
 gtest_discover_tests(seqmatchnet_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 
 # The library's folders include only downwards (docs/architecture.md, Layout): a plain script, no build needed.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -24,6 +25,7 @@ const char* kPositions = "positions.npy";
 const char* kTimestamps = "timestamps.npy";
 const char* kSeqBounds = "seq_bounds.npy";
 const char* kYaml = "traversal.yaml";
+const char* kFrames = "frames";  // a folder: the images of a log that holds them inside it (a ROS bag)
 
 // "out/" for messages: a folder reads as one.
 std::string folder_text(const std::string& dir) { return !dir.empty() && dir.back() == '/' ? dir : dir + "/"; }
@@ -44,10 +46,11 @@ void prepare_folder(const std::string& dir) {
   const std::set<std::string> known = {kImages, kPositions, kTimestamps, kSeqBounds, kYaml};
   for (const fs::directory_entry& entry : fs::directory_iterator(dir, ec)) {
     const std::string file = entry.path().filename().string();
+    if (file == kFrames && entry.is_directory()) continue;
     if (known.count(file) == 0) {
       throw UserError(folder_text(dir) + ": holds '" + file +
                       "', which is not part of a traversal folder (expected a new folder or one that holds only "
-                      "images.txt, positions.npy, timestamps.npy, seq_bounds.npy, traversal.yaml)");
+                      "images.txt, positions.npy, timestamps.npy, seq_bounds.npy, traversal.yaml, frames/)");
     }
   }
   if (ec) throw UserError(folder_text(dir) + ": cannot list the folder: " + ec.message());
@@ -125,8 +128,11 @@ T yaml_value(const YAML::Node& root, const std::string& file, const char* key, c
 
 }  // namespace
 
+std::string traversal_frames_folder(const std::string& dir) { return in_folder(dir, kFrames); }
+
 void write_traversal_folder(const std::string& dir, const std::string& name, const BuiltRoute& route,
-                            const GpsTrack& track, const std::vector<std::string>& source_files, const RouteOptions& o) {
+                            const GpsTrack& track, const std::vector<std::string>& source_files, const RouteOptions& o,
+                            const std::function<void()>& write_frames) {
   if (route.frames.empty()) throw UserError(folder_text(dir) + ": the route has no frames");
   if (route.seq_bounds.size() != route.frames.size()) {
     throw std::logic_error("route has " + std::to_string(route.seq_bounds.size()) + " sequence bounds for " +
@@ -137,6 +143,13 @@ void write_traversal_folder(const std::string& dir, const std::string& name, con
   const std::string yaml = yaml_text(name, route, track, source_files, o);
   // The old traversal.yaml goes first, so that a write cut short leaves a folder that reads as incomplete.
   remove_file(in_folder(dir, kYaml));
+  if (write_frames) {
+    // An earlier log's frames go: the new images.txt names only the ones written now.
+    std::error_code ec;
+    fs::remove_all(traversal_frames_folder(dir), ec);
+    if (ec) throw UserError(traversal_frames_folder(dir) + ": cannot remove: " + ec.message());
+    write_frames();
+  }
 
   fs::path dir_absolute = fs::absolute(dir).lexically_normal();
   if (!dir_absolute.has_filename()) dir_absolute = dir_absolute.parent_path();  // "out/" -> "/.../out"

@@ -8,6 +8,8 @@
 //   DIR/positions.npy    [N, 2] float64: easting, northing in metres
 //   DIR/timestamps.npy   [N, 1] float64: seconds; only when every frame's time is known
 //   DIR/seq_bounds.npy   [N, 2] int64: per frame, its sequence's [start, end)
+//   DIR/frames/          the frames' images, when the log held them inside it (a ROS bag,
+//                        ros_bag.h); images.txt then lists frames/000012.png and the like
 //   DIR/traversal.yaml   what the rest means: name, projection (UTM | none), zone, hemisphere
 //                        (north | south | none), frames, sequences, how frames were matched, the
 //                        track and its source files with their SHA-256, the route options and
@@ -17,6 +19,7 @@
 // short), and read_traversal_folder refuses it.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,14 +34,21 @@ namespace seqmatchnet {
 // came from and `source_files` the files it was read from (hashed into traversal.yaml). `dir` may
 // be new (created with its parents) or hold an earlier traversal folder, whose files are
 // replaced (a timestamps.npy the new route has no times for is removed). Every file is written
-// atomically (common/atomic_file.h). UserError:
+// atomically (common/atomic_file.h). `write_frames`, when given, writes the frames' images into
+// traversal_frames_folder(dir) (the route's frames name files there): it runs after the folder
+// was checked and its old traversal.yaml and frames/ removed, before the other files, so that a
+// write cut short leaves a folder that reads as incomplete. UserError:
 //   "out/: holds 'notes.txt', which is not part of a traversal folder (expected a new folder or
-//    one that holds only images.txt, positions.npy, timestamps.npy, seq_bounds.npy, traversal.yaml)"
+//    one that holds only images.txt, positions.npy, timestamps.npy, seq_bounds.npy, traversal.yaml, frames/)"
 //   "out: is a file, expected a folder for the traversal"
 //   "out/: the route has no frames"
 // and the errors of writing and of hashing the sources ("drive.csv: file not found").
 void write_traversal_folder(const std::string& dir, const std::string& name, const BuiltRoute& route,
-                            const GpsTrack& track, const std::vector<std::string>& source_files, const RouteOptions& o);
+                            const GpsTrack& track, const std::vector<std::string>& source_files, const RouteOptions& o,
+                            const std::function<void()>& write_frames = {});
+
+// DIR/frames: where write_traversal_folder's write_frames puts a log's images.
+std::string traversal_frames_folder(const std::string& dir);
 
 // A traversal folder that read_traversal_folder has checked.
 struct TraversalFolder {

@@ -1,0 +1,322 @@
+// read_ros_bag_log and write_ros_bag_frames (ros_bag.h), through rosbag_storage 1.15 and the
+// sensor_msgs message headers; raw images are encoded with OpenCV's imgcodecs.
+#include "seqmatchnet/data/route/ros_bag.h"
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/CompressedImage.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/NavSatFix.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "seqmatchnet/common/atomic_file.h"
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/route/utm.h"
+
+namespace seqmatchnet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kImageType = "sensor_msgs/Image";
+const char* kCompressedType = "sensor_msgs/CompressedImage";
+const char* kNavSatFixType = "sensor_msgs/NavSatFix";
+
+// A raw encoding's OpenCV type and whether its channels are in RGB order (PNG wants BGR).
+struct RawEncoding {
+  const char* name;
+  int cv_type;
+  bool rgb_order;
+};
+const RawEncoding kRawEncodings[] = {
+    {"mono8", CV_8UC1, false}, {"mono16", CV_16UC1, false}, {"rgb8", CV_8UC3, true},  {"bgr8", CV_8UC3, false},
+    {"rgba8", CV_8UC4, true},  {"bgra8", CV_8UC4, false},   {"8UC1", CV_8UC1, false}, {"8UC3", CV_8UC3, false},
+    {"8UC4", CV_8UC4, false},  {"16UC1", CV_16UC1, false},
+};
+
+const RawEncoding* raw_encoding(const std::string& name) {
+  for (const RawEncoding& e : kRawEncodings) {
+    if (name == e.name) return &e;
+  }
+  return nullptr;
+}
+
+std::string raw_encoding_names() {
+  std::string out;
+  for (const RawEncoding& e : kRawEncodings) out += std::string(out.empty() ? "" : ", ") + e.name;
+  return out;
+}
+
+// Opens the bag for reading, wording rosbag's exceptions with the file.
+class OpenBag {
+ public:
+  explicit OpenBag(const std::string& path) : path_(path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw UserError(path + ": file not found");
+    if (fs::is_directory(path, ec)) throw UserError(path + ": is a folder, expected a ROS 1 bag file");
+    try {
+      bag_.open(path, rosbag::bagmode::Read);
+    } catch (const rosbag::BagException& e) {
+      throw UserError(path + ": cannot read as a ROS 1 bag: " + e.what());
+    }
+  }
+  rosbag::Bag& bag() { return bag_; }
+
+  // The type of `topic`, checked against the types expected; `option` names the flag for messages.
+  std::string topic_type(const std::string& topic, const std::vector<std::string>& expected, const char* option) {
+    std::map<std::string, std::string> types;
+    rosbag::View all(bag_);
+    for (const rosbag::ConnectionInfo* c : all.getConnections()) types[c->topic] = c->datatype;
+    const auto it = types.find(topic);
+    if (it == types.end()) {
+      std::string listed;
+      for (const auto& [name, type] : types) listed += (listed.empty() ? "" : ", ") + name + " (" + type + ")";
+      throw UserError(fmt::format("{}: no topic '{}' ({}: the bag has {})", path_, topic, option,
+                                  listed.empty() ? std::string("no topics") : listed));
+    }
+    if (std::find(expected.begin(), expected.end(), it->second) == expected.end()) {
+      std::string wanted;
+      for (const std::string& e : expected) wanted += (wanted.empty() ? "" : " or ") + e;
+      throw UserError(fmt::format("{}: topic '{}' holds {}, expected {} ({})", path_, topic, it->second, wanted, option));
+    }
+    return it->second;
+  }
+
+  // Runs `visit(message index, instance)` over the messages of `topic`, in the bag's order,
+  // wording a damaged chunk with the file.
+  template <typename Visit>
+  void for_each(const std::string& topic, Visit visit) {
+    try {
+      rosbag::View view(bag_, rosbag::TopicQuery(topic));
+      int64_t index = 0;
+      for (const rosbag::MessageInstance& m : view) visit(index++, m);
+    } catch (const rosbag::BagException& e) {
+      throw UserError(path_ + ": cannot read topic '" + topic + "': " + e.what());
+    } catch (const ros::Exception& e) {  // a message whose bytes do not deserialise
+      throw UserError(path_ + ": cannot read topic '" + topic + "': " + e.what());
+    }
+  }
+
+ private:
+  std::string path_;
+  rosbag::Bag bag_;
+};
+
+std::string where(const RosBagLog& log, const std::string& topic, int64_t message) {
+  return fmt::format("{}: {} message {}", log.bag, topic, message);
+}
+
+// The message as T; null from rosbag means its definition differs from T's (another MD5 sum).
+template <typename T>
+boost::shared_ptr<T> instantiated(const RosBagLog& log, const std::string& topic, int64_t message,
+                                  const rosbag::MessageInstance& m) {
+  boost::shared_ptr<T> msg = m.instantiate<T>();
+  if (!msg) {
+    throw UserError(where(log, topic, message) + ": its " + m.getDataType() + " definition (MD5 " + m.getMD5Sum() +
+                    ") is not the one this build reads (" + ros::message_traits::MD5Sum<T>::value() + ")");
+  }
+  return msg;
+}
+
+double stamp_seconds(const RosBagLog& log, const std::string& topic, int64_t message, const ros::Time& stamp) {
+  if (stamp.isZero()) {
+    throw UserError(where(log, topic, message) + " has header stamp 0 (expected the time the sensor took it)");
+  }
+  return stamp.toSec();
+}
+
+// The extension a compressed image's bytes are written with, checked against their first bytes.
+std::string compressed_extension(const RosBagLog& log, int64_t message, const sensor_msgs::CompressedImage& image) {
+  std::string format = image.format;
+  std::transform(format.begin(), format.end(), format.begin(), [](unsigned char c) { return std::tolower(c); });
+  const auto& d = image.data;
+  const std::string at = where(log, log.topics.image_topic, message);
+  if (format.find("jpeg") != std::string::npos || format.find("jpg") != std::string::npos) {
+    if (d.size() < 3 || d[0] != 0xFF || d[1] != 0xD8 || d[2] != 0xFF) {
+      throw UserError(at + ": format '" + image.format + "' says JPEG, but the data does not start like one");
+    }
+    return ".jpg";
+  }
+  if (format.find("png") != std::string::npos) {
+    static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+    if (d.size() < 8 || std::memcmp(d.data(), kPng, 8) != 0) {
+      throw UserError(at + ": format '" + image.format + "' says PNG, but the data does not start like one");
+    }
+    return ".png";
+  }
+  throw UserError(at + ": format '" + image.format + "' names neither jpeg nor png (expected a compressed image of either)");
+}
+
+// Checks a raw image's encoding and size.
+void check_raw_image(const RosBagLog& log, int64_t message, const sensor_msgs::Image& image) {
+  const std::string at = where(log, log.topics.image_topic, message);
+  const RawEncoding* e = raw_encoding(image.encoding);
+  if (e == nullptr) {
+    throw UserError(at + ": encoding '" + image.encoding + "' is not supported (expected one of " + raw_encoding_names() + ")");
+  }
+  if (image.width == 0 || image.height == 0) {
+    throw UserError(fmt::format("{}: image is {} x {} pixels, expected at least 1 x 1", at, image.width, image.height));
+  }
+  const size_t row_bytes = static_cast<size_t>(image.width) * CV_ELEM_SIZE(e->cv_type);
+  if (image.step < row_bytes) {
+    throw UserError(fmt::format("{}: step {} is below width {} x {} bytes a pixel ({})", at, image.step, image.width,
+                                CV_ELEM_SIZE(e->cv_type), image.encoding));
+  }
+  const size_t expected = static_cast<size_t>(image.step) * image.height;
+  if (image.data.size() != expected) {
+    throw UserError(fmt::format("{}: {} bytes of data, expected step {} x height {} = {}", at, image.data.size(),
+                                image.step, image.height, expected));
+  }
+}
+
+// A raw image as PNG bytes. 16-bit images are written big-endian by PNG whatever the message's
+// order, so a big-endian message is swapped first.
+std::vector<unsigned char> raw_image_png(const RosBagLog& log, int64_t message, const sensor_msgs::Image& image) {
+  const RawEncoding* e = raw_encoding(image.encoding);
+  cv::Mat view(static_cast<int>(image.height), static_cast<int>(image.width), e->cv_type,
+               const_cast<uint8_t*>(image.data.data()), image.step);
+  cv::Mat pixels = view.clone();
+  if (CV_MAT_DEPTH(e->cv_type) == CV_16U && image.is_bigendian) {
+    for (int r = 0; r < pixels.rows; ++r) {
+      auto* row = pixels.ptr<uint16_t>(r);
+      for (int c = 0; c < pixels.cols * pixels.channels(); ++c) row[c] = static_cast<uint16_t>((row[c] >> 8) | (row[c] << 8));
+    }
+  }
+  if (e->rgb_order) cv::cvtColor(pixels, pixels, pixels.channels() == 4 ? cv::COLOR_RGBA2BGRA : cv::COLOR_RGB2BGR);
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", pixels, png)) {
+    throw UserError(where(log, log.topics.image_topic, message) + ": cannot encode the image as PNG");
+  }
+  return png;
+}
+
+void write_bytes(const std::string& path, const unsigned char* data, size_t size) {
+  write_stream_atomically(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size)); });
+}
+
+}  // namespace
+
+RosBagLog read_ros_bag_log(const std::string& bag, const RosBagTopics& topics, int utm_zone) {
+  if (topics.image_topic.empty()) throw UserError("--image-topic: expected the bag's image topic (e.g. /camera/image_raw)");
+  if (topics.gps_topic.empty()) throw UserError("--gps-topic: expected the bag's sensor_msgs/NavSatFix topic (e.g. /gps/fix)");
+  RosBagLog log;
+  log.bag = bag;
+  log.topics = topics;
+  OpenBag open(bag);
+  log.image_type = open.topic_type(topics.image_topic, {kImageType, kCompressedType}, "--image-topic");
+  open.topic_type(topics.gps_topic, {kNavSatFixType}, "--gps-topic");
+
+  const bool compressed = log.image_type == kCompressedType;
+  open.for_each(topics.image_topic, [&](int64_t index, const rosbag::MessageInstance& m) {
+    RosBagImage image;
+    image.message = index;
+    if (compressed) {
+      const auto msg = instantiated<sensor_msgs::CompressedImage>(log, topics.image_topic, index, m);
+      image.stamp = stamp_seconds(log, topics.image_topic, index, msg->header.stamp);
+      image.extension = compressed_extension(log, index, *msg);
+    } else {
+      const auto msg = instantiated<sensor_msgs::Image>(log, topics.image_topic, index, m);
+      image.stamp = stamp_seconds(log, topics.image_topic, index, msg->header.stamp);
+      check_raw_image(log, index, *msg);
+      image.extension = ".png";
+    }
+    log.images.push_back(image);
+  });
+  std::stable_sort(log.images.begin(), log.images.end(),
+                   [](const RosBagImage& a, const RosBagImage& b) { return a.stamp < b.stamp; });
+
+  // Fixes, in stamp order before projecting: the projector takes its zone from the first fix.
+  struct Fix {
+    int64_t message;
+    double t, lat, lon;
+  };
+  std::vector<Fix> fixes;
+  int64_t messages = 0;
+  open.for_each(topics.gps_topic, [&](int64_t index, const rosbag::MessageInstance& m) {
+    ++messages;
+    const auto msg = instantiated<sensor_msgs::NavSatFix>(log, topics.gps_topic, index, m);
+    if (msg->status.status == sensor_msgs::NavSatStatus::STATUS_NO_FIX || !std::isfinite(msg->latitude) ||
+        !std::isfinite(msg->longitude)) {
+      ++log.fixes_without_position;
+      return;
+    }
+    fixes.push_back({index, stamp_seconds(log, topics.gps_topic, index, msg->header.stamp), msg->latitude, msg->longitude});
+  });
+  if (fixes.empty()) {
+    throw UserError(fmt::format("{}: {} has no fix with a position ({} messages, all with status NO_FIX or NaN)", bag,
+                                topics.gps_topic, messages));
+  }
+  std::stable_sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.t < b.t; });
+  log.track.source = fmt::format("{} ({})", bag, topics.gps_topic);
+  log.track.has_times = true;
+  log.track.projected = true;
+  UtmProjector projector(utm_zone);
+  for (const Fix& f : fixes) {
+    const UtmPosition p = projector.project(f.lat, f.lon, where(log, topics.gps_topic, f.message));
+    GpsFix fix;
+    fix.t = f.t;
+    fix.easting = p.easting;
+    fix.northing = p.northing;
+    log.track.fixes.push_back(fix);
+  }
+  log.track.zone = projector.zone();
+  log.track.north = projector.north();
+  return log;
+}
+
+std::vector<RouteFrame> ros_bag_candidates(const RosBagLog& log, const std::string& frames_dir) {
+  const std::string bag_name = fs::path(log.bag).filename().string();
+  std::vector<RouteFrame> out;
+  for (const RosBagImage& image : log.images) {
+    RouteFrame f;
+    f.file = (fs::path(frames_dir) / fmt::format("{:06d}{}", image.message, image.extension)).string();
+    f.name = fmt::format("{}#{}", bag_name, image.message);
+    f.t = image.stamp;
+    out.push_back(f);
+  }
+  return out;
+}
+
+void write_ros_bag_frames(const RosBagLog& log, const std::string& frames_dir, const std::vector<RouteFrame>& frames) {
+  std::map<std::string, int64_t> message_of_file;  // candidate file -> message index
+  const std::vector<RouteFrame> candidates = ros_bag_candidates(log, frames_dir);
+  for (size_t i = 0; i < candidates.size(); ++i) message_of_file[candidates[i].file] = log.images[i].message;
+  std::map<int64_t, std::string> wanted;  // message index -> file
+  for (const RouteFrame& f : frames) {
+    const auto it = message_of_file.find(f.file);
+    if (it == message_of_file.end()) throw UserError(f.file + ": not a frame of " + log.bag + "'s " + log.topics.image_topic);
+    wanted[it->second] = f.file;
+  }
+  std::error_code ec;
+  fs::create_directories(frames_dir, ec);
+  if (ec) throw UserError(frames_dir + ": cannot create the folder: " + ec.message());
+  if (wanted.empty()) return;
+  OpenBag open(log.bag);
+  const bool compressed = log.image_type == kCompressedType;
+  open.for_each(log.topics.image_topic, [&](int64_t index, const rosbag::MessageInstance& m) {
+    const auto it = wanted.find(index);
+    if (it == wanted.end()) return;
+    if (compressed) {
+      const auto msg = instantiated<sensor_msgs::CompressedImage>(log, log.topics.image_topic, index, m);
+      write_bytes(it->second, msg->data.data(), msg->data.size());
+    } else {
+      const auto msg = instantiated<sensor_msgs::Image>(log, log.topics.image_topic, index, m);
+      const std::vector<unsigned char> png = raw_image_png(log, index, *msg);
+      write_bytes(it->second, png.data(), png.size());
+    }
+  });
+}
+
+}  // namespace seqmatchnet
