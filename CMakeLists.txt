@@ -21,6 +21,16 @@ find_package(ZLIB REQUIRED)     # CRC-32 of the zip entries of .pt files before 
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)  # faiss's exported target names OpenMP::OpenMP_CXX
 find_package(faiss REQUIRED)   # shortlist mode (libfaiss-dev)
+# oneDNN's matmul directly (libdnnl-dev: the headers of the libdnnl.so.2 LibTorch links): bf16
+# operands with float32 results, and distances fused into the product (runtime/onednn_matmul.h).
+# Found by hand: Debian's dnnl-config.cmake asks for OpenCL, which a CPU build does not use.
+find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
+find_library(DNNL_LIBRARY dnnl REQUIRED)
+add_library(seqmatchnet_dnnl INTERFACE)
+target_link_libraries(seqmatchnet_dnnl INTERFACE ${DNNL_LIBRARY})
+if(NOT DNNL_INCLUDE_DIR IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES)
+  target_include_directories(seqmatchnet_dnnl SYSTEM INTERFACE ${DNNL_INCLUDE_DIR})
+endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)           # the authors' .db struct files
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++ plplot)  # figures (plsabort is C only)

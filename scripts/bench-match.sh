@@ -90,6 +90,11 @@ product_of() { echo "$product_report" | sed -n "s/^matrix product \[[^]]*\] x \[
 match_median=$(median <"$work/totals")
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 for p in ${used:-fp32} $( [ "${used:-fp32}" = bf16 ] && echo fp32 ); do
-  awk -v m="$match_median" -v p="$(product_of "$p")" -v name="$p" \
+  seconds=$(product_of "$p")
+  if [ -z "$seconds" ]; then  # bf16 on a CPU without bf16 instructions: bench timed a smaller product
+    echo "whole match $match_median s: no full-size $p product to compare with (emulated on this CPU; see its row above)"
+    continue
+  fi
+  awk -v m="$match_median" -v p="$seconds" -v name="$p" \
     'BEGIN {printf "whole match %.2f s / %s matrix product %.2f s = %.2fx (medians)\n", m, name, p, m / p}'
 done

@@ -5,6 +5,7 @@ set -euo pipefail
 packages=(
   g++ cmake ninja-build pkg-config
   libtorch-dev libopenblas0          # LibTorch 1.13 (CPU); OpenBLAS: the reference BLAS is ~50x slower
+  libdnnl-dev                        # oneDNN's headers (LibTorch links its library): bf16 products with float32 results
   libgloo-dev libgoogle-glog-dev     # c10d's Gloo headers (data-parallel training); glog, c10's logger
   libeigen3-dev libhdf5-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev

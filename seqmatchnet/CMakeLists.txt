@@ -44,7 +44,7 @@ target_link_libraries(seqmatchnet_core
 target_link_libraries(seqmatchnet_core PRIVATE seqmatchnet_rosbag)
 
 add_library(seqmatchnet_lib STATIC ${SEQMATCHNET_TORCH_SOURCES})
-target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss)
+target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss seqmatchnet_dnnl)
 # <torch/torch.h> costs ~20 s per translation unit on 2 cores even from a precompiled header
 # (the header image is ~570 MB): parse it once, and compile the tensor code as a few unity
 # batches so the image is loaded a few times rather than once per file.

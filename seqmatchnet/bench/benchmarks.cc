@@ -380,10 +380,16 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
 BenchReport run_product_benchmark(const BenchOptions& o, const torch::Device& device) {
   const torch::NoGradGuard no_grad;
   BenchReport report = start_report(o, device);
-  const torch::Tensor ref = unit_rows(o.n_ref, o.dim, device), qry = unit_rows(o.n_query, o.dim, device);
-  const double flops = 2.0 * o.n_ref * o.n_query * o.dim;
-  // Both precisions (runtime/precision.h), each as frame_distance_matrix computes its product.
+  // Both precisions (runtime/precision.h), each as frame_distance_matrix computes its product. A
+  // CPU without bf16 instructions emulates bf16 some 25-150x slower than float32 (measured: 1.2
+  // GFLOP/s on a Zen 1 EPYC), so there it is timed on an eighth of each side, 1/64 of the flops.
+  const bool bf16_emulated = resolve_precision(Precision::kAuto, device) != Precision::kBf16;
   for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    const bool reduced = precision == Precision::kBf16 && bf16_emulated;
+    const int64_t n_ref = reduced ? std::max<int64_t>(1, o.n_ref / 8) : o.n_ref;
+    const int64_t n_query = reduced ? std::max<int64_t>(1, o.n_query / 8) : o.n_query;
+    const torch::Tensor ref = unit_rows(n_ref, o.dim, device), qry = unit_rows(n_query, o.dim, device);
+    const double flops = 2.0 * n_ref * n_query * o.dim;
     const ProductPrecisionScope scope(precision);
     torch::Tensor dot = seqmatchnet::product(ref, qry.t());  // warm-up: faults the output's memory in
     synchronise(device);
@@ -398,11 +404,12 @@ BenchReport run_product_benchmark(const BenchOptions& o, const torch::Device& de
     std::sort(seconds.begin(), seconds.end());
     const double median = seconds[seconds.size() / 2];
     if (precision == Precision::kFp32) report.matmul_gflops = flops / median / 1e9;
-    report.rows.push_back({fmt::format("matrix product [{}, {}] x [{}, {}] {}", o.n_ref, o.dim, o.dim, o.n_query,
-                                       choice_name(precision)),
+    report.rows.push_back({fmt::format("matrix product [{}, {}] x [{}, {}] {}{}", n_ref, o.dim, o.dim, n_query,
+                                       choice_name(precision), reduced ? " (emulated)" : ""),
                            median, flops / median / 1e9, "GFLOP/s", 0.0,
-                           fmt::format("median of {}; fastest {:.4f} s, slowest {:.4f} s", seconds.size(), seconds.front(),
-                                       seconds.back())});
+                           fmt::format("median of {}; fastest {:.4f} s, slowest {:.4f} s{}", seconds.size(),
+                                       seconds.front(), seconds.back(),
+                                       reduced ? "; no bf16 instructions: timed on 1/8 of each side" : "")});
   }
   report.rows.back().note += fmt::format("; precision auto picks {} here (bf16 instructions: {})",
                                          choice_name(resolve_precision(Precision::kAuto, device)),

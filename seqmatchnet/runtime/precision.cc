@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/runtime/onednn_matmul.h"
 
 namespace seqmatchnet {
 
@@ -65,8 +66,14 @@ ProductPrecisionScope::ProductPrecisionScope(Precision resolved) : previous_(cur
 
 ProductPrecisionScope::~ProductPrecisionScope() { current = previous_; }
 
+bool bf16_product_keeps_float32() { return onednn_bf16_matmul_available(); }
+
 torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b) {
   if (current != Precision::kBf16 || a.scalar_type() != torch::kFloat32) return torch::matmul(a, b);
+  if (a.dim() == 2 && b.dim() == 2 && a.device().is_cpu() && b.scalar_type() == torch::kFloat32 &&
+      !a.requires_grad() && !b.requires_grad() && onednn_bf16_matmul_available()) {
+    return onednn_matmul_nt(a, b.t(), OnednnOperands::kBf16);  // float32 out: no rounding of the result
+  }
   return torch::matmul(a.to(torch::kBFloat16), b.to(torch::kBFloat16)).to(torch::kFloat32);
 }
 

@@ -3,10 +3,12 @@
 // retrieval, mining and validation, and (train.precision) the model's forward and backward pass.
 //
 //   fp32  float32 throughout;
-//   bf16  bfloat16 operands, float32 accumulation inside oneDNN (LibTorch's CPU kernels) or
-//         cuBLAS; the products' results are rounded to bfloat16 (8 bits of mantissa: a cosine
-//         moves by up to ~0.004) and converted back, so distances, Eq. 4 sums, norms, the loss,
-//         optimiser state and checkpoints stay float32;
+//   bf16  bfloat16 operands, float32 accumulation inside oneDNN or cuBLAS. On a CPU where oneDNN
+//         has a bf16 matmul (AVX-512: where auto picks bf16) the distance products are oneDNN's
+//         own, with a float32 result (runtime/onednn_matmul.h: cosines within ~1e-4); elsewhere,
+//         on CUDA and in training (autograd), LibTorch's, whose result is rounded to bfloat16 (8
+//         bits of mantissa: a cosine moves by up to ~0.004) and converted back. Distances, Eq. 4
+//         sums, norms, the loss, optimiser state and checkpoints stay float32;
 //   auto  bf16 where the hardware computes it natively (a CPU with amx_bf16 or avx512_bf16, or a
 //         CUDA device), fp32 elsewhere, where bf16 would be emulated and slower.
 //
@@ -62,5 +64,9 @@ class ProductPrecisionScope {
 
 // a @ b in this thread's product precision, as float32: [n, k] x [k, m] -> [n, m].
 torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b);
+
+// Whether product() in bf16 writes float32 results on this machine's CPU (oneDNN's bf16 matmul),
+// rather than LibTorch's bf16-rounded ones.
+bool bf16_product_keeps_float32();
 
 }  // namespace seqmatchnet

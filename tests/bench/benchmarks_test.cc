@@ -57,7 +57,10 @@ TEST(Bench, ProductModeTimesOnlyTheMatrixProductOfTheGivenSize) {
   const BenchReport report = run_product_benchmark(o, torch::kCPU);
   ASSERT_EQ(report.rows.size(), 2u);  // both precisions
   EXPECT_EQ(report.rows[0].name, "matrix product [120, 16] x [16, 90] fp32");
-  EXPECT_EQ(report.rows[1].name, "matrix product [120, 16] x [16, 90] bf16");
+  // Where bf16 is emulated, it is timed on 1/8 of each side (the full size would take minutes).
+  const bool native_bf16 = resolve_precision(Precision::kAuto, torch::kCPU) == Precision::kBf16;
+  EXPECT_EQ(report.rows[1].name, native_bf16 ? "matrix product [120, 16] x [16, 90] bf16"
+                                             : "matrix product [15, 16] x [16, 11] bf16 (emulated)");
   EXPECT_GT(report.rows[0].seconds, 0);
   EXPECT_GT(report.rows[1].seconds, 0);
   EXPECT_GT(report.matmul_gflops, 0);

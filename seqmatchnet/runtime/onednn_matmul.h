@@ -1,0 +1,37 @@
+#pragma once
+// Matrix products through oneDNN's matmul directly, for what LibTorch 1.13 does not expose: a
+// float32 result from bfloat16 operands, and the frame distance written by the product itself.
+//
+//   torch::Tensor dot = onednn_matmul_nt(reference, query, OnednnOperands::kBf16);   // [N, M] float32
+//   torch::Tensor d = onednn_matmul_nt(reference, query, OnednnOperands::kBf16, OnednnEpilogue::kUnitDistance);
+//
+// LibTorch's own bf16 product returns bf16, so a cosine near 1 is rounded by up to ~0.004 and a
+// frame lies 0.09 from its own duplicate; oneDNN (the libdnnl.so.2 LibTorch itself links) can
+// accumulate and write float32, which leaves only the operands' rounding (cosines within ~1e-4
+// for unit descriptors). The epilogue turns each dot product of unit rows into the distance
+// sqrt(max(0, 2 - 2 dot)) while the product's block is in cache (oneDNN post-ops: linear, relu,
+// sqrt), instead of four more passes over the whole matrix.
+//
+// oneDNN 2.6 has a bf16 matmul only for CPUs with AVX-512 (natively with avx512_bf16 or AMX,
+// where precision auto picks bf16); elsewhere onednn_bf16_matmul_available() is false and
+// callers keep LibTorch's product. Float32 operands work on every CPU.
+
+#include <torch/torch.h>
+
+namespace seqmatchnet {
+
+enum class OnednnOperands { kFp32, kBf16 };  // the operands' type; accumulation and result are float32
+enum class OnednnEpilogue { kNone, kUnitDistance };
+
+// Whether oneDNN has a bf16 matmul for this CPU that is not its reference (scalar) code; decided
+// once, by describing one.
+bool onednn_bf16_matmul_available();
+
+// a [n, k] times b_rows [m, k] transposed: [n, m] float32, on the CPU (a and b_rows float32, any
+// strides; converted to the operand type and made contiguous first). The epilogue applies to
+// each element of the result. Throws std::invalid_argument for other shapes, devices or dtypes,
+// and std::runtime_error where oneDNN has no matmul for the operands (check availability first).
+torch::Tensor onednn_matmul_nt(const torch::Tensor& a, const torch::Tensor& b_rows, OnednnOperands operands,
+                               OnednnEpilogue epilogue = OnednnEpilogue::kNone);
+
+}  // namespace seqmatchnet
