@@ -1,9 +1,10 @@
 #pragma once
-// Typed choices (config/choice.h) as command-line options: CLI11 maps the spelling to the enum
-// and rejects any other text, listing the allowed ones.
+// Typed choices (config/choice.h) as command-line options: the spelling becomes the enum, and
+// any other text is refused in one line that lists the allowed ones.
 
 #include <map>
 #include <string>
+#include <type_traits>
 
 #include <CLI/CLI.hpp>
 
@@ -19,10 +20,19 @@ std::map<std::string, E> choice_map() {
   return out;
 }
 
-// Adds `--name` filling the choice `value`.
+// Adds `--name` filling the choice `value`; any other text is refused with the allowed spellings:
+// "--precision: expected auto, fp32 or bf16, got 'bf61'".
 template <typename E>
 CLI::Option* add_choice_option(CLI::App* cmd, const std::string& name, E& value, const std::string& help) {
-  return cmd->add_option(name, value, help)->transform(CLI::CheckedTransformer(choice_map<E>()));
+  const std::map<std::string, E> spellings = choice_map<E>();
+  const std::string allowed = choice_list<E>();
+  auto to_value = [spellings, allowed](std::string& input) -> std::string {
+    const auto it = spellings.find(input);
+    if (it == spellings.end()) return "expected " + allowed + ", got '" + input + "'";
+    input = std::to_string(static_cast<std::underlying_type_t<E>>(it->second));  // CLI11 reads an enum as its number
+    return "";
+  };
+  return cmd->add_option(name, value, help)->transform(CLI::Validator(to_value, "{" + allowed + "}"));
 }
 
 }  // namespace seqmatchnet::cli

@@ -1,4 +1,4 @@
-// seqmatchnet bench [--n-ref N] [--n-query M] [--dim D] [--seq-len L] [--top-k K] ...
+// seqmatchnet bench [--n-ref N] [--n-query M] [--dim D] [--seq-len L] [--top-k K] [--precision fp32|bf16|auto] ...
 // seqmatchnet bench --shortlist [--index flat|ivf|hnsw] [--k K] [--n-ref N] [--n-query M] ...
 // seqmatchnet bench --product [--n-ref N] [--n-query M] [--dim D] [--repeats R]
 // seqmatchnet bench --allreduce [--nproc N] [--allreduce-size S] [--repeats R]
@@ -93,6 +93,9 @@ void add_bench_command(CLI::App& root, Action* selected) {
   cmd->add_option("--repeats", o.repeats, "Timed runs per step (best reported)")->capture_default_str();
   cmd->add_flag("--shortlist", o.run_shortlist,
                 "Instead: time the shortlist (FAISS top-K + sequence re-ranking) on a simulated route of --n-ref frames");
+  add_choice_option(cmd, "--precision", o.precision,
+                    "Products of the default rows: fp32, bf16 or auto (runtime/precision.h; --product times both)")
+      ->capture_default_str();
   cmd->add_flag("--product", o.run_product,
                 "Instead: time one float32 matrix product [n-ref, dim] x [dim, n-query] (median of --repeats), the "
                 "floor of `match` on that many frames; scripts/bench-match.sh runs both");

@@ -251,7 +251,8 @@ void add_match_command(CLI::App& root, Action* selected) {
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);
   add_choice_option(cmd, "--precision", a->precision,
                     "Products in fp32 (default), bf16 (bf16 operands, fp32 accumulation: ~2x faster where the CPU has "
-                    "avx512_bf16 or amx_bf16, cosines rounded by up to ~0.004) or auto (bf16 where the CPU has them)");
+                    "avx512_bf16 or amx_bf16; float32 results through oneDNN on AVX-512 CPUs, results rounded "
+                    "to bf16 (cosines by up to ~0.004) elsewhere) or auto (bf16 where the CPU has them)");
   cmd->callback([a, selected] { *selected = [a] { return run_match(*a); }; });
 }
 

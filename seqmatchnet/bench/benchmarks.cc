@@ -287,7 +287,7 @@ void bench_training_step(Bench& bench, TrainingFixture& f, const std::vector<Tri
 }
 
 // One whole training epoch on a simulated route, timed once (an epoch is long enough).
-void bench_training_epoch(Bench& bench) {
+void bench_training_epoch(Bench& bench, Precision precision) {
   const BenchOptions& o = bench.o;
   DataOptions data_options;
   data_options.synthetic.reference_frames = o.epoch_frames;
@@ -300,6 +300,7 @@ void bench_training_epoch(Bench& bench) {
   in.data = &data;
   in.train.seq_len = o.seq_len;
   in.train.epochs = 1;
+  in.train.precision = precision;
   in.device = bench.device;
   in.run_dir = (std::filesystem::temp_directory_path() / ("seqmatchnet_bench_" + std::to_string(::getpid()))).string();
   const auto start = std::chrono::steady_clock::now();
@@ -355,6 +356,9 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
   BenchReport report = start_report(o, device);
   measure_machine(o, device, report);
   Bench bench(o, device, report);
+  const Precision precision = resolve_precision(o.precision, device);
+  const ProductPrecisionScope scope(precision);
+  report.precision = choice_name(precision);
 
   track_tensor_memory();
   const MatrixInputs in = random_matrix_inputs(o, device);
@@ -371,7 +375,7 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
     const std::vector<Triplet> triplets = bench_mining_refresh(bench, fixture);
     bench_training_step(bench, fixture, triplets);
   }
-  if (o.epoch_frames > 0) bench_training_epoch(bench);
+  if (o.epoch_frames > 0) bench_training_epoch(bench, precision);
   if (o.online_map_frames > 0) bench_online_localisation(bench);
   report.peak_rss_mib = peak_rss_mib();
   return report;
@@ -422,8 +426,9 @@ std::string BenchReport::format() const {
   std::ostringstream s;
   const char* wait_policy = std::getenv("OMP_WAIT_POLICY");
   const std::string copy = copy_gbytes > 0 ? fmt::format(", copy {:.1f} GB/s", copy_gbytes) : "";
-  s << fmt::format("device {}, {} threads (OMP_WAIT_POLICY={}): matrix product {:.1f} GFLOP/s{}, peak RSS {:.0f} MiB\n",
-                   device, threads, wait_policy ? wait_policy : "unset", matmul_gflops, copy, peak_rss_mib);
+  s << fmt::format("device {}, {} threads (OMP_WAIT_POLICY={}): matrix product {:.1f} GFLOP/s{}, peak RSS {:.0f} MiB; "
+                   "rows' products in {}\n",
+                   device, threads, wait_policy ? wait_policy : "unset", matmul_gflops, copy, peak_rss_mib, precision);
   s << fmt::format("{:<52} {:>10} {:>16} {:>10} {:>8}  {}\n", "step", "seconds", "rate", "floor s", "x floor", "");
   for (const BenchRow& r : rows) {
     const std::string rate = r.rate > 0 ? fmt::format("{:.1f} {}", r.rate, r.rate_unit) : "";

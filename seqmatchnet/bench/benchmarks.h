@@ -12,6 +12,7 @@
 
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/match/shortlist.h"
+#include "seqmatchnet/runtime/precision.h"
 
 namespace seqmatchnet {
 
@@ -39,6 +40,11 @@ struct BenchOptions {
   // `match` on that many frames (scripts/bench-match.sh sets the whole `match` process beside it).
   bool run_product = false;
 
+  // --precision: the products of the default rows (distances, mining, the training step and
+  // epoch; runtime/precision.h), so that `bench --precision bf16` and `--precision fp32` compare
+  // them; the machine's product rate and the floors stay float32's. --product times both anyway.
+  Precision precision = Precision::kFp32;
+
   void check(const std::string& prefix) const;
 };
 
@@ -56,6 +62,7 @@ struct BenchReport {
   double copy_gbytes = 0;      // measured memory bandwidth (read + write of a large tensor)
   int threads = 0;
   std::string device;
+  std::string precision = "fp32";  // of the rows' products (the resolved --precision)
   std::vector<BenchRow> rows;
   double peak_rss_mib = 0;     // the process's peak resident memory after all rows
   // Peak CPU tensor memory of the sequence-distance-matrix row beyond its inputs, in units of

@@ -7,10 +7,10 @@
 //
 // LibTorch's own bf16 product returns bf16, so a cosine near 1 is rounded by up to ~0.004 and a
 // frame lies 0.09 from its own duplicate; oneDNN (the libdnnl.so.2 LibTorch itself links) can
-// accumulate and write float32, which leaves only the operands' rounding (cosines within ~1e-4
-// for unit descriptors). The epilogue turns each dot product of unit rows into the distance
-// sqrt(max(0, 2 - 2 dot)) while the product's block is in cache (oneDNN post-ops: linear, relu,
-// sqrt), instead of four more passes over the whole matrix.
+// accumulate and write float32, which leaves only the operands' rounding (the test bounds the
+// cosines of 4096-D unit rows within 1e-3 of float32's). The epilogue turns each dot product of
+// unit rows into the distance sqrt(max(0, 2 - 2 dot)) while the product's block is in cache
+// (oneDNN post-ops: linear, relu, sqrt), instead of four more passes over the whole matrix.
 //
 // oneDNN 2.6 has a bf16 matmul only for CPUs with AVX-512 (natively with avx512_bf16 or AMX,
 // where precision auto picks bf16); elsewhere onednn_bf16_matmul_available() is false and

@@ -5,7 +5,7 @@
 //   fp32  float32 throughout;
 //   bf16  bfloat16 operands, float32 accumulation inside oneDNN or cuBLAS. On a CPU where oneDNN
 //         has a bf16 matmul (AVX-512: where auto picks bf16) the distance products are oneDNN's
-//         own, with a float32 result (runtime/onednn_matmul.h: cosines within ~1e-4); elsewhere,
+//         own, with a float32 result (runtime/onednn_matmul.h: only the operands are rounded); elsewhere,
 //         on CUDA and in training (autograd), LibTorch's, whose result is rounded to bfloat16 (8
 //         bits of mantissa: a cosine moves by up to ~0.004) and converted back. Distances, Eq. 4
 //         sums, norms, the loss, optimiser state and checkpoints stay float32;

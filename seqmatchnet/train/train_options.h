@@ -69,9 +69,9 @@ struct TrainOptions {
   // fp32 | bf16 | auto (runtime/precision.h): the model's forward and backward products and every
   // distance matrix of mining, validation and the final evaluations. auto = bf16 where the CPU
   // has avx512_bf16 or amx_bf16 (or on CUDA). Parameters, optimiser state and checkpoints stay
-  // float32. fp32 by default: bf16 rounds a cosine near 1 by up to ~0.004, so a frame and its
-  // duplicate are ~0.06 apart instead of 0, and train, eval, match and the export would no longer
-  // agree to 1e-5.
+  // float32. fp32 by default: in bf16 the model's products (autograd: LibTorch's) round a cosine
+  // near 1 by up to ~0.004 and retrieval's (oneDNN, on AVX-512 CPUs) round only the operands, so train,
+  // eval, match and the export would no longer agree to 1e-5.
   Precision precision = Precision::kFp32;
   // Image models: at most this many frames through the model in one pass. A step's distinct
   // frames beyond it are embedded in micro-batches and their gradients accumulated (exactly the

@@ -48,6 +48,25 @@ TEST(Bench, RunsEveryStepOnSmallSizes) {
   EXPECT_NE(text.find("x floor"), std::string::npos);
 }
 
+TEST(Bench, PrecisionChoosesTheRowsProductsAndIsReported) {
+  BenchOptions o;
+  o.n_ref = 120;
+  o.n_query = 100;
+  o.dim = 16;
+  o.epoch_frames = 150;
+  o.repeats = 1;
+  o.online_map_frames = 0;
+  o.precision = Precision::kBf16;
+  const BenchReport report = run_benchmarks(o, torch::kCPU);
+  EXPECT_EQ(report.precision, "bf16");
+  EXPECT_NE(report.format().find("rows' products in bf16"), std::string::npos) << report.format();
+  EXPECT_EQ(report.rows.size(), 9u);  // the default rows without the online ones
+  EXPECT_EQ(product_precision(), Precision::kFp32);  // the scope ended with the run
+  o.precision = Precision::kAuto;
+  o.epoch_frames = 0;
+  EXPECT_EQ(run_benchmarks(o, torch::kCPU).precision, choice_name(resolve_precision(Precision::kAuto, torch::kCPU)));
+}
+
 TEST(Bench, ProductModeTimesOnlyTheMatrixProductOfTheGivenSize) {
   BenchOptions o;
   o.n_ref = 120;

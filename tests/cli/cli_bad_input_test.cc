@@ -247,6 +247,12 @@ TEST_F(CliBadInputTest, UnknownSubcommandAndBadSplitName) {
   expect_user_error(r, {"--split", "everything"});
 }
 
+TEST_F(CliBadInputTest, AChoiceOptionWithAnotherSpellingNamesTheAllowedOnes) {
+  expect_user_error(run("match --reference a.npy --query b.npy --out o.npy --precision bf61"),
+                    {"--precision: expected auto, fp32 or bf16, got 'bf61'"});
+  expect_user_error(run("bench --shortlist --index kdtree"), {"--index: expected flat, ivf or hnsw, got 'kdtree'"});
+}
+
 TEST_F(CliBadInputTest, MissingRequiredArgument) {
   expect_user_error(run("eval"), {"config"});
   expect_user_error(run("match --reference a.npy --out o.npy"), {"--query"});
