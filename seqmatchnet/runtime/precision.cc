@@ -1,7 +1,10 @@
 #include "seqmatchnet/runtime/precision.h"
 
 #include <fstream>
+#include <mutex>
 #include <sstream>
+
+#include <spdlog/spdlog.h>
 
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/runtime/onednn_matmul.h"
@@ -52,6 +55,14 @@ const CpuBf16Features& cpu_bf16_features() {
 }
 
 Precision resolve_precision(Precision requested, const torch::Device& device, const CpuBf16Features& cpu) {
+  if (requested == Precision::kBf16 && device.is_cpu() && !cpu.native()) {
+    // Asked for by name where it is emulated: it works, but a user should know why it crawls.
+    static std::once_flag once;
+    std::call_once(once, [] {
+      spdlog::warn("precision bf16 on a CPU without bf16 instructions (no avx512_bf16 or amx_bf16): its products are "
+                   "emulated, some 50x slower than fp32 (measured on a Zen 1 EPYC); auto picks fp32 here");
+    });
+  }
   if (requested != Precision::kAuto) return requested;
   if (device.is_cuda()) return Precision::kBf16;
   return cpu.native() ? Precision::kBf16 : Precision::kFp32;

@@ -44,7 +44,9 @@ CpuBf16Features cpu_bf16_features_from(const std::string& cpuinfo);
 // This machine's (read once).
 const CpuBf16Features& cpu_bf16_features();
 
-// fp32 or bf16: `requested` itself, or for auto the choice above for `device` and `cpu`.
+// fp32 or bf16: `requested` itself, or for auto the choice above for `device` and `cpu`. bf16
+// asked for by name on a CPU without bf16 instructions is kept, with one warning per process
+// (its products are emulated, ~55x below float32's rate on a Zen 1 EPYC).
 Precision resolve_precision(Precision requested, const torch::Device& device,
                             const CpuBf16Features& cpu = cpu_bf16_features());
 

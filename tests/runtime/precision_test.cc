@@ -145,6 +145,13 @@ eval: {seq_len: 5, recall_at: [1, 5]}
                                             p + " --out " + p);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find(std::string("products in ") + p), std::string::npos) << r.output;
+    // bf16 by name where it is emulated is kept, and said to be slow, once.
+    size_t warnings = 0;
+    for (size_t at = r.output.find("its products are emulated"); at != std::string::npos;
+         at = r.output.find("its products are emulated", at + 1)) {
+      ++warnings;
+    }
+    EXPECT_EQ(warnings, std::string(p) == "bf16" && !cpu_bf16_features().native() ? 1u : 0u) << r.output;
   }
   const nlohmann::json a = nlohmann::json::parse(test::read_file(path("fp32/metrics.json")));
   const nlohmann::json b = nlohmann::json::parse(test::read_file(path("bf16/metrics.json")));
