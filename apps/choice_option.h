@@ -12,7 +12,7 @@
 
 namespace seqmatchnet::cli {
 
-// Spelling -> value, for CLI::CheckedTransformer.
+// Spelling -> value.
 template <typename E>
 std::map<std::string, E> choice_map() {
   std::map<std::string, E> out;
@@ -32,7 +32,8 @@ CLI::Option* add_choice_option(CLI::App* cmd, const std::string& name, E& value,
     input = std::to_string(static_cast<std::underlying_type_t<E>>(it->second));  // CLI11 reads an enum as its number
     return "";
   };
-  return cmd->add_option(name, value, help)->transform(CLI::Validator(to_value, "{" + allowed + "}"));
+  CLI::Option* option = cmd->add_option(name, value, help)->transform(CLI::Validator(to_value, "{" + allowed + "}"));
+  return option->default_str(choice_name(value));  // --help shows the spelling, not the enum's number
 }
 
 }  // namespace seqmatchnet::cli

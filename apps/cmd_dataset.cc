@@ -112,6 +112,7 @@ int run_build_from_bag(const DatasetArgs& a) {
   if (!a.images.empty() || !a.positions.empty()) {
     throw UserError("--bag: the bag holds the frames and the track; give it without --images and --positions");
   }
+  if (!a.start_time.empty()) throw UserError("--start-time: a bag's frames carry their own stamps; give it only with a video");
   if (a.out.empty()) throw UserError("--out: expected the traversal folder to write");
   a.route.check("--route");
   const RosBagLog log = read_ros_bag_log(a.bag, a.topics, a.utm_zone);
@@ -185,6 +186,9 @@ int run_release_db(const DatasetArgs& a) {
 
 int run_dataset(const DatasetArgs& a) {
   if (!a.config_stub.empty() && !a.release_db.empty()) throw UserError("--config-stub and --release-db: give one of them");
+  if (!a.bag.empty() && (!a.config_stub.empty() || !a.release_db.empty())) {
+    throw UserError("--bag: builds one traversal folder (with --out); --config-stub and --release-db take two folders");
+  }
   if (!a.config_stub.empty()) return run_config_stub(a);
   if (!a.release_db.empty()) return run_release_db(a);
   if (!a.bag.empty()) return run_build_from_bag(a);

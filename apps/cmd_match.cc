@@ -141,7 +141,7 @@ int run_match(const MatchArgs& given) {
   configure_threads(a.threads);
   const Precision precision = resolve_precision(a.precision, device);
   const ProductPrecisionScope precision_scope(precision);
-  spdlog::info("products in {} (--precision {}; this CPU's bf16 instructions: {})", choice_name(precision),
+  spdlog::info("products in {} (--precision {}; this CPU's bf16 instructions: {})", precision_description(precision, device),
                choice_name(a.precision), cpu_bf16_features().flags());
   if (!(a.radius > 0)) throw UserError("--radius: expected a localisation radius > 0, got " + std::to_string(a.radius));
   // -v: where the time goes (issue 9 compares the whole run with one matrix product).

@@ -86,7 +86,8 @@ echo "(other: process start-up, loading LibTorch, exit)"
 
 product_report=$("$B" bench --product --n-ref "$N" --n-query "$M" --dim "$D" --repeats "$RUNS")
 echo "$product_report"
-product_of() { echo "$product_report" | sed -n "s/^matrix product \[[^]]*\] x \[[^]]*\] $1 *\([0-9.]*\) .*/\1/p"; }
+# The seconds of the full-size product row of precision $1 (none for an "(emulated)" smaller one).
+product_of() { echo "$product_report" | sed -n "s/^matrix product \[[^]]*\] x \[[^]]*\] $1 \+\([0-9][0-9.]*\) .*/\1/p"; }
 match_median=$(median <"$work/totals")
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 for p in ${used:-fp32} $( [ "${used:-fp32}" = bf16 ] && echo fp32 ); do

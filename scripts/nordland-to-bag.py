@@ -79,7 +79,9 @@ def main() -> int:
         last.latitude, last.longitude, last.altitude = float(rows[-1]["lat"]), float(rows[-1]["lon"]), 20.0
         bag.write("/gps/fix", last, last.header.stamp)
     os.replace(out + ".tmp", out)
-    print(f"{out}: {len(pixels)} frames on /camera/image_raw, {len(rows)} fixes on /gps/fix")
+    no_fix = sum(1 for i in range(len(rows)) if i % 50 == 25)
+    print(f"{out}: {len(pixels)} frames on /camera/image_raw, {len(rows) + 1} NavSatFix messages on /gps/fix "
+          f"({no_fix} of them NO_FIX)")
     return 0
 
 

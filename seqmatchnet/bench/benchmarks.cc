@@ -384,9 +384,10 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
 BenchReport run_product_benchmark(const BenchOptions& o, const torch::Device& device) {
   const torch::NoGradGuard no_grad;
   BenchReport report = start_report(o, device);
+  report.precision = "fp32 and bf16, one row each";
   // Both precisions (runtime/precision.h), each as frame_distance_matrix computes its product. A
-  // CPU without bf16 instructions emulates bf16 some 25-150x slower than float32 (measured: 1.2
-  // GFLOP/s on a Zen 1 EPYC), so there it is timed on an eighth of each side, 1/64 of the flops.
+  // CPU without bf16 instructions emulates bf16 some 55x slower than float32 (measured: 0.9 GFLOP/s
+  // on a Zen 1 EPYC against float32's 49.7), so there it is timed on an eighth of each side.
   const bool bf16_emulated = resolve_precision(Precision::kAuto, device) != Precision::kBf16;
   for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
     const bool reduced = precision == Precision::kBf16 && bf16_emulated;

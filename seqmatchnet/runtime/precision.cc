@@ -79,6 +79,12 @@ ProductPrecisionScope::~ProductPrecisionScope() { current = previous_; }
 
 bool bf16_product_keeps_float32() { return onednn_bf16_matmul_available(); }
 
+std::string precision_description(Precision resolved, const torch::Device& device) {
+  if (resolved != Precision::kBf16) return choice_name(resolved);
+  return device.is_cpu() && bf16_product_keeps_float32() ? "bf16 (float32 results through oneDNN)"
+                                                          : "bf16 (results rounded to bf16)";
+}
+
 torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b) {
   if (current != Precision::kBf16 || a.scalar_type() != torch::kFloat32) return torch::matmul(a, b);
   if (a.dim() == 2 && b.dim() == 2 && a.device().is_cpu() && b.scalar_type() == torch::kFloat32 &&

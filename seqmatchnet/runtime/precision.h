@@ -4,10 +4,12 @@
 //
 //   fp32  float32 throughout;
 //   bf16  bfloat16 operands, float32 accumulation inside oneDNN or cuBLAS. On a CPU where oneDNN
-//         has a bf16 matmul (AVX-512: where auto picks bf16) the distance products are oneDNN's
-//         own, with a float32 result (runtime/onednn_matmul.h: only the operands are rounded); elsewhere,
-//         on CUDA and in training (autograd), LibTorch's, whose result is rounded to bfloat16 (8
-//         bits of mantissa: a cosine moves by up to ~0.004) and converted back. Distances, Eq. 4
+//         has a bf16 matmul (AVX-512 CPUs; auto picks bf16 on those with avx512_bf16 or AMX) the
+//         distance products are oneDNN's own, with a float32 result (runtime/onednn_matmul.h: only
+//         the operands are rounded); elsewhere, on CUDA and in the transform's own product (its
+//         forward in training, eval, match and export, through autograd), LibTorch's, whose result
+//         is rounded to bfloat16 (8 bits of mantissa: a cosine moves by up to ~0.004) and
+//         converted back. Distances, Eq. 4
 //         sums, norms, the loss, optimiser state and checkpoints stay float32;
 //   auto  bf16 where the hardware computes it natively (a CPU with amx_bf16 or avx512_bf16, or a
 //         CUDA device), fp32 elsewhere, where bf16 would be emulated and slower.
@@ -70,5 +72,9 @@ torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b);
 // Whether product() in bf16 writes float32 results on this machine's CPU (oneDNN's bf16 matmul),
 // rather than LibTorch's bf16-rounded ones.
 bool bf16_product_keeps_float32();
+
+// For logs: "fp32", "bf16 (float32 results through oneDNN)" or "bf16 (results rounded to bf16)"
+// for retrieval's products on `device`.
+std::string precision_description(Precision resolved, const torch::Device& device);
 
 }  // namespace seqmatchnet

@@ -468,7 +468,8 @@ void require_image_model_fits(const TransformOptions& model, const Dataset& data
 TrainReport train_model(const TrainerInputs& in) {
   const Precision precision = resolve_precision(in.train.precision, in.device);
   const ProductPrecisionScope scope(precision);  // the steps, mining, validation and final evaluations
-  spdlog::info("products in {} (train.precision {}; this CPU's bf16 instructions: {})", choice_name(precision),
+  spdlog::info("products in {} (train.precision {}; this CPU's bf16 instructions: {})",
+               precision_description(precision, in.device),
                choice_name(in.train.precision), cpu_bf16_features().flags());
   const Splits splits = select_splits(in);
   TrainingRun run(in, splits);  // phase 1: start or resume

@@ -105,7 +105,18 @@ TEST_F(CliDatasetBag, BadInputIsOneLineAndWritesNothing) {
                           {"--bag: the bag holds the frames and the track"});
   test::expect_user_error(run("dataset --images frames --image-topic /camera/image_raw --out route/x"),
                           {"--image-topic / --gps-topic: name topics of a ROS bag"});
+  test::expect_user_error(run("dataset --bag drive.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out route/x "
+                              "--start-time 2021-03-05T10:00:00Z"),
+                          {"--start-time: a bag's frames carry their own stamps"});
   EXPECT_FALSE(fs::exists(path("route/x")));
+
+  // A frames/ folder of the user's own images (even numbered like a bag's) is refused, never removed.
+  fs::create_directories(path("mine/frames"));
+  write_file("mine/frames/000000.png", "the user's own image");
+  test::expect_user_error(run("dataset --bag drive.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out mine"),
+                          {"mine/frames/: is not an earlier bag's frames"});
+  EXPECT_EQ(test::read_file(path("mine/frames/000000.png")), "the user's own image");
+  EXPECT_FALSE(fs::exists(path("mine/traversal.yaml")));
 }
 
 }  // namespace cli_dataset_bag_test

@@ -202,6 +202,10 @@ TEST_F(RosBag, EveryBadBagIsOneLineNamingTheFileTopicAndMessage) {
   EXPECT_TRUE(contains(e, "/cam/image message 0: encoding 'bayer_rggb8' is not supported (expected one of mono8")) << e;
   e = error_of_bag(write_one_image("short.bag", test::raw_image(15, "rgb8", 3, 2, 3, mono_pixels(0))));
   EXPECT_TRUE(contains(e, "/cam/image message 0: 6 bytes of data, expected step 9 x height 2 = 18")) << e;
+  sensor_msgs::Image odd = test::raw_image(15, "mono16", 3, 2, 2, std::vector<uint8_t>(14, 0));
+  odd.step = 7;  // 7 bytes a row: at least 3 x 2, but not a whole number of 16-bit samples
+  e = error_of_bag(write_one_image("odd.bag", odd));
+  EXPECT_TRUE(contains(e, "/cam/image message 0: step 7 is not a multiple of the 2 bytes of a mono16 sample")) << e;
   e = error_of_bag(write_one_image("tiff.bag", test::compressed_image(15, "tiff", {1, 2, 3})));
   EXPECT_TRUE(contains(e, "format 'tiff' names neither jpeg nor png")) << e;
   e = error_of_bag(write_one_image("fake.bag", test::compressed_image(15, "jpeg", {1, 2, 3})));

@@ -56,7 +56,8 @@ TEST(OnednnMatmul, Bf16OperandsGiveTheFloat32ProductOfTheRoundedOperands) {
   EXPECT_EQ(got.scalar_type(), torch::kFloat32);
   // Float32 accumulation of the same bf16 operands: equal up to summation order.
   EXPECT_LT((got - rounded).abs().max().item<double>(), 1e-5);
-  // Closer to the float32 product than LibTorch's bf16-rounded result can be near 1.
+  // (The check above is the one that tells a float32 result from a bf16-rounded one; these bound
+  // the operands' rounding.)
   const torch::Tensor exact = torch::matmul(a, b.t());
   EXPECT_LT((got - exact).abs().max().item<double>(), 1e-3);
   const torch::Tensor self = got.slice(1, 200, 220).diagonal();
@@ -66,7 +67,8 @@ TEST(OnednnMatmul, Bf16OperandsGiveTheFloat32ProductOfTheRoundedOperands) {
   EXPECT_TRUE(bf16_product_keeps_float32());
   EXPECT_LT((product(a, b.t()) - got).abs().max().item<double>(), 1e-6);
   const torch::Tensor distances = frame_distance_matrix(a, b);
-  EXPECT_LT((distances.square() - unit_distance_from_dot(got).square()).abs().max().item<double>(), 1e-5);
+  // 1e-4: with post-ops oneDNN may block the accumulation differently from the plain product.
+  EXPECT_LT((distances.square() - unit_distance_from_dot(got).square()).abs().max().item<double>(), 1e-4);
 }
 
 }  // namespace onednn_matmul_test

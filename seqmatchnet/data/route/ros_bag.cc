@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -151,6 +152,10 @@ std::string compressed_extension(const RosBagLog& log, int64_t message, const se
   }
   if (format.find("png") != std::string::npos) {
     static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+    if (format.find("compresseddepth") != std::string::npos) {
+      throw UserError(at + ": format '" + image.format + "' is a compressedDepth image (a depth map behind a "
+                      "12-byte header), expected a camera image in jpeg or png");
+    }
     if (d.size() < 8 || std::memcmp(d.data(), kPng, 8) != 0) {
       throw UserError(at + ": format '" + image.format + "' says PNG, but the data does not start like one");
     }
@@ -173,6 +178,10 @@ void check_raw_image(const RosBagLog& log, int64_t message, const sensor_msgs::I
   if (image.step < row_bytes) {
     throw UserError(fmt::format("{}: step {} is below width {} x {} bytes a pixel ({})", at, image.step, image.width,
                                 CV_ELEM_SIZE(e->cv_type), image.encoding));
+  }
+  if (image.step % CV_ELEM_SIZE1(e->cv_type) != 0) {
+    throw UserError(fmt::format("{}: step {} is not a multiple of the {} bytes of a {} sample", at, image.step,
+                                CV_ELEM_SIZE1(e->cv_type), image.encoding));
   }
   const size_t expected = static_cast<size_t>(image.step) * image.height;
   if (image.data.size() != expected) {
@@ -255,8 +264,9 @@ RosBagLog read_ros_bag_log(const std::string& bag, const RosBagTopics& topics, i
     fixes.push_back({index, stamp_seconds(log, topics.gps_topic, index, msg->header.stamp), msg->latitude, msg->longitude});
   });
   if (fixes.empty()) {
-    throw UserError(fmt::format("{}: {} has no fix with a position ({} messages, all with status NO_FIX or NaN)", bag,
-                                topics.gps_topic, messages));
+    throw UserError(messages == 0 ? fmt::format("{}: {} has no messages (expected NavSatFix fixes)", bag, topics.gps_topic)
+                                  : fmt::format("{}: {} has no fix with a position ({} messages, all with status "
+                                                "NO_FIX or NaN)", bag, topics.gps_topic, messages));
   }
   std::stable_sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.t < b.t; });
   log.track.source = fmt::format("{} ({})", bag, topics.gps_topic);
@@ -311,11 +321,16 @@ void write_ros_bag_frames(const RosBagLog& log, const std::string& frames_dir, c
     if (compressed) {
       const auto msg = instantiated<sensor_msgs::CompressedImage>(log, log.topics.image_topic, index, m);
       write_bytes(it->second, msg->data.data(), msg->data.size());
-    } else {
-      const auto msg = instantiated<sensor_msgs::Image>(log, log.topics.image_topic, index, m);
-      const std::vector<unsigned char> png = raw_image_png(log, index, *msg);
-      write_bytes(it->second, png.data(), png.size());
+      return;
     }
+    const auto msg = instantiated<sensor_msgs::Image>(log, log.topics.image_topic, index, m);
+    std::vector<unsigned char> png;
+    try {
+      png = raw_image_png(log, index, *msg);
+    } catch (const cv::Exception& e) {  // checked on reading; a message that changed since is still one line
+      throw UserError(where(log, log.topics.image_topic, index) + ": cannot encode the image as PNG: " + e.err);
+    }
+    write_bytes(it->second, png.data(), png.size());
   });
 }
 

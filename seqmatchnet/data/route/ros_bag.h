@@ -49,11 +49,12 @@ struct RosBagLog {
 // mono16, rgb8, bgr8, rgba8, bgra8, 8UC1, 8UC3, 8UC4 or 16UC1 and step * height bytes; a
 // compressed one a format naming jpeg or png and bytes that start like one. UserError (one line):
 //   "d.bag: file not found" / "d.bag: cannot read as a ROS 1 bag: <rosbag's reason>"
-//   "d.bag: no topic '/cam' (the bag has /gps/fix (sensor_msgs/NavSatFix), /imu (sensor_msgs/Imu))"
+//   "d.bag: no topic '/cam' (--image-topic: the bag has /gps/fix (sensor_msgs/NavSatFix), /imu (sensor_msgs/Imu))"
 //   "d.bag: topic '/imu' holds sensor_msgs/Imu, expected sensor_msgs/NavSatFix (--gps-topic)"
-//   "d.bag: /cam message 4 has header stamp 0 (expected the time the camera took it)"
+//   "d.bag: /cam message 4 has header stamp 0 (expected the time the sensor took it)"
 //   "d.bag: /cam message 0: encoding 'bayer_rggb8' is not supported (expected one of mono8, ...)"
 //   "d.bag: /cam message 2: 100 bytes of data, expected step 30 x height 4 = 120"
+//   "d.bag: /cam message 2: step 7 is not a multiple of the 2 bytes of a mono16 sample"
 //   "d.bag: /cam message 0: format 'tiff' names neither jpeg nor png"
 //   "d.bag: /gps/fix message 3: latitude 95 is outside [-90, 90] degrees"
 //   "d.bag: /gps/fix has no fix with a position (12 messages, all with status NO_FIX or NaN)"

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -32,8 +34,29 @@ std::string folder_text(const std::string& dir) { return !dir.empty() && dir.bac
 
 std::string in_folder(const std::string& dir, const char* file) { return (fs::path(dir) / file).string(); }
 
-// Refuses a folder that holds anything a traversal folder does not; creates a missing one.
-void prepare_folder(const std::string& dir) {
+// Whether `frames_dir` is an earlier bag's frames: traversal.yaml says frames/ was written by
+// the route builder (frames_folder: written), and it holds only numbered .png / .jpg files.
+bool holds_only_bag_frames(const std::string& dir, const std::string& frames_dir) {
+  try {
+    const YAML::Node old = YAML::LoadFile(in_folder(dir, kYaml));
+    if (!old.IsMap() || !old["frames_folder"] || old["frames_folder"].as<std::string>() != "written") return false;
+  } catch (const YAML::Exception&) {
+    return false;  // no traversal.yaml (or not one): nothing says frames/ is ours
+  }
+  std::error_code ec;
+  for (const fs::directory_entry& entry : fs::directory_iterator(frames_dir, ec)) {
+    const std::string file = entry.path().filename().string();
+    const std::string ext = entry.path().extension().string();
+    const bool numbered = file.size() == 10 && std::all_of(file.begin(), file.begin() + 6, ::isdigit);
+    if (!entry.is_regular_file() || !numbered || (ext != ".png" && ext != ".jpg")) return false;
+  }
+  return !ec;
+}
+
+// Refuses a folder that holds anything a traversal folder does not; creates a missing one. With
+// `replaces_frames` (a bag's frames are to be written), an existing frames/ must be an earlier
+// bag's, which is replaced: a folder of the user's own images there is refused, never removed.
+void prepare_folder(const std::string& dir, bool replaces_frames) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     throw UserError(dir + ": is a file, expected a folder for the traversal");
@@ -54,6 +77,12 @@ void prepare_folder(const std::string& dir) {
     }
   }
   if (ec) throw UserError(folder_text(dir) + ": cannot list the folder: " + ec.message());
+  const std::string frames = in_folder(dir, kFrames);
+  if (replaces_frames && fs::exists(frames, ec) && !holds_only_bag_frames(dir, frames)) {
+    throw UserError(folder_text(frames) + ": is not an earlier bag's frames (expected only 000000.png-style files, "
+                    "and traversal.yaml's frames_folder: written); give another --out, or remove it if a write was "
+                    "cut short");
+  }
 }
 
 // An image's line in images.txt: relative to `dir` when under dir's parent, else absolute.
@@ -73,7 +102,7 @@ void remove_file(const std::string& path) {
 }
 
 std::string yaml_text(const std::string& name, const BuiltRoute& route, const GpsTrack& track,
-                      const std::vector<std::string>& source_files, const RouteOptions& o) {
+                      const std::vector<std::string>& source_files, const RouteOptions& o, bool frames_written) {
   YAML::Emitter y;
   y << YAML::BeginMap;
   y << YAML::Key << "name" << YAML::Value << name;
@@ -84,6 +113,7 @@ std::string yaml_text(const std::string& name, const BuiltRoute& route, const Gp
   y << YAML::Key << "hemisphere" << YAML::Value << (track.projected ? (track.north ? "north" : "south") : "none");
   y << YAML::Key << "timestamps" << YAML::Value << route.has_times;
   y << YAML::Key << "matched_by" << YAML::Value << (route.matched_by_name ? "image name" : "time");
+  if (frames_written) y << YAML::Key << "frames_folder" << YAML::Value << "written";  // frames/ is ours to replace
   y << YAML::Key << "track" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "source" << YAML::Value << track.source;
   y << YAML::Key << "fixes" << YAML::Value << track.fixes.size();
@@ -138,9 +168,9 @@ void write_traversal_folder(const std::string& dir, const std::string& name, con
     throw std::logic_error("route has " + std::to_string(route.seq_bounds.size()) + " sequence bounds for " +
                            std::to_string(route.frames.size()) + " frames");
   }
-  prepare_folder(dir);
+  prepare_folder(dir, static_cast<bool>(write_frames));
   // Hashing the sources first: a missing source fails before anything is replaced.
-  const std::string yaml = yaml_text(name, route, track, source_files, o);
+  const std::string yaml = yaml_text(name, route, track, source_files, o, static_cast<bool>(write_frames));
   // The old traversal.yaml goes first, so that a write cut short leaves a folder that reads as incomplete.
   remove_file(in_folder(dir, kYaml));
   if (write_frames) {

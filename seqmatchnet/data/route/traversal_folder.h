@@ -9,7 +9,8 @@
 //   DIR/timestamps.npy   [N, 1] float64: seconds; only when every frame's time is known
 //   DIR/seq_bounds.npy   [N, 2] int64: per frame, its sequence's [start, end)
 //   DIR/frames/          the frames' images, when the log held them inside it (a ROS bag,
-//                        ros_bag.h); images.txt then lists frames/000012.png and the like
+//                        ros_bag.h); images.txt then lists frames/000012.png and the like, and
+//                        traversal.yaml has frames_folder: written
 //   DIR/traversal.yaml   what the rest means: name, projection (UTM | none), zone, hemisphere
 //                        (north | south | none), frames, sequences, how frames were matched, the
 //                        track and its source files with their SHA-256, the route options and
@@ -37,7 +38,11 @@ namespace seqmatchnet {
 // atomically (common/atomic_file.h). `write_frames`, when given, writes the frames' images into
 // traversal_frames_folder(dir) (the route's frames name files there): it runs after the folder
 // was checked and its old traversal.yaml and frames/ removed, before the other files, so that a
-// write cut short leaves a folder that reads as incomplete. UserError:
+// write cut short leaves a folder that reads as incomplete; traversal.yaml then says
+// `frames_folder: written`. An existing frames/ is replaced only when it is an earlier bag's (that
+// key, and only numbered .png / .jpg files), and refused otherwise ("out/frames/: is not an
+// earlier bag's frames ..."): a folder of the user's own images there is never removed.
+// UserError:
 //   "out/: holds 'notes.txt', which is not part of a traversal folder (expected a new folder or
 //    one that holds only images.txt, positions.npy, timestamps.npy, seq_bounds.npy, traversal.yaml, frames/)"
 //   "out: is a file, expected a folder for the traversal"
