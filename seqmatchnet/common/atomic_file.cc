@@ -165,4 +165,10 @@ void write_text_file(const std::string& path, const std::string& text) {
   write_stream_atomically(path, [&](std::ostream& out) { out << text; });
 }
 
+void write_bytes_file(const std::string& path, const unsigned char* data, size_t size) {
+  write_stream_atomically(path, [&](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  });
+}
+
 }  // namespace seqmatchnet

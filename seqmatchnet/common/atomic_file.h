@@ -8,6 +8,7 @@
 // anything fails, the temporary is removed, the target keeps its previous contents, and a
 // UserError says "<path>: cannot write: <the system's reason>", e.g. "No space left on device".
 
+#include <cstddef>
 #include <functional>
 #include <ostream>
 #include <string>
@@ -31,6 +32,9 @@ void write_atomically(const std::string& path, const std::function<void(const st
 
 // Writes `text` to `path` atomically.
 void write_text_file(const std::string& path, const std::string& text);
+
+// Writes `size` bytes at `data` (an encoded image, say) to `path` atomically.
+void write_bytes_file(const std::string& path, const unsigned char* data, size_t size);
 
 // The error of a failed write: "<path>: cannot write: <strerror(error_number)>".
 UserError write_error(const std::string& path, int error_number);

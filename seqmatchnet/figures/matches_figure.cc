@@ -145,7 +145,7 @@ void write_matches_figure(const std::string& path, const std::vector<MatchExampl
   }
   std::vector<uchar> png;
   if (!cv::imencode(".png", canvas, png)) throw UserError(path + ": cannot encode the figure as PNG");
-  write_stream_atomically(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size())); });
+  write_bytes_file(path, png.data(), png.size());
 }
 
 }  // namespace seqmatchnet

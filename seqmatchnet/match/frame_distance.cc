@@ -11,9 +11,7 @@ torch::Tensor unit_distance_from_dot(const torch::Tensor& dot) {
 
 torch::Tensor frame_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query) {
   const bool grad = reference.requires_grad() || query.requires_grad();
-  if (!grad && product_precision() == Precision::kBf16 && reference.dim() == 2 && query.dim() == 2 &&
-      reference.device().is_cpu() && reference.scalar_type() == torch::kFloat32 &&
-      query.scalar_type() == torch::kFloat32 && onednn_bf16_matmul_available()) {
+  if (bf16_product_through_onednn(reference, query)) {
     // The distances written by the product itself, from bf16 operands, in float32.
     return onednn_matmul_nt(reference, query, OnednnOperands::kBf16, OnednnEpilogue::kUnitDistance);
   }

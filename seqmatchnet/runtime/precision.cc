@@ -60,7 +60,7 @@ Precision resolve_precision(Precision requested, const torch::Device& device, co
     static std::once_flag once;
     std::call_once(once, [] {
       spdlog::warn("precision bf16 on a CPU without bf16 instructions (no avx512_bf16 or amx_bf16): its products are "
-                   "emulated, some 50x slower than fp32 (measured on a Zen 1 EPYC); auto picks fp32 here");
+                   "emulated, some 55x slower than fp32 (measured on a Zen 1 EPYC); auto picks fp32 here");
     });
   }
   if (requested != Precision::kAuto) return requested;
@@ -79,6 +79,13 @@ ProductPrecisionScope::~ProductPrecisionScope() { current = previous_; }
 
 bool bf16_product_keeps_float32() { return onednn_bf16_matmul_available(); }
 
+bool bf16_product_through_onednn(const torch::Tensor& a, const torch::Tensor& b_rows) {
+  const auto fits = [](const torch::Tensor& t) {
+    return t.dim() == 2 && t.device().is_cpu() && t.scalar_type() == torch::kFloat32 && !t.requires_grad();
+  };
+  return current == Precision::kBf16 && fits(a) && fits(b_rows) && onednn_bf16_matmul_available();
+}
+
 std::string precision_description(Precision resolved, const torch::Device& device) {
   if (resolved != Precision::kBf16) return choice_name(resolved);
   return device.is_cpu() && bf16_product_keeps_float32() ? "bf16 (float32 results through oneDNN)"
@@ -87,8 +94,7 @@ std::string precision_description(Precision resolved, const torch::Device& devic
 
 torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b) {
   if (current != Precision::kBf16 || a.scalar_type() != torch::kFloat32) return torch::matmul(a, b);
-  if (a.dim() == 2 && b.dim() == 2 && a.device().is_cpu() && b.scalar_type() == torch::kFloat32 &&
-      !a.requires_grad() && !b.requires_grad() && onednn_bf16_matmul_available()) {
+  if (bf16_product_through_onednn(a, b.t())) {
     return onednn_matmul_nt(a, b.t(), OnednnOperands::kBf16);  // float32 out: no rounding of the result
   }
   return torch::matmul(a.to(torch::kBFloat16), b.to(torch::kBFloat16)).to(torch::kFloat32);

@@ -73,6 +73,10 @@ torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b);
 // rather than LibTorch's bf16-rounded ones.
 bool bf16_product_keeps_float32();
 
+// Whether a @ b_rows^T goes through oneDNN's bf16 matmul (runtime/onednn_matmul.h): this thread's
+// precision is bf16, both are 2-D float32 CPU tensors outside autograd, and oneDNN has the matmul.
+bool bf16_product_through_onednn(const torch::Tensor& a, const torch::Tensor& b_rows);
+
 // For logs: "fp32", "bf16 (float32 results through oneDNN)" or "bf16 (results rounded to bf16)"
 // for retrieval's products on `device`.
 std::string precision_description(Precision resolved, const torch::Device& device);

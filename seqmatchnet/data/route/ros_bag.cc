@@ -211,10 +211,6 @@ std::vector<unsigned char> raw_image_png(const RosBagLog& log, int64_t message, 
   return png;
 }
 
-void write_bytes(const std::string& path, const unsigned char* data, size_t size) {
-  write_stream_atomically(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size)); });
-}
-
 }  // namespace
 
 RosBagLog read_ros_bag_log(const std::string& bag, const RosBagTopics& topics, int utm_zone) {
@@ -320,7 +316,7 @@ void write_ros_bag_frames(const RosBagLog& log, const std::string& frames_dir, c
     if (it == wanted.end()) return;
     if (compressed) {
       const auto msg = instantiated<sensor_msgs::CompressedImage>(log, log.topics.image_topic, index, m);
-      write_bytes(it->second, msg->data.data(), msg->data.size());
+      write_bytes_file(it->second, msg->data.data(), msg->data.size());
       return;
     }
     const auto msg = instantiated<sensor_msgs::Image>(log, log.topics.image_topic, index, m);
@@ -330,7 +326,7 @@ void write_ros_bag_frames(const RosBagLog& log, const std::string& frames_dir, c
     } catch (const cv::Exception& e) {  // checked on reading; a message that changed since is still one line
       throw UserError(where(log, log.topics.image_topic, index) + ": cannot encode the image as PNG: " + e.err);
     }
-    write_bytes(it->second, png.data(), png.size());
+    write_bytes_file(it->second, png.data(), png.size());
   });
 }
 
