@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
 # The whole `seqmatchnet match` process on N x M frames of D-dimensional float32 descriptors (raw
 # descriptors, L = 5, the full distance matrix written as .npy) beside one matrix product
-# [N, D] x [D, M] timed by `seqmatchnet bench --product`, i.e. in the same LibTorch, OpenBLAS and
-# thread set-up, and the ratio of the two medians. PRECISION=fp32|bf16|auto (default fp32) is
-# match's --precision; the ratio is to the product in the precision match used, and for bf16 also
-# to the float32 product.
+# [N, D] x [D, M] timed by `seqmatchnet bench --product`, i.e. in the same LibTorch, oneDNN,
+# OpenBLAS and thread set-up, and the ratio of the two medians. PRECISION=fp32|bf16|auto (default
+# auto, as match's) is match's --precision; the ratio is to the product in the precision match
+# used, for bf16 also to the float32 product, and where oneDNN's float32 matmul replaces
+# LibTorch's (AVX-512 CPUs) also to LibTorch's.
 #
 #   scripts/bench-match.sh [N] [M] [D] [RUNS]        defaults: 8000 8000 4096 5
 #
-# Prints every run's phases (from `match -v`), the medians, and the load average before and
-# after: on a shared machine, only compare numbers taken at similar load. MATCH_BINARY=path
+# Prints the CPU and its bf16 flags, how fast fresh memory is first touched, every run's phases
+# (from `match -v`), the medians, and the load average before and after: on a shared machine, only
+# compare numbers taken at similar load. The first touch matters on virtual machines that back
+# their memory lazily: measured on a freshly booted 2-core VM, 0.66 GB/s until its memory had been
+# touched once (then 11 GB/s), which added ~0.5 s to each match's 256 MB output. MATCH_BINARY=path
 # times another build's `seqmatchnet` in the match runs (e.g. one from before a change; phases
 # it does not log show as "-"); the product still comes from this build.
 # Needs python3 with numpy (Debian's python3-numpy; set PYTHON to use another interpreter) to
@@ -50,8 +54,19 @@ median() {
 phase() { v=$(sed -n "s/.*match: $1 \([0-9.]*\) s.*/\1/p" "$2"); echo "${v:--}"; }
 
 echo "machine: $(nproc) cores, $(uname -sr); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
+cpu_model=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)
+cpu_flags=$(grep -o -w -E 'avx512f|avx512_bf16|amx_bf16|amx_tile' /proc/cpuinfo | sort -u | tr '\n' ' ')
+echo "cpu: ${cpu_model:-unknown}, family $(sed -n 's/^cpu family[[:space:]]*: //p' /proc/cpuinfo | head -n 1); flags: ${cpu_flags:-no avx512f, avx512_bf16 or amx}"
+"$PYTHON" - <<'EOF'
+import time
+import numpy as np
+start = time.perf_counter()
+a = np.ones(1 << 26, dtype=np.float32)  # 256 MB of fresh pages, each touched once
+seconds = time.perf_counter() - start
+print(f"memory first touch: {a.nbytes / seconds / 1e9:.1f} GB/s (256 MB of fresh pages)")
+EOF
 echo "$MATCH match [$N, $D] against [$M, $D], L = 5, full matrix to .npy: $RUNS runs after one warm-up"
-PRECISION=${PRECISION:-fp32}
+PRECISION=${PRECISION:-auto}
 "$MATCH" match --reference "$work/R.npy" --query "$work/Q.npy" --precision "$PRECISION" --out "$work/D.npy" \
   2>"$work/log"  # page cache, libraries
 used=$(sed -n 's/.*products in \([a-z0-9]*\).*/\1/p' "$work/log" | head -n 1)
@@ -99,3 +114,8 @@ for p in ${used:-fp32} $( [ "${used:-fp32}" = bf16 ] && echo fp32 ); do
   awk -v m="$match_median" -v p="$seconds" -v name="$p" \
     'BEGIN {printf "whole match %.2f s / %s matrix product %.2f s = %.2fx (medians)\n", m, name, p, m / p}'
 done
+libtorch=$(echo "$product_report" | sed -n 's/^matrix product \[[^]]*\] x \[[^]]*\] fp32 (LibTorch) \+\([0-9][0-9.]*\) .*/\1/p')
+if [ -n "$libtorch" ]; then
+  awk -v m="$match_median" -v p="$libtorch" \
+    'BEGIN {printf "whole match %.2f s / LibTorch'"'"'s fp32 matrix product %.2f s = %.2fx (medians)\n", m, p, m / p}'
+fi

@@ -381,42 +381,69 @@ BenchReport run_benchmarks(const BenchOptions& o, const torch::Device& device) {
   return report;
 }
 
+namespace product_bench_detail {
+
+// Which code computes a product in `precision` on this machine's CPU, as product() picks it.
+std::string product_kernel(Precision precision, bool through_libtorch) {
+  if (through_libtorch) return "LibTorch's matmul (BLAS)";
+  if (precision == Precision::kFp32) {
+    return onednn_fp32_matmul_preferred() ? "oneDNN's AVX-512 matmul, as match uses it" : "LibTorch's matmul (BLAS)";
+  }
+  return onednn_bf16_matmul_available() ? "oneDNN's bf16 matmul, float32 results" : "LibTorch's bf16 matmul";
+}
+
+}  // namespace product_bench_detail
+
 BenchReport run_product_benchmark(const BenchOptions& o, const torch::Device& device) {
   const torch::NoGradGuard no_grad;
   BenchReport report = start_report(o, device);
   report.precision = "fp32 and bf16, one row each";
   // Both precisions (runtime/precision.h), each as frame_distance_matrix computes its product. A
   // CPU without bf16 instructions emulates bf16 some 55x slower than float32 (measured: 0.9 GFLOP/s
-  // on a Zen 1 EPYC against float32's 49.7), so there it is timed on an eighth of each side.
+  // on a Zen 1 EPYC against float32's 49.7), so there it is timed on an eighth of each side. Where
+  // oneDNN replaces LibTorch's float32 product (AVX-512 CPUs), LibTorch's is timed too: the reason.
   const bool bf16_emulated = resolve_precision(Precision::kAuto, device) != Precision::kBf16;
-  for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
+  struct Variant {
+    Precision precision;
+    bool through_libtorch;
+  };
+  std::vector<Variant> variants{{Precision::kFp32, false}, {Precision::kBf16, false}};
+  if (device.is_cpu() && onednn_fp32_matmul_preferred()) variants.push_back({Precision::kFp32, true});
+  for (const Variant& variant : variants) {
+    const Precision precision = variant.precision;
     const bool reduced = precision == Precision::kBf16 && bf16_emulated;
     const int64_t n_ref = reduced ? std::max<int64_t>(1, o.n_ref / 8) : o.n_ref;
     const int64_t n_query = reduced ? std::max<int64_t>(1, o.n_query / 8) : o.n_query;
     const torch::Tensor ref = unit_rows(n_ref, o.dim, device), qry = unit_rows(n_query, o.dim, device);
     const double flops = 2.0 * n_ref * n_query * o.dim;
     const ProductPrecisionScope scope(precision);
-    torch::Tensor dot = seqmatchnet::product(ref, qry.t());  // warm-up: faults the output's memory in
+    const auto multiply = [&] {
+      return variant.through_libtorch ? torch::matmul(ref, qry.t()) : seqmatchnet::product(ref, qry.t());
+    };
+    torch::Tensor dot = multiply();  // warm-up: faults the output's memory in
     synchronise(device);
     std::vector<double> seconds;
     for (int64_t r = 0; r < o.repeats; ++r) {
       dot = torch::Tensor();  // so that the next product reuses this one's memory
       const auto start = std::chrono::steady_clock::now();
-      dot = seqmatchnet::product(ref, qry.t());
+      dot = multiply();
       synchronise(device);
       seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     }
     std::sort(seconds.begin(), seconds.end());
     const double median = seconds[seconds.size() / 2];
-    if (precision == Precision::kFp32) report.matmul_gflops = flops / median / 1e9;
+    if (precision == Precision::kFp32 && !variant.through_libtorch) report.matmul_gflops = flops / median / 1e9;
+    const std::string kernel =
+        device.is_cpu() ? "; " + product_bench_detail::product_kernel(precision, variant.through_libtorch) : "";
     report.rows.push_back({fmt::format("matrix product [{}, {}] x [{}, {}] {}{}", n_ref, o.dim, o.dim, n_query,
-                                       choice_name(precision), reduced ? " (emulated)" : ""),
+                                       choice_name(precision),
+                                       reduced ? " (emulated)" : variant.through_libtorch ? " (LibTorch)" : ""),
                            median, flops / median / 1e9, "GFLOP/s", 0.0,
-                           fmt::format("median of {}; fastest {:.4f} s, slowest {:.4f} s{}", seconds.size(),
-                                       seconds.front(), seconds.back(),
+                           fmt::format("median of {}; fastest {:.4f} s, slowest {:.4f} s{}{}", seconds.size(),
+                                       seconds.front(), seconds.back(), kernel,
                                        reduced ? "; no bf16 instructions: timed on 1/8 of each side" : "")});
   }
-  report.rows.back().note += fmt::format("; precision auto picks {} here (bf16 instructions: {})",
+  report.rows[1].note += fmt::format("; precision auto picks {} here (bf16 instructions: {})",
                                          choice_name(resolve_precision(Precision::kAuto, device)),
                                          cpu_bf16_features().flags());
   report.peak_rss_mib = peak_rss_mib();

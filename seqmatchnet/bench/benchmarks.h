@@ -42,8 +42,9 @@ struct BenchOptions {
 
   // --precision: the products of the default rows (distances, mining, the training step and
   // epoch; runtime/precision.h), so that `bench --precision bf16` and `--precision fp32` compare
-  // them; the machine's product rate and the floors stay float32's. --product times both anyway.
-  Precision precision = Precision::kFp32;
+  // them (auto by default, as train and eval); the machine's product rate and the floors stay
+  // float32's. --product times both anyway.
+  Precision precision = Precision::kAuto;
 
   void check(const std::string& prefix) const;
 };

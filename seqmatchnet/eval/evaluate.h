@@ -36,9 +36,9 @@ struct EvalOptions {
   // that drives up to twice as fast as the reference, or drops frames.
   std::vector<double> velocities = {1.0};
   // fp32 | bf16 | auto: the products of the distance matrices (runtime/precision.h); auto = bf16
-  // where the CPU computes it natively. metrics.json's retrieval.precision says which was used.
-  // fp32 by default, as train.precision (train_options.h says why).
-  Precision precision = Precision::kFp32;
+  // where the CPU computes it natively (the default), fp32 elsewhere. metrics.json's
+  // retrieval.precision says which was used.
+  Precision precision = Precision::kAuto;
 
   template <class Visitor>
   void visit_fields(Visitor& v) {

@@ -40,39 +40,78 @@ dnnl::matmul::primitive_desc describe_matmul(int64_t n, int64_t k, int64_t m, On
                                       onednn_cpu_engine());
 }
 
+// Where oneDNN has no fast kernel it falls back to reference code, whose names start with "ref".
+bool fast_kernel(OnednnOperands operands, const char* kernel_prefix) {
+  try {
+    const dnnl::matmul::primitive_desc pd = describe_matmul(64, 64, 64, operands, OnednnEpilogue::kUnitDistance);
+    const std::string kernel = pd.impl_info_str();
+    return kernel.rfind("ref", 0) != 0 && kernel.rfind(kernel_prefix, 0) == 0;
+  } catch (const dnnl::error&) {
+    return false;  // oneDNN 2.6 on a CPU without AVX-512: no bf16 matmul at all
+  }
+}
+
 }  // namespace onednn_detail
 
 bool onednn_bf16_matmul_available() {
-  static const bool available = [] {
-    try {
-      const dnnl::matmul::primitive_desc pd = onednn_detail::describe_matmul(64, 64, 64, OnednnOperands::kBf16, OnednnEpilogue::kUnitDistance);
-      return std::string(pd.impl_info_str()).rfind("ref", 0) != 0;
-    } catch (const dnnl::error&) {
-      return false;  // oneDNN 2.6 on a CPU without AVX-512: no bf16 matmul at all
-    }
-  }();
+  static const bool available = onednn_detail::fast_kernel(OnednnOperands::kBf16, "");
   return available;
 }
 
-torch::Tensor onednn_matmul_nt(const torch::Tensor& a, const torch::Tensor& b_rows, OnednnOperands operands,
-                               OnednnEpilogue epilogue) {
+bool onednn_fp32_matmul_preferred() {
+  static const bool preferred = onednn_detail::fast_kernel(OnednnOperands::kFp32, "brg:avx512");
+  return preferred;
+}
+
+torch::Tensor onednn_round_to_bf16(const torch::Tensor& t) {
+  if (!t.device().is_cpu() || t.scalar_type() != torch::kFloat32) {
+    throw std::invalid_argument("onednn_round_to_bf16: expected a float32 CPU tensor");
+  }
+  const torch::Tensor from = t.contiguous();
+  torch::Tensor to = torch::empty(from.sizes(), from.options().dtype(torch::kBFloat16));
+  if (from.numel() == 0) return to;
+  // As one row of numel() elements: a reorder between two plain layouts of the same shape.
+  const dnnl::memory::dims shape{1, from.numel()};
+  dnnl::engine& engine = onednn_detail::onednn_cpu_engine();
+  dnnl::memory source({shape, dnnl::memory::data_type::f32, dnnl::memory::format_tag::ab}, engine, from.data_ptr());
+  dnnl::memory target({shape, dnnl::memory::data_type::bf16, dnnl::memory::format_tag::ab}, engine, to.data_ptr());
+  dnnl::stream stream(engine);
+  dnnl::reorder(source, target).execute(stream, source, target);
+  stream.wait();
+  return to;
+}
+
+void onednn_matmul_nt_into(const torch::Tensor& a, const torch::Tensor& b_rows, torch::Tensor& out,
+                           OnednnOperands operands, OnednnEpilogue epilogue) {
   if (a.dim() != 2 || b_rows.dim() != 2 || a.size(1) != b_rows.size(1)) {
     throw std::invalid_argument("onednn_matmul_nt: expected [n, k] and [m, k] with one k, got " + std::to_string(a.dim()) +
                                 "-D and " + std::to_string(b_rows.dim()) + "-D tensors");
   }
-  if (!a.device().is_cpu() || !b_rows.device().is_cpu() || a.scalar_type() != torch::kFloat32 ||
-      b_rows.scalar_type() != torch::kFloat32) {
-    throw std::invalid_argument("onednn_matmul_nt: expected float32 CPU tensors");
+  const auto accepted = [operands](const torch::Tensor& t) {
+    return t.device().is_cpu() && (t.scalar_type() == torch::kFloat32 ||
+                                   (operands == OnednnOperands::kBf16 && t.scalar_type() == torch::kBFloat16));
+  };
+  if (!accepted(a) || !accepted(b_rows)) {
+    throw std::invalid_argument(operands == OnednnOperands::kBf16
+                                    ? "onednn_matmul_nt: expected float32 or bfloat16 CPU tensors"
+                                    : "onednn_matmul_nt: expected float32 CPU tensors");
   }
   const int64_t n = a.size(0), k = a.size(1), m = b_rows.size(0);
-  torch::Tensor out = torch::empty({n, m}, a.options());
-  if (n == 0 || m == 0) return out;
-  if (k == 0) {  // oneDNN refuses empty reductions: the product of nothing is 0
-    out.zero_();
-    return epilogue == OnednnEpilogue::kUnitDistance ? out.fill_(std::sqrt(2.0)) : out;
+  if (!out.device().is_cpu() || out.scalar_type() != torch::kFloat32 || !out.is_contiguous() ||
+      out.sizes() != torch::IntArrayRef({n, m})) {
+    throw std::invalid_argument("onednn_matmul_nt_into: expected a contiguous float32 CPU output of [" +
+                                std::to_string(n) + ", " + std::to_string(m) + "]");
   }
-  const auto type = operands == OnednnOperands::kBf16 ? torch::kBFloat16 : torch::kFloat32;
-  const torch::Tensor source = a.to(type).contiguous(), weights = b_rows.to(type).contiguous();
+  if (n == 0 || m == 0) return;
+  if (k == 0) {  // oneDNN refuses empty reductions: the product of nothing is 0
+    out.fill_(epilogue == OnednnEpilogue::kUnitDistance ? std::sqrt(2.0) : 0.0);
+    return;
+  }
+  const auto operand = [operands](const torch::Tensor& t) {
+    return operands == OnednnOperands::kBf16 && t.scalar_type() == torch::kFloat32 ? onednn_round_to_bf16(t)
+                                                                                  : t.contiguous();
+  };
+  const torch::Tensor source = operand(a), weights = operand(b_rows);
   dnnl::matmul::primitive_desc pd;
   try {
     pd = onednn_detail::describe_matmul(n, k, m, operands, epilogue);
@@ -86,6 +125,13 @@ torch::Tensor onednn_matmul_nt(const torch::Tensor& a, const torch::Tensor& b_ro
   dnnl::stream stream(onednn_detail::onednn_cpu_engine());
   product.execute(stream, {{DNNL_ARG_SRC, source_memory}, {DNNL_ARG_WEIGHTS, weights_memory}, {DNNL_ARG_DST, out_memory}});
   stream.wait();
+}
+
+torch::Tensor onednn_matmul_nt(const torch::Tensor& a, const torch::Tensor& b_rows, OnednnOperands operands,
+                               OnednnEpilogue epilogue) {
+  torch::Tensor out = torch::empty({a.dim() == 2 ? a.size(0) : 0, b_rows.dim() == 2 ? b_rows.size(0) : 0},
+                                   a.options().dtype(torch::kFloat32));
+  onednn_matmul_nt_into(a, b_rows, out, operands, epilogue);
   return out;
 }
 

@@ -14,7 +14,10 @@
 //
 // oneDNN 2.6 has a bf16 matmul only for CPUs with AVX-512 (natively with avx512_bf16 or AMX,
 // where precision auto picks bf16); elsewhere onednn_bf16_matmul_available() is false and
-// callers keep LibTorch's product. Float32 operands work on every CPU.
+// callers keep LibTorch's product. Float32 operands work on every CPU; on AVX-512 CPUs oneDNN's
+// float32 matmul is also the faster one (onednn_fp32_matmul_preferred(): 395 GFLOP/s against
+// OpenBLAS's 335, or 224 with its AVX2 kernels, on a 2-core Zen 5 EPYC), so retrieval uses it
+// there in float32 too.
 
 #include <torch/torch.h>
 
@@ -27,11 +30,27 @@ enum class OnednnEpilogue { kNone, kUnitDistance };
 // once, by describing one.
 bool onednn_bf16_matmul_available();
 
+// Whether oneDNN's float32 matmul for this CPU is its AVX-512 kernel (brgemm), which outruns
+// LibTorch's BLAS product; on AVX2 CPUs the two ran at the same rate (47 and 45 GFLOP/s on a Zen 1
+// EPYC), and LibTorch's is kept there. Decided once.
+bool onednn_fp32_matmul_preferred();
+
 // a [n, k] times b_rows [m, k] transposed: [n, m] float32, on the CPU (a and b_rows float32, any
-// strides; converted to the operand type and made contiguous first). The epilogue applies to
+// strides, made contiguous and for kBf16 rounded to bfloat16 first by oneDNN's reorder, some 15x
+// faster than LibTorch's conversion; for kBf16 they may also be bfloat16 already, rounded once by
+// the caller for many products). The epilogue applies to
 // each element of the result. Throws std::invalid_argument for other shapes, devices or dtypes,
 // and std::runtime_error where oneDNN has no matmul for the operands (check availability first).
 torch::Tensor onednn_matmul_nt(const torch::Tensor& a, const torch::Tensor& b_rows, OnednnOperands operands,
                                OnednnEpilogue epilogue = OnednnEpilogue::kNone);
+
+// The same, written into `out`, a contiguous float32 CPU tensor of [n, m] (std::invalid_argument
+// otherwise): for a loop of products into one reused block, whose pages are then touched once.
+void onednn_matmul_nt_into(const torch::Tensor& a, const torch::Tensor& b_rows, torch::Tensor& out,
+                           OnednnOperands operands, OnednnEpilogue epilogue = OnednnEpilogue::kNone);
+
+// A float32 CPU tensor rounded to bfloat16 (nearest, ties to even, as LibTorch's .to()) by
+// oneDNN's reorder: an operand for many products of onednn_matmul_nt, rounded once.
+torch::Tensor onednn_round_to_bf16(const torch::Tensor& t);
 
 }  // namespace seqmatchnet

@@ -79,11 +79,16 @@ ProductPrecisionScope::~ProductPrecisionScope() { current = previous_; }
 
 bool bf16_product_keeps_float32() { return onednn_bf16_matmul_available(); }
 
-bool bf16_product_through_onednn(const torch::Tensor& a, const torch::Tensor& b_rows) {
-  const auto fits = [](const torch::Tensor& t) {
-    return t.dim() == 2 && t.device().is_cpu() && t.scalar_type() == torch::kFloat32 && !t.requires_grad();
+std::optional<OnednnOperands> onednn_product_operands(const torch::Tensor& a, const torch::Tensor& b_rows) {
+  const bool bf16 = current == Precision::kBf16;
+  const auto fits = [bf16](const torch::Tensor& t) {
+    return t.dim() == 2 && t.device().is_cpu() && !t.requires_grad() &&
+           (t.scalar_type() == torch::kFloat32 || (bf16 && t.scalar_type() == torch::kBFloat16));
   };
-  return current == Precision::kBf16 && fits(a) && fits(b_rows) && onednn_bf16_matmul_available();
+  if (!fits(a) || !fits(b_rows)) return std::nullopt;
+  if (bf16 && onednn_bf16_matmul_available()) return OnednnOperands::kBf16;
+  if (!bf16 && onednn_fp32_matmul_preferred()) return OnednnOperands::kFp32;
+  return std::nullopt;
 }
 
 std::string precision_description(Precision resolved, const torch::Device& device) {
@@ -93,10 +98,10 @@ std::string precision_description(Precision resolved, const torch::Device& devic
 }
 
 torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b) {
-  if (current != Precision::kBf16 || a.scalar_type() != torch::kFloat32) return torch::matmul(a, b);
-  if (bf16_product_through_onednn(a, b.t())) {
-    return onednn_matmul_nt(a, b.t(), OnednnOperands::kBf16);  // float32 out: no rounding of the result
+  if (const auto operands = onednn_product_operands(a, b.t())) {
+    return onednn_matmul_nt(a, b.t(), *operands);  // float32 out: in bf16 only the operands are rounded
   }
+  if (current != Precision::kBf16 || a.scalar_type() != torch::kFloat32) return torch::matmul(a, b);
   return torch::matmul(a.to(torch::kBFloat16), b.to(torch::kBFloat16)).to(torch::kFloat32);
 }
 

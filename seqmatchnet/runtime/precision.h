@@ -20,11 +20,13 @@
 //   ... every frame_distance_matrix() in this thread now uses it; product_precision() says which.
 
 #include <array>
+#include <optional>
 #include <string>
 
 #include <torch/torch.h>
 
 #include "seqmatchnet/config/choice.h"
+#include "seqmatchnet/runtime/onednn_matmul.h"
 
 namespace seqmatchnet {
 
@@ -73,9 +75,11 @@ torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b);
 // rather than LibTorch's bf16-rounded ones.
 bool bf16_product_keeps_float32();
 
-// Whether a @ b_rows^T goes through oneDNN's bf16 matmul (runtime/onednn_matmul.h): this thread's
-// precision is bf16, both are 2-D float32 CPU tensors outside autograd, and oneDNN has the matmul.
-bool bf16_product_through_onednn(const torch::Tensor& a, const torch::Tensor& b_rows);
+// The operands with which a @ b_rows^T goes through oneDNN's matmul (runtime/onednn_matmul.h), or
+// nothing where LibTorch's product is used. Both must be 2-D CPU tensors outside autograd, float32
+// (or, in bf16, already rounded to bfloat16); then bf16 goes through oneDNN wherever it has the
+// matmul, and fp32 where its kernel is the faster one (AVX-512 CPUs).
+std::optional<OnednnOperands> onednn_product_operands(const torch::Tensor& a, const torch::Tensor& b_rows);
 
 // For logs: "fp32", "bf16 (float32 results through oneDNN)" or "bf16 (results rounded to bf16)"
 // for retrieval's products on `device`.

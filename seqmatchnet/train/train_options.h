@@ -68,11 +68,12 @@ struct TrainOptions {
   std::vector<double> velocities = {1.0};
   // fp32 | bf16 | auto (runtime/precision.h): the model's forward and backward products and every
   // distance matrix of mining, validation and the final evaluations. auto = bf16 where the CPU
-  // has avx512_bf16 or amx_bf16 (or on CUDA). Parameters, optimiser state and checkpoints stay
-  // float32. fp32 by default: in bf16 the model's products (autograd: LibTorch's) round a cosine
-  // near 1 by up to ~0.004 and retrieval's (oneDNN, on AVX-512 CPUs) round only the operands, so train,
-  // eval, match and the export would no longer agree to 1e-5.
-  Precision precision = Precision::kFp32;
+  // has avx512_bf16 or amx_bf16 (or on CUDA), fp32 elsewhere: the default. Parameters, optimiser
+  // state and checkpoints stay float32. In bf16 the model's products (autograd: LibTorch's) round a
+  // cosine near 1 by up to ~0.004 and retrieval's (oneDNN, on AVX-512 CPUs) round only the operands,
+  // so train, eval, match and a float32 export agree to bf16's error, not to 1e-5: set fp32 where
+  // they must agree exactly.
+  Precision precision = Precision::kAuto;
   // Image models: at most this many frames through the model in one pass. A step's distinct
   // frames beyond it are embedded in micro-batches and their gradients accumulated (exactly the
   // one-pass gradient, at the cost of a second forward pass), so a large backbone's activations

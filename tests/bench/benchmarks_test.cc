@@ -74,8 +74,15 @@ TEST(Bench, ProductModeTimesOnlyTheMatrixProductOfTheGivenSize) {
   o.dim = 16;
   o.repeats = 3;
   const BenchReport report = run_product_benchmark(o, torch::kCPU);
-  ASSERT_EQ(report.rows.size(), 2u);  // both precisions
+  // Both precisions, and LibTorch's own float32 product where oneDNN's replaces it (AVX-512 CPUs).
+  ASSERT_EQ(report.rows.size(), onednn_fp32_matmul_preferred() ? 3u : 2u);
   EXPECT_EQ(report.rows[0].name, "matrix product [120, 16] x [16, 90] fp32");
+  if (onednn_fp32_matmul_preferred()) {
+    EXPECT_EQ(report.rows[2].name, "matrix product [120, 16] x [16, 90] fp32 (LibTorch)");
+    EXPECT_NE(report.rows[0].note.find("oneDNN's AVX-512 matmul"), std::string::npos) << report.rows[0].note;
+  } else {
+    EXPECT_NE(report.rows[0].note.find("LibTorch's matmul"), std::string::npos) << report.rows[0].note;
+  }
   // Where bf16 is emulated, it is timed on 1/8 of each side (the full size would take minutes).
   const bool native_bf16 = resolve_precision(Precision::kAuto, torch::kCPU) == Precision::kBf16;
   EXPECT_EQ(report.rows[1].name, native_bf16 ? "matrix product [120, 16] x [16, 90] bf16"

@@ -1,9 +1,12 @@
 // oneDNN's matmul called directly (runtime/onednn_matmul.h): float32 operands give LibTorch's
 // product and, with the epilogue, its unit distances (on every CPU); bf16 operands give the
 // float32 product of the bf16-rounded operands, not a bf16-rounded result (where oneDNN has a
-// bf16 matmul: AVX-512 CPUs; skipped elsewhere, saying so).
+// bf16 matmul: AVX-512 CPUs; skipped elsewhere, saying so); its rounding to bf16 is LibTorch's;
+// products into reused storage equal fresh ones; and which products go through it at all.
 
 #include "seqmatchnet/runtime/onednn_matmul.h"
+
+#include <limits>
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
@@ -69,6 +72,83 @@ TEST(OnednnMatmul, Bf16OperandsGiveTheFloat32ProductOfTheRoundedOperands) {
   const torch::Tensor distances = frame_distance_matrix(a, b);
   // 1e-4: with post-ops oneDNN may block the accumulation differently from the plain product.
   EXPECT_LT((distances.square() - unit_distance_from_dot(got).square()).abs().max().item<double>(), 1e-4);
+}
+
+TEST(OnednnMatmul, RoundingToBf16IsLibTorchsNearestEven) {
+  if (!onednn_bf16_matmul_available()) {
+    GTEST_SKIP() << "oneDNN has no bf16 matmul for this CPU (oneDNN 2.6 needs AVX-512); nothing rounds through it";
+  }
+  // Random values, and ties: 1 + 2^-8 lies halfway between 1 and 1 + 2^-7 (to even: 1), 1 + 3 x 2^-8
+  // halfway between 1 + 2^-7 and 1 + 2^-6 (to even: 1 + 2^-6); infinities stay.
+  torch::manual_seed(9);
+  const torch::Tensor ties = torch::tensor({1.0f + 0x1p-8f, 1.0f + 3 * 0x1p-8f, -(1.0f + 0x1p-8f), 0.0f, -0.0f,
+                                            std::numeric_limits<float>::infinity()});
+  const torch::Tensor values = torch::cat({torch::randn({5000}) * 100, ties}).reshape({-1, 1}).expand({-1, 3});
+  const torch::Tensor got = onednn_round_to_bf16(values);  // a strided view: made contiguous first
+  ASSERT_EQ(got.scalar_type(), torch::kBFloat16);
+  ASSERT_EQ(got.sizes(), values.sizes());
+  EXPECT_TRUE(torch::equal(got.to(torch::kFloat32), values.to(torch::kBFloat16).to(torch::kFloat32)));
+  const torch::Tensor tie_results = got.slice(0, 5000).select(1, 0).to(torch::kFloat32);
+  EXPECT_EQ(tie_results[0].item<float>(), 1.0f);
+  EXPECT_EQ(tie_results[1].item<float>(), 1.0f + 0x1p-6f);
+  EXPECT_EQ(tie_results[2].item<float>(), -1.0f);
+  EXPECT_EQ(onednn_round_to_bf16(torch::zeros({0, 4})).sizes(), (std::vector<int64_t>{0, 4}));
+  EXPECT_THROW(onednn_round_to_bf16(values.to(torch::kFloat64)), std::invalid_argument);
+  // Operands rounded once by the caller give the product of float32 ones rounded inside.
+  const torch::Tensor a = unit_rows(40, 64, 10), b = unit_rows(30, 64, 11);
+  EXPECT_TRUE(torch::equal(onednn_matmul_nt(onednn_round_to_bf16(a), onednn_round_to_bf16(b), OnednnOperands::kBf16),
+                           onednn_matmul_nt(a, b, OnednnOperands::kBf16)));
+  EXPECT_THROW(onednn_matmul_nt(onednn_round_to_bf16(a), b, OnednnOperands::kFp32), std::invalid_argument);
+}
+
+TEST(OnednnMatmul, ProductsIntoReusedStorageEqualFreshOnes) {
+  const torch::Tensor a = unit_rows(90, 48, 12), b = unit_rows(70, 48, 13);
+  torch::Tensor out = torch::full({90, 70}, 7.0f);
+  onednn_matmul_nt_into(a, b, out, OnednnOperands::kFp32, OnednnEpilogue::kUnitDistance);
+  EXPECT_TRUE(torch::equal(out, onednn_matmul_nt(a, b, OnednnOperands::kFp32, OnednnEpilogue::kUnitDistance)));
+  torch::Tensor wrong = torch::empty({70, 90});
+  EXPECT_THROW(onednn_matmul_nt_into(a, b, wrong, OnednnOperands::kFp32), std::invalid_argument);
+  torch::Tensor transposed = torch::empty({70, 90}).t();  // the right shape, not contiguous
+  EXPECT_THROW(onednn_matmul_nt_into(a, b, transposed, OnednnOperands::kFp32), std::invalid_argument);
+  // frame_distance_matrix_into in both precisions: a larger block, then smaller ones in the same
+  // storage, each equal to frame_distance_matrix's (the storage is not reallocated for them).
+  for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    const ProductPrecisionScope scope(precision);
+    torch::Tensor storage;
+    const torch::Tensor big = frame_distance_matrix_into(a, b, storage);
+    EXPECT_TRUE(torch::equal(big, frame_distance_matrix(a, b))) << choice_name(precision);
+    const void* first = storage.data_ptr();
+    for (int64_t cols : {33, 70, 1}) {
+      const torch::Tensor q = b.slice(0, 0, cols);
+      const torch::Tensor block = frame_distance_matrix_into(a, q, storage);
+      ASSERT_EQ(block.sizes(), (std::vector<int64_t>{90, cols}));
+      EXPECT_TRUE(torch::equal(block, frame_distance_matrix(a, q))) << choice_name(precision) << " " << cols;
+      EXPECT_EQ(storage.data_ptr(), first);
+    }
+    // Operands rounded once (frame_distance_operand) give the same distances.
+    EXPECT_TRUE(torch::equal(frame_distance_matrix(frame_distance_operand(a), frame_distance_operand(b)),
+                             frame_distance_matrix(a, b)))
+        << choice_name(precision);
+  }
+}
+
+TEST(OnednnMatmul, OnlyPlainCpuProductsOutsideAutogradGoThroughIt) {
+  const torch::Tensor a = unit_rows(8, 16, 14), b = unit_rows(6, 16, 15);
+  {
+    const ProductPrecisionScope scope(Precision::kFp32);
+    // float32: oneDNN where its AVX-512 kernel is the faster one, LibTorch's elsewhere.
+    EXPECT_EQ(onednn_product_operands(a, b).has_value(), onednn_fp32_matmul_preferred());
+    EXPECT_FALSE(onednn_product_operands(a.to(torch::kBFloat16), b.to(torch::kBFloat16)).has_value());
+    EXPECT_FALSE(onednn_product_operands(a.clone().requires_grad_(), b).has_value());
+    EXPECT_FALSE(onednn_product_operands(a.unsqueeze(0), b).has_value());
+  }
+  const ProductPrecisionScope scope(Precision::kBf16);
+  const auto operands = onednn_product_operands(a, b);
+  EXPECT_EQ(operands.has_value(), onednn_bf16_matmul_available());
+  if (operands) {
+    EXPECT_EQ(*operands, OnednnOperands::kBf16);
+  }
+  EXPECT_FALSE(onednn_product_operands(a.to(torch::kFloat64), b.to(torch::kFloat64)).has_value());
 }
 
 }  // namespace onednn_matmul_test
