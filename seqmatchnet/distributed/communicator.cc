@@ -82,6 +82,10 @@ struct Communicator::Group {
 Communicator::Communicator(const World& world, const CommunicatorOptions& options)
     : world_(world), options_(options) {
   if (!world_.distributed()) return;
+  // A write to a lost peer's socket must fail with EPIPE, which Gloo raises and all_reduce turns
+  // into "lost rank N", not kill this worker with SIGPIPE (seen once in a whole-suite run: the
+  // survivor of CommunicatorTest.AKilledPeerIsNamedByTheSurvivorWithinSeconds died of signal 13).
+  signal(SIGPIPE, SIG_IGN);
   group_ = std::make_unique<Group>();
   Group& g = *group_;
   g.host = hostname();

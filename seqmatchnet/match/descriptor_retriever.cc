@@ -46,9 +46,10 @@ class DescriptorRetriever : public Retriever {
     // batch's (retrieval.h).
     const int64_t m = query.size(0);
     torch::Tensor d = torch::empty({reference.size(0), m}, reference.options());
+    FrameDistanceBlocks blocks(reference, query);  // both sides prepared once
     for (int64_t j0 = 0; j0 < m; j0 += kQueryRowBlock) {
       const int64_t j1 = std::min(m, j0 + kQueryRowBlock);
-      d.slice(1, j0, j1).copy_(frame_distance_matrix(reference, query.slice(0, j0, j1)));
+      d.slice(1, j0, j1).copy_(blocks.block(j0, j1));
     }
     const float inf = std::numeric_limits<float>::infinity();
     d.masked_fill_(~ref_valid.to(d.device()).unsqueeze(1), inf);

@@ -14,17 +14,29 @@ torch::Tensor unit_distance_from_dot(const torch::Tensor& dot);
 // in this thread's product precision (runtime/precision.h) unless a gradient is needed.
 torch::Tensor frame_distance_matrix(const torch::Tensor& reference, const torch::Tensor& query);
 
-// The same matrix outside autograd, written into `storage` (grown when it is too small, else
-// reused) and returned as a view of it, valid until the next call with that storage: for a loop
-// over blocks of queries. A fresh block's pages each cost a first touch, in which the kernel
-// clears them: on the 2-core VM measured, clearing `match`'s 33 MB blocks anew took ~5% of its time.
-torch::Tensor frame_distance_matrix_into(const torch::Tensor& reference, const torch::Tensor& query,
-                                         torch::Tensor& storage);
+// The same matrix outside autograd, block by block of query frames, for loops over blocks (the
+// exhaustive retrievers): the descriptors are prepared once, in this thread's product precision
+// as it is at construction (in bf16 through oneDNN: rounded and extended by
+// match/bf16_distance_operand.h, whose distances are those of the rounded rows themselves), and
+// a block can be written into storage the object reuses (a fresh block's pages each cost a first
+// touch, in which the kernel clears them).
+//
+//   FrameDistanceBlocks blocks(reference, query);
+//   for (...) { const torch::Tensor d = blocks.block(j0, j1); ... }   // [N, j1 - j0]
+class FrameDistanceBlocks {
+ public:
+  FrameDistanceBlocks(const torch::Tensor& reference, const torch::Tensor& query);
 
-// The operands to pass to frame_distance_matrix for many products with the same precision: in
-// bf16 through oneDNN, rounded to bfloat16 once here (rather than once per block); otherwise the
-// tensor itself.
-torch::Tensor frame_distance_operand(const torch::Tensor& descriptors);
+  // Distances to query frames [begin, end): [N, end - begin] float32. With reuse_storage (the
+  // default) a view of this object's storage, valid until the next call; otherwise a fresh tensor.
+  torch::Tensor block(int64_t begin, int64_t end, bool reuse_storage = true);
+
+ private:
+  enum class Path { kLibTorch, kOnednnFp32, kOnednnBf16 };
+  Path path_ = Path::kLibTorch;
+  torch::Tensor reference_, query_;  // prepared for path_
+  torch::Tensor storage_;
+};
 
 // Differentiable distance of order-aligned pairs: a, b [..., D] -> [...] ||a - b||, with a tiny
 // epsilon under the root so that the gradient stays finite for identical vectors.

@@ -166,11 +166,9 @@ torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& 
   int64_t block = kQueryRowBlock;
   while (block > 1 && block > by_budget) block /= 2;
   if (slopes.size() > 1) block = std::max<int64_t>(1, block / 2);
-  // In bf16 through oneDNN, both sides rounded once (not once per block); in the fused path, one
-  // block's frame distances in storage reused by every block.
-  const torch::Tensor reference_operand = frame_distance_operand(reference);
-  const torch::Tensor query_operand = frame_distance_operand(query);
-  torch::Tensor frames_storage;
+  // Both sides prepared once (in bf16 through oneDNN: rounded and extended), not once per block; in
+  // the fused path every block's frame distances go into the same storage.
+  FrameDistanceBlocks frame_blocks(reference, query);
   for (int64_t j0 = 0; j0 < m; j0 += block) {
     const int64_t j1 = std::min(m, j0 + block);
     // Query frames the windows of columns [j0, j1) touch: starts are monotone within a sequence
@@ -179,8 +177,7 @@ torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& 
     const int64_t f0 = cols.min().item<int64_t>();
     const int64_t f1 = std::min(frames_total, cols.max().item<int64_t>() + seq_len);
     if (fused) {  // one block-sized temporary: the frame distances
-      const torch::Tensor frames =
-          frame_distance_matrix_into(reference_operand, query_operand.slice(0, f0, f1), frames_storage);
+      const torch::Tensor frames = frame_blocks.block(f0, f1);
       std::vector<int64_t> block_start(col_start.begin() + j0, col_start.begin() + j1);
       for (int64_t& s : block_start) s = s < 0 ? -1 : std::min(s - f0, f1 - f0 - seq_len);
       torch::Tensor block_out = out.slice(1, j0, j1);
@@ -188,7 +185,7 @@ torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& 
       continue;
     }
     const torch::Tensor col_index = (cols - f0).clamp_max(f1 - f0 - seq_len).to(device).unsqueeze(0);
-    torch::Tensor frames = frame_distance_matrix(reference_operand, query_operand.slice(0, f0, f1));
+    torch::Tensor frames = frame_blocks.block(f0, f1, /*reuse_storage=*/false);  // freed below, before the gather
     torch::Tensor best;
     for (size_t s = 0; s < slopes.size(); ++s) {
       if (slopes[s].window.span > n) continue;  // longer than the whole map: fits nowhere

@@ -18,9 +18,10 @@ dnnl::engine& onednn_cpu_engine() {
 
 dnnl::primitive_attr epilogue_attributes(OnednnEpilogue epilogue) {
   dnnl::post_ops ops;
-  if (epilogue == OnednnEpilogue::kUnitDistance) {
-    ops.append_eltwise(1.f, dnnl::algorithm::eltwise_linear, -2.f, 2.f);  // 2 - 2 dot
-    ops.append_eltwise(1.f, dnnl::algorithm::eltwise_relu, 0.f, 0.f);     // max(0, .)
+  if (epilogue != OnednnEpilogue::kNone) {
+    const float shift = epilogue == OnednnEpilogue::kUnitDistance ? 2.f : 0.f;
+    ops.append_eltwise(1.f, dnnl::algorithm::eltwise_linear, -2.f, shift);  // 2 - 2 dot, or -2 x
+    ops.append_eltwise(1.f, dnnl::algorithm::eltwise_relu, 0.f, 0.f);       // max(0, .)
     ops.append_eltwise(1.f, dnnl::algorithm::eltwise_sqrt, 0.f, 0.f);
   }
   dnnl::primitive_attr attr;
@@ -104,7 +105,7 @@ void onednn_matmul_nt_into(const torch::Tensor& a, const torch::Tensor& b_rows, 
   }
   if (n == 0 || m == 0) return;
   if (k == 0) {  // oneDNN refuses empty reductions: the product of nothing is 0
-    out.fill_(epilogue == OnednnEpilogue::kUnitDistance ? std::sqrt(2.0) : 0.0);
+    out.fill_(epilogue == OnednnEpilogue::kUnitDistance ? std::sqrt(2.0) : 0.0);  // sqrt(-2 x 0) = 0
     return;
   }
   const auto operand = [operands](const torch::Tensor& t) {

@@ -24,7 +24,12 @@
 namespace seqmatchnet {
 
 enum class OnednnOperands { kFp32, kBf16 };  // the operands' type; accumulation and result are float32
-enum class OnednnEpilogue { kNone, kUnitDistance };
+// What the matmul writes of each element x of the product:
+//   kNone                        x;
+//   kUnitDistance                sqrt(max(0, 2 - 2 x)): the distance of two unit rows from their dot product;
+//   kDistanceFromMinusHalfSquare sqrt(max(0, -2 x)): the distance from operands whose product is
+//                                -d^2 / 2 (match/bf16_distance_operand.h).
+enum class OnednnEpilogue { kNone, kUnitDistance, kDistanceFromMinusHalfSquare };
 
 // Whether oneDNN has a bf16 matmul for this CPU that is not its reference (scalar) code; decided
 // once, by describing one.

@@ -2,17 +2,19 @@
 // The precision of the heavy matrix products: the single-frame distance matrix behind every
 // retrieval, mining and validation, and (train.precision) the model's forward and backward pass.
 //
-//   fp32  float32 throughout;
+//   fp32  float32 throughout (on AVX-512 CPUs retrieval's products are oneDNN's float32 matmul,
+//         which outran LibTorch's BLAS there: runtime/onednn_matmul.h);
 //   bf16  bfloat16 operands, float32 accumulation inside oneDNN or cuBLAS. On a CPU where oneDNN
 //         has a bf16 matmul (AVX-512 CPUs; auto picks bf16 on those with avx512_bf16 or AMX) the
-//         distance products are oneDNN's own, with a float32 result (runtime/onednn_matmul.h: only
-//         the operands are rounded); elsewhere, on CUDA and in the transform's own product (its
-//         forward in training, eval, match and export, through autograd), LibTorch's, whose result
-//         is rounded to bfloat16 (8 bits of mantissa: a cosine moves by up to ~0.004) and
-//         converted back. Distances, Eq. 4
-//         sums, norms, the loss, optimiser state and checkpoints stay float32;
-//   auto  bf16 where the hardware computes it natively (a CPU with amx_bf16 or avx512_bf16, or a
-//         CUDA device), fp32 elsewhere, where bf16 would be emulated and slower.
+//         distance products are oneDNN's own, with a float32 result: the distances of the rounded
+//         rows themselves (match/bf16_distance_operand.h: a frame lies ~0 from its duplicate);
+//         elsewhere, on CUDA and in the transform's own product (its forward in training, eval,
+//         match and export, through autograd), LibTorch's, whose result is rounded to bfloat16
+//         (8 bits of mantissa: a cosine moves by up to ~0.004) and converted back. Distances,
+//         Eq. 4 sums, norms, the loss, optimiser state and checkpoints stay float32;
+//   auto  the default of train.precision, eval.precision, match and bench: bf16 where the
+//         hardware computes it natively (a CPU with amx_bf16 or avx512_bf16, or a CUDA device),
+//         fp32 elsewhere, where bf16 would be emulated and slower.
 //
 // The choice is a scope, not an argument threaded through every retriever:
 //

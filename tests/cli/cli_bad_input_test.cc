@@ -567,9 +567,10 @@ TEST_F(CliBadInputTest, AllZeroDescriptorRowsGiveFiniteMatchDistances) {
   ASSERT_EQ(d.rows, 40);
   ASSERT_EQ(d.cols, 40);
   for (float v : d.values) ASSERT_TRUE(std::isfinite(v)) << "non-finite sequence distance";
-  // A zero row is equally far (sqrt 2 after normalisation to zero) from every unit frame.
-  EXPECT_NEAR(d(0, 0), std::sqrt(2.0f), 1e-4f);
-  EXPECT_NEAR(d(21, 5), std::sqrt(2.0f), 1e-4f);
+  // A zero row is equally far (sqrt 2 after normalisation to zero) from every unit frame: in bf16
+  // (precision auto on a CPU with bf16 instructions) up to the rounding of the other's norm.
+  EXPECT_NEAR(d(0, 0), std::sqrt(2.0f), 3e-3f);
+  EXPECT_NEAR(d(21, 5), std::sqrt(2.0f), 3e-3f);
   // Identical frames are at distance 0.
   EXPECT_NEAR(d(5, 5), 0.0f, 1e-3f);
   expect_no_temporaries();

@@ -51,7 +51,9 @@ class CliDistributed : public test::TempFolderTest {
       << "    test: {reference: [" << val_end << ", " << reference_frames << "], query: [" << val_end << ", "
       << reference_frames - 10 << "]}\n"
       << "  radius: {eval: 4, train_positive: 4, train_negative: 20}\n"
-      << "train: {epochs: " << epochs << ", batch_size: 7, cache_refresh: 250, negative_pool: 100}\n";
+      << "train: {epochs: " << epochs << ", batch_size: 7, cache_refresh: 250, negative_pool: 100, precision: fp32}\n"
+      // float32: workers and one process agree to its rounding (in bf16, to bf16's: docs/distributed.md).
+      << "eval: {precision: fp32}\n";
     return write_file("train" + std::to_string(epochs) + "_" + std::to_string(reference_frames) + ".yaml", s.str());
   }
 

@@ -102,23 +102,36 @@ TEST_F(CliWorkflow, SynthTrainEvalExportMatch) {
 
   ASSERT_EQ(run("export --checkpoint run/checkpoints/best.pt --out model.pt", &log), 0) << log;
   ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
-                "--checkpoint run/checkpoints/best.pt --out m_ckpt.npy", &log), 0) << log;
+                "--checkpoint run/checkpoints/best.pt --precision fp32 --out m_ckpt.npy", &log), 0) << log;
   ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
-                "--model model.pt --out m_model.h5:/distances", &log), 0) << log;
+                "--model model.pt --precision fp32 --out m_model.h5:/distances", &log), 0) << log;
   ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
-                "--model model.pt --top-k 3 --out top.npy", &log), 0) << log;
+                "--model model.pt --precision fp32 --top-k 3 --out top.npy", &log), 0) << log;
   ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
-                "--model model.pt --top-k 3 --shortlist hnsw --out short.npy", &log), 0) << log;
+                "--model model.pt --precision fp32 --top-k 3 --shortlist hnsw --out short.npy", &log), 0) << log;
   const Matrix<float> a = read_descriptor_matrix((dir / "m_ckpt.npy").string());
   const Matrix<float> b = read_descriptor_matrix((dir / "m_model.h5:/distances").string());
   ASSERT_EQ(a.rows, 500);
   ASSERT_EQ(a.cols, n_query);
   ASSERT_EQ(b.rows, a.rows);
   ASSERT_EQ(b.cols, a.cols);
+  // In float32 the checkpoint and its export give the same matrix.
   for (size_t i = 0; i < a.values.size(); i += 97) EXPECT_NEAR(a.values[i], b.values[i], 1e-5);
+  // By default (precision auto: bf16 on a CPU with bf16 instructions) within bf16's rounding of it.
+  ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
+                "--checkpoint run/checkpoints/best.pt --out m_auto.npy", &log), 0) << log;
+  const Matrix<float> by_default = read_descriptor_matrix((dir / "m_auto.npy").string());
+  ASSERT_EQ(by_default.values.size(), a.values.size());
+  for (size_t i = 0; i < a.values.size(); i += 97) {
+    if (std::isinf(a.values[i])) {
+      EXPECT_TRUE(std::isinf(by_default.values[i])) << i;
+    } else {
+      EXPECT_NEAR(by_default.values[i], a.values[i], 5e-3) << i;
+    }
+  }
   // The paper's conv2d form of Eq. 4 gives the same matrix as the default shifted sums.
   ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
-                "--checkpoint run/checkpoints/best.pt --aggregation conv2d --out m_conv.npy", &log), 0) << log;
+                "--checkpoint run/checkpoints/best.pt --precision fp32 --aggregation conv2d --out m_conv.npy", &log), 0) << log;
   const Matrix<float> conv = read_descriptor_matrix((dir / "m_conv.npy").string());
   ASSERT_EQ(conv.values.size(), a.values.size());
   for (size_t i = 0; i < a.values.size(); ++i) {
@@ -146,7 +159,7 @@ TEST_F(CliWorkflow, SynthTrainEvalExportMatch) {
   // centred window of frame j - 2 at L = 5, so its best score is that column's minimum, reached
   // at the reference frame aligned with j (the centre + 2).
   ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
-                "--checkpoint run/checkpoints/best.pt --online --top-k 2 --out online.npy", &log), 0) << log;
+                "--checkpoint run/checkpoints/best.pt --precision fp32 --online --top-k 2 --out online.npy", &log), 0) << log;
   EXPECT_NE(log.find("latency median"), std::string::npos) << log;
   const Matrix<double> online_idx = read_position_matrix((dir / "online.npy").string());
   const Matrix<float> online_dist = read_descriptor_matrix((dir / "online_distances.npy").string());

@@ -69,9 +69,11 @@ TEST(OnednnMatmul, Bf16OperandsGiveTheFloat32ProductOfTheRoundedOperands) {
   const ProductPrecisionScope scope(Precision::kBf16);
   EXPECT_TRUE(bf16_product_keeps_float32());
   EXPECT_LT((product(a, b.t()) - got).abs().max().item<double>(), 1e-6);
+  // The distances are those of the rounded rows (match/bf16_distance_operand.h): |a~|^2 + |b~|^2 - 2 a~.b~.
   const torch::Tensor distances = frame_distance_matrix(a, b);
-  // 1e-4: with post-ops oneDNN may block the accumulation differently from the plain product.
-  EXPECT_LT((distances.square() - unit_distance_from_dot(got).square()).abs().max().item<double>(), 1e-4);
+  const torch::Tensor ra = a.to(torch::kBFloat16).to(torch::kFloat64), rb = b.to(torch::kBFloat16).to(torch::kFloat64);
+  const torch::Tensor squared = ra.square().sum(1).unsqueeze(1) + rb.square().sum(1).unsqueeze(0) - 2 * torch::matmul(ra, rb.t());
+  EXPECT_LT((distances.square().to(torch::kFloat64) - squared).abs().max().item<double>(), 1e-5);
 }
 
 TEST(OnednnMatmul, RoundingToBf16IsLibTorchsNearestEven) {
@@ -110,25 +112,24 @@ TEST(OnednnMatmul, ProductsIntoReusedStorageEqualFreshOnes) {
   EXPECT_THROW(onednn_matmul_nt_into(a, b, wrong, OnednnOperands::kFp32), std::invalid_argument);
   torch::Tensor transposed = torch::empty({70, 90}).t();  // the right shape, not contiguous
   EXPECT_THROW(onednn_matmul_nt_into(a, b, transposed, OnednnOperands::kFp32), std::invalid_argument);
-  // frame_distance_matrix_into in both precisions: a larger block, then smaller ones in the same
-  // storage, each equal to frame_distance_matrix's (the storage is not reallocated for them).
+  // FrameDistanceBlocks in both precisions: blocks of columns, each equal to frame_distance_matrix
+  // of those columns; reused blocks share one storage, fresh ones do not.
   for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
     const ProductPrecisionScope scope(precision);
-    torch::Tensor storage;
-    const torch::Tensor big = frame_distance_matrix_into(a, b, storage);
-    EXPECT_TRUE(torch::equal(big, frame_distance_matrix(a, b))) << choice_name(precision);
-    const void* first = storage.data_ptr();
-    for (int64_t cols : {33, 70, 1}) {
-      const torch::Tensor q = b.slice(0, 0, cols);
-      const torch::Tensor block = frame_distance_matrix_into(a, q, storage);
-      ASSERT_EQ(block.sizes(), (std::vector<int64_t>{90, cols}));
-      EXPECT_TRUE(torch::equal(block, frame_distance_matrix(a, q))) << choice_name(precision) << " " << cols;
-      EXPECT_EQ(storage.data_ptr(), first);
+    FrameDistanceBlocks blocks(a, b);
+    const torch::Tensor whole = blocks.block(0, 70).clone();
+    EXPECT_TRUE(torch::equal(whole, frame_distance_matrix(a, b))) << choice_name(precision);
+    const void* storage = blocks.block(0, 70).data_ptr();
+    for (const auto& [begin, end] : {std::pair<int64_t, int64_t>{0, 33}, {33, 70}, {69, 70}}) {
+      const torch::Tensor block = blocks.block(begin, end);
+      ASSERT_EQ(block.sizes(), (std::vector<int64_t>{90, end - begin}));
+      EXPECT_EQ(block.data_ptr(), storage);
+      EXPECT_TRUE(torch::equal(block, frame_distance_matrix(a, b.slice(0, begin, end))))
+          << choice_name(precision) << " " << begin;
     }
-    // Operands rounded once (frame_distance_operand) give the same distances.
-    EXPECT_TRUE(torch::equal(frame_distance_matrix(frame_distance_operand(a), frame_distance_operand(b)),
-                             frame_distance_matrix(a, b)))
-        << choice_name(precision);
+    const torch::Tensor fresh = blocks.block(0, 33, /*reuse_storage=*/false);
+    EXPECT_NE(fresh.data_ptr(), storage);
+    EXPECT_TRUE(torch::equal(fresh, whole.slice(1, 0, 33))) << choice_name(precision);
   }
 }
 

@@ -1,0 +1,35 @@
+#pragma once
+// bfloat16 operands whose product is a squared Euclidean distance, not a dot product.
+//
+// The frame distance of unit rows is sqrt(2 - 2 a.b). With bf16 operands that formula is wrong
+// by the rounding of the norms: a rounded unit row has |a~|^2 = 1 +- ~2^-8, so a frame lies
+// 0.04-0.09 from its own duplicate, and every distance near 0 (the best matches, where place
+// recognition decides) carries that absolute error. The distance of the rounded rows themselves,
+// |a~|^2 + |b~|^2 - 2 a~.b~, errs only in proportion to the distance. These operands carry the norms
+// into the product: each row is rounded to bf16 and extended by kBf16DistanceExtraColumns,
+//
+//   left  (reference) rows: [a~, w_hi, w_mid, w_lo, 1, 1, 1, 0, 0]
+//   right (query) rows:     [b~, 1, 1, 1, w_hi, w_mid, w_lo, 0, 0]
+//
+// where w = -|x~|^2 / 2 in float32 is split into three bf16 parts (24 bits, float32's mantissa), so
+// that left . right = a~.b~ - |a~|^2/2 - |b~|^2/2 = -d^2 / 2 with float32 accumulation, and the
+// matmul's epilogue writes d = sqrt(max(0, -2 x)) (runtime/onednn_matmul.h,
+// OnednnEpilogue::kDistanceFromMinusHalfSquare). An all-zero row counts as |x|^2 = 1, so that it
+// lies sqrt(2) from every unit row (and from another zero row), as in float32. The two padding
+// columns keep k even; they cost nothing measurable (4104 columns ran faster than 4096: 83 against
+// 97 ms per [8000, 4096] x [4096, 1028] block on a Zen 5 EPYC).
+//
+// Rounding is to nearest, ties to even, as LibTorch's .to(torch::kBFloat16) and oneDNN's reorder.
+
+#include <torch/torch.h>
+
+namespace seqmatchnet {
+
+enum class DistanceSide { kLeft, kRight };
+
+inline constexpr int64_t kBf16DistanceExtraColumns = 8;
+
+// rows: [n, k] float32 CPU, finite (descriptors are checked on reading). Returns [n, k + 8] bf16.
+torch::Tensor bf16_distance_operand(const torch::Tensor& rows, DistanceSide side);
+
+}  // namespace seqmatchnet
