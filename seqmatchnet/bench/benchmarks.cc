@@ -107,12 +107,15 @@ class Bench {
   BenchReport& report_;
 };
 
-// The machine: matrix-product rate and copy bandwidth, the floors of every later row.
+// The machine: matrix-product rate and copy bandwidth, the floors of every later row. The product
+// is float32's as the retrievers compute it (runtime/precision.h: oneDNN's matmul on AVX-512 CPUs,
+// 1.8x LibTorch's BLAS on a Zen 5 EPYC), so that the floors are this build's fastest float32.
 void measure_machine(const BenchOptions& o, const torch::Device& device, BenchReport& report) {
   const int64_t n = 4096;
   const torch::Tensor a = torch::randn({n, n}, torch::TensorOptions().device(device)), b = torch::randn_like(a);
   torch::Tensor c;
-  const double s = best_seconds(o.repeats, device, [&] { c = torch::matmul(a, b); });
+  const ProductPrecisionScope fp32(Precision::kFp32);
+  const double s = best_seconds(o.repeats, device, [&] { c = seqmatchnet::product(a, b.t()); });  // as a @ query^T
   report.matmul_gflops = 2.0 * n * n * n / s / 1e9;
   const torch::Tensor big = torch::randn({int64_t{1} << 26}, torch::TensorOptions().device(device));  // 256 MiB
   torch::Tensor copy = torch::empty_like(big);
