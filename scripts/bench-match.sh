@@ -54,9 +54,11 @@ median() {
 phase() { v=$(sed -n "s/.*match: $1 \([0-9.]*\) s.*/\1/p" "$2"); echo "${v:--}"; }
 
 echo "machine: $(nproc) cores, $(uname -sr); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-cpu_model=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)
-cpu_flags=$(grep -o -w -E 'avx512f|avx512_bf16|amx_bf16|amx_tile' /proc/cpuinfo | sort -u | tr '\n' ' ')
-echo "cpu: ${cpu_model:-unknown}, family $(sed -n 's/^cpu family[[:space:]]*: //p' /proc/cpuinfo | head -n 1); flags: ${cpu_flags:-no avx512f, avx512_bf16 or amx}"
+# (sed quits at the first match and grep may find nothing: neither may fail the script under pipefail.)
+cpu_model=$(sed -n '/^model name/{s/^model name[[:space:]]*: //p;q}' /proc/cpuinfo)
+cpu_family=$(sed -n '/^cpu family/{s/^cpu family[[:space:]]*: //p;q}' /proc/cpuinfo)
+cpu_flags=$({ grep -o -w -E 'avx512f|avx512_bf16|amx_bf16|amx_tile' /proc/cpuinfo || true; } | sort -u | tr '\n' ' ')
+echo "cpu: ${cpu_model:-unknown}, family ${cpu_family:-unknown}; flags: ${cpu_flags:-no avx512f, avx512_bf16 or amx}"
 "$PYTHON" - <<'EOF'
 import time
 import numpy as np

@@ -109,7 +109,8 @@ class Bench {
 
 // The machine: matrix-product rate and copy bandwidth, the floors of every later row. The product
 // is float32's as the retrievers compute it (runtime/precision.h: oneDNN's matmul on AVX-512 CPUs,
-// 1.8x LibTorch's BLAS on a Zen 5 EPYC), so that the floors are this build's fastest float32.
+// 1.8x LibTorch's BLAS with the AVX2 kernels on a Zen 5 EPYC), so that the floors are the product
+// this build uses.
 void measure_machine(const BenchOptions& o, const torch::Device& device, BenchReport& report) {
   const int64_t n = 4096;
   const torch::Tensor a = torch::randn({n, n}, torch::TensorOptions().device(device)), b = torch::randn_like(a);

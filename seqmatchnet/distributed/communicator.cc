@@ -85,6 +85,8 @@ Communicator::Communicator(const World& world, const CommunicatorOptions& option
   // A write to a lost peer's socket must fail with EPIPE, which Gloo raises and all_reduce turns
   // into "lost rank N", not kill this worker with SIGPIPE (seen once in a whole-suite run: the
   // survivor of CommunicatorTest.AKilledPeerIsNamedByTheSurvivorWithinSeconds died of signal 13).
+  // Process-wide and kept, on purpose: a worker writes only to its log, its run folder and its
+  // sockets, and a write to a closed pipe then fails with an error instead of ending the worker.
   signal(SIGPIPE, SIG_IGN);
   group_ = std::make_unique<Group>();
   Group& g = *group_;

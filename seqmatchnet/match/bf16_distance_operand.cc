@@ -27,11 +27,37 @@ inline float from_bf16(uint16_t bits) {
 
 }  // namespace bf16_distance_detail
 
+namespace bf16_distance_detail {
+
+void check_rows(const torch::Tensor& rows) {
+  if (rows.dim() != 2 || rows.scalar_type() != torch::kFloat32) {
+    throw std::invalid_argument("bf16_distance_operand: expected a 2-D float32 tensor");
+  }
+}
+
+}  // namespace bf16_distance_detail
+
+torch::Tensor bf16_distance_operand_by_tensor_ops(const torch::Tensor& rows, DistanceSide side) {
+  bf16_distance_detail::check_rows(rows);
+  const torch::NoGradGuard no_grad;
+  const torch::Tensor rounded = rows.to(torch::kBFloat16);
+  const torch::Tensor squared = rounded.to(torch::kFloat64).square().sum(1);
+  const torch::Tensor w = (-squared / 2).to(torch::kFloat32).masked_fill_(squared == 0, -0.5);  // zero rows: |x|^2 = 1
+  const torch::Tensor hi = w.to(torch::kBFloat16);
+  const torch::Tensor rest = w - hi.to(torch::kFloat32);
+  const torch::Tensor mid = rest.to(torch::kBFloat16);
+  const torch::Tensor lo = (rest - mid.to(torch::kFloat32)).to(torch::kBFloat16);
+  const torch::Tensor norms = torch::stack({hi, mid, lo}, 1);
+  const torch::Tensor ones = torch::ones({rows.size(0), 3}, rounded.options());
+  const torch::Tensor padding = torch::zeros({rows.size(0), 2}, rounded.options());
+  return side == DistanceSide::kLeft ? torch::cat({rounded, norms, ones, padding}, 1)
+                                     : torch::cat({rounded, ones, norms, padding}, 1);
+}
+
 torch::Tensor bf16_distance_operand(const torch::Tensor& rows, DistanceSide side) {
   using namespace bf16_distance_detail;
-  if (rows.dim() != 2 || !rows.device().is_cpu() || rows.scalar_type() != torch::kFloat32) {
-    throw std::invalid_argument("bf16_distance_operand: expected a 2-D float32 CPU tensor");
-  }
+  check_rows(rows);
+  if (!rows.device().is_cpu()) return bf16_distance_operand_by_tensor_ops(rows, side);
   const torch::Tensor source = rows.contiguous();
   const int64_t n = source.size(0), k = source.size(1), width = k + kBf16DistanceExtraColumns;
   torch::Tensor out = torch::empty({n, width}, source.options().dtype(torch::kBFloat16));

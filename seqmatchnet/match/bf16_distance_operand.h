@@ -14,10 +14,12 @@
 // where w = -|x~|^2 / 2 in float32 is split into three bf16 parts (24 bits, float32's mantissa), so
 // that left . right = a~.b~ - |a~|^2/2 - |b~|^2/2 = -d^2 / 2 with float32 accumulation, and the
 // matmul's epilogue writes d = sqrt(max(0, -2 x)) (runtime/onednn_matmul.h,
-// OnednnEpilogue::kDistanceFromMinusHalfSquare). An all-zero row counts as |x|^2 = 1, so that it
-// lies sqrt(2) from every unit row (and from another zero row), as in float32. The two padding
-// columns keep k even; they cost nothing measurable (4104 columns ran faster than 4096: 83 against
-// 97 ms per [8000, 4096] x [4096, 1028] block on a Zen 5 EPYC).
+// OnednnEpilogue::kDistanceFromMinusHalfSquare), or where LibTorch multiplies them (CUDA, CPUs
+// without oneDNN's bf16 matmul) -d^2/2 rounded to bf16, still an error in proportion to d^2. An
+// all-zero row counts as |x|^2 = 1, so that it lies sqrt(2) from every unit row (up to that row's
+// rounded norm) and from another zero row, as in float32. The two padding columns make the width
+// k + 8; they cost nothing measurable (4104 columns ran faster than 4096: 83 against 97 ms per
+// [8000, 4096] x [4096, 1028] block on a Zen 5 EPYC).
 //
 // Rounding is to nearest, ties to even, as LibTorch's .to(torch::kBFloat16) and oneDNN's reorder.
 
@@ -29,7 +31,13 @@ enum class DistanceSide { kLeft, kRight };
 
 inline constexpr int64_t kBf16DistanceExtraColumns = 8;
 
-// rows: [n, k] float32 CPU, finite (descriptors are checked on reading). Returns [n, k + 8] bf16.
+// rows: [n, k] float32, finite (descriptors are checked on reading), on any device. Returns
+// [n, k + 8] bf16 on the same device (on the CPU by one pass over the rows, elsewhere by the
+// tensor operations below).
 torch::Tensor bf16_distance_operand(const torch::Tensor& rows, DistanceSide side);
+
+// The same operand by LibTorch's tensor operations (for CUDA; on the CPU the tests compare it
+// with the pass above): the same rounding, norms summed in float64 in another order.
+torch::Tensor bf16_distance_operand_by_tensor_ops(const torch::Tensor& rows, DistanceSide side);
 
 }  // namespace seqmatchnet

@@ -49,7 +49,7 @@ class DescriptorRetriever : public Retriever {
     FrameDistanceBlocks blocks(reference, query);  // both sides prepared once
     for (int64_t j0 = 0; j0 < m; j0 += kQueryRowBlock) {
       const int64_t j1 = std::min(m, j0 + kQueryRowBlock);
-      d.slice(1, j0, j1).copy_(blocks.block(j0, j1));
+      d.slice(1, j0, j1).copy_(blocks.block(j0, j1, /*reuse_storage=*/true));
     }
     const float inf = std::numeric_limits<float>::infinity();
     d.masked_fill_(~ref_valid.to(d.device()).unsqueeze(1), inf);

@@ -3,6 +3,8 @@
 
 #include <torch/torch.h>
 
+#include "seqmatchnet/runtime/precision.h"
+
 namespace seqmatchnet {
 
 // Euclidean distance of unit vectors from their dot product: sqrt(max(2 - 2 a.b, 0)).
@@ -16,24 +18,25 @@ torch::Tensor frame_distance_matrix(const torch::Tensor& reference, const torch:
 
 // The same matrix outside autograd, block by block of query frames, for loops over blocks (the
 // exhaustive retrievers): the descriptors are prepared once, in this thread's product precision
-// as it is at construction (in bf16 through oneDNN: rounded and extended by
-// match/bf16_distance_operand.h, whose distances are those of the rounded rows themselves), and
-// a block can be written into storage the object reuses (a fresh block's pages each cost a first
-// touch, in which the kernel clears them).
+// as it is at construction (in bf16: rounded and extended by match/bf16_distance_operand.h, whose
+// distances are those of the rounded rows themselves), and a block can be written into storage
+// the object reuses (a fresh block's pages each cost a first touch, in which the kernel clears
+// them).
 //
 //   FrameDistanceBlocks blocks(reference, query);
-//   for (...) { const torch::Tensor d = blocks.block(j0, j1); ... }   // [N, j1 - j0]
+//   for (...) { const torch::Tensor d = blocks.block(j0, j1, /*reuse_storage=*/true); ... }  // [N, j1 - j0]
 class FrameDistanceBlocks {
  public:
   FrameDistanceBlocks(const torch::Tensor& reference, const torch::Tensor& query);
 
-  // Distances to query frames [begin, end): [N, end - begin] float32. With reuse_storage (the
-  // default) a view of this object's storage, valid until the next call; otherwise a fresh tensor.
-  torch::Tensor block(int64_t begin, int64_t end, bool reuse_storage = true);
+  // Distances to query frames [begin, end): [N, end - begin] float32 (float64 for float64 inputs).
+  // A fresh tensor; with reuse_storage a view of this object's storage, overwritten by the next call.
+  torch::Tensor block(int64_t begin, int64_t end, bool reuse_storage = false);
 
  private:
-  enum class Path { kLibTorch, kOnednnFp32, kOnednnBf16 };
+  enum class Path { kLibTorch, kOnednnFp32, kOnednnBf16, kLibTorchBf16 };
   Path path_ = Path::kLibTorch;
+  Precision precision_;
   torch::Tensor reference_, query_;  // prepared for path_
   torch::Tensor storage_;
 };

@@ -177,7 +177,7 @@ torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& 
     const int64_t f0 = cols.min().item<int64_t>();
     const int64_t f1 = std::min(frames_total, cols.max().item<int64_t>() + seq_len);
     if (fused) {  // one block-sized temporary: the frame distances
-      const torch::Tensor frames = frame_blocks.block(f0, f1);
+      const torch::Tensor frames = frame_blocks.block(f0, f1, /*reuse_storage=*/true);
       std::vector<int64_t> block_start(col_start.begin() + j0, col_start.begin() + j1);
       for (int64_t& s : block_start) s = s < 0 ? -1 : std::min(s - f0, f1 - f0 - seq_len);
       torch::Tensor block_out = out.slice(1, j0, j1);
@@ -185,7 +185,7 @@ torch::Tensor slope_matrix(const torch::Tensor& reference, const torch::Tensor& 
       continue;
     }
     const torch::Tensor col_index = (cols - f0).clamp_max(f1 - f0 - seq_len).to(device).unsqueeze(0);
-    torch::Tensor frames = frame_blocks.block(f0, f1, /*reuse_storage=*/false);  // freed below, before the gather
+    torch::Tensor frames = frame_blocks.block(f0, f1);  // fresh: freed below, before the gather
     torch::Tensor best;
     for (size_t s = 0; s < slopes.size(); ++s) {
       if (slopes[s].window.span > n) continue;  // longer than the whole map: fits nowhere

@@ -15,9 +15,11 @@
 // oneDNN 2.6 has a bf16 matmul only for CPUs with AVX-512 (natively with avx512_bf16 or AMX,
 // where precision auto picks bf16); elsewhere onednn_bf16_matmul_available() is false and
 // callers keep LibTorch's product. Float32 operands work on every CPU; on AVX-512 CPUs oneDNN's
-// float32 matmul is also the faster one (onednn_fp32_matmul_preferred(): 395 GFLOP/s against
-// OpenBLAS's 335, or 224 with its AVX2 kernels, on a 2-core Zen 5 EPYC), so retrieval uses it
-// there in float32 too.
+// float32 matmul was also the faster one where measured (a 2-core Zen 5 EPYC: 391-395 GFLOP/s
+// against OpenBLAS's 338 with its SkylakeX kernels, 214-224 with the AVX2 ones that machine's
+// environment forced), so retrieval uses it there in float32 too. That choice is a heuristic by
+// instruction set (onednn_fp32_matmul_preferred()), not a measurement on each machine: a LibTorch
+// built with MKL on an Intel CPU may do as well; `bench --product` times both.
 
 #include <torch/torch.h>
 

@@ -6,6 +6,9 @@
 #include "seqmatchnet/match/bf16_distance_operand.h"
 
 #include <cmath>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
@@ -58,50 +61,73 @@ TEST(Bf16DistanceOperand, RowsAreRoundedAndCarryMinusHalfTheirSquaredNorm) {
       EXPECT_NEAR(product[i][j].item<double>(), expected, 1e-6) << i << "," << j;
     }
   }
+  // The tensor-operation form (CUDA's) gives the same operands: the same rounding, the norms within
+  // float32's last bit (summed in another order).
+  for (const DistanceSide side : {DistanceSide::kLeft, DistanceSide::kRight}) {
+    const torch::Tensor by_ops = bf16_distance_operand_by_tensor_ops(rows, side);
+    const torch::Tensor by_pass = side == DistanceSide::kLeft ? left : right;
+    ASSERT_EQ(by_ops.sizes(), by_pass.sizes());
+    ASSERT_EQ(by_ops.scalar_type(), torch::kBFloat16);
+    EXPECT_TRUE(torch::equal(by_ops.slice(1, 0, 37), by_pass.slice(1, 0, 37)));
+    EXPECT_LT((by_ops.slice(1, 37).to(torch::kFloat64).sum(1) - by_pass.slice(1, 37).to(torch::kFloat64).sum(1))
+                  .abs().max().item<double>(), 1e-7);
+  }
   EXPECT_THROW(bf16_distance_operand(rows.to(torch::kFloat64), DistanceSide::kLeft), std::invalid_argument);
   EXPECT_THROW(bf16_distance_operand(rows[0], DistanceSide::kLeft), std::invalid_argument);
 }
 
 TEST(Bf16Distance, DuplicatesLieAtZeroAndEveryDistanceWithinItsOperandsRounding) {
-  if (!onednn_bf16_matmul_available()) {
-    GTEST_SKIP() << "oneDNN has no bf16 matmul for this CPU (oneDNN 2.6 needs AVX-512): bf16 distances there are "
-                    "LibTorch's, from a bf16-rounded product (runtime/precision.h)";
-  }
+  // frame_distance_matrix in bf16 goes through oneDNN (float32 results) where it has a bf16
+  // matmul, else through LibTorch's product of the same operands, whose -d^2/2 is rounded to bf16
+  // (relative 2^-8 at most: d within 2^-8 of itself more); LibTorch's form is checked on every CPU.
+  const double libtorch_rounding = std::ldexp(1.0, -8);
+  const double path_rounding = onednn_bf16_matmul_available() ? 0.0 : libtorch_rounding;
   for (const int64_t dim : {8, 4096}) {
     torch::Tensor reference = unit_rows(300, dim, 2), query = torch::cat({unit_rows(100, dim, 3), reference.slice(0, 0, 50)});
     reference[7].zero_();
     query[9].zero_();
-    torch::Tensor bf16, fp32;
+    torch::Tensor by_path, fp32;
     {
       const ProductPrecisionScope scope(Precision::kBf16);
-      bf16 = frame_distance_matrix(reference, query);
+      by_path = frame_distance_matrix(reference, query);
     }
     {
       const ProductPrecisionScope scope(Precision::kFp32);
       fp32 = frame_distance_matrix(reference, query);
     }
-    ASSERT_EQ(bf16.sizes(), fp32.sizes());
-    // A frame and its exact duplicate: 0 up to float32 accumulation (sqrt of ~1e-7), where the unit-norm
-    // formula sqrt(2 - 2 a~.b~) gave 0.04-0.09.
-    // (Reference row 7 was zeroed after the query copied it.)
-    torch::Tensor duplicates = bf16.slice(0, 0, 50).slice(1, 100, 150).diagonal().clone();
-    duplicates[7] = 0;
-    EXPECT_LT(duplicates.max().item<double>(), 2e-3) << dim;
-    // Zero rows lie sqrt(1 + |b~|^2) from a rounded row b~, sqrt(2) up to the rounding of its norm
-    // (relative 2^-8 a component at most: 0.003), and sqrt(2) from each other, as in float32.
-    EXPECT_LT((bf16[7] - std::sqrt(2.0)).abs().max().item<double>(), 3e-3) << dim;
-    EXPECT_LT((bf16.select(1, 9) - std::sqrt(2.0)).abs().max().item<double>(), 3e-3) << dim;
-    EXPECT_NEAR(bf16[7][9].item<double>(), std::sqrt(2.0), 1e-6) << dim;
-    // Elsewhere the distance of the rounded rows differs from float32's by at most their rounding
-    // (the triangle inequality: | |a~ - b~| - |a - b| | <= |a~ - a| + |b~ - b|), plus accumulation.
+    const torch::Tensor by_libtorch =
+        (-2 * torch::matmul(bf16_distance_operand(reference, DistanceSide::kLeft),
+                            bf16_distance_operand(query, DistanceSide::kRight).t())
+                  .to(torch::kFloat32))
+            .clamp_min(0)
+            .sqrt();
     const torch::Tensor ref_error = (rounded(reference) - reference.to(torch::kFloat64)).norm(2, 1);
     const torch::Tensor qry_error = (rounded(query) - query.to(torch::kFloat64)).norm(2, 1);
-    const torch::Tensor bound = ref_error.unsqueeze(1) + qry_error.unsqueeze(0) + 2e-3;
-    torch::Tensor excess = ((bf16 - fp32).abs().to(torch::kFloat64) - bound);
-    excess.select(0, 7).zero_();
-    excess.select(1, 9).zero_();
-    EXPECT_LE(excess.max().item<double>(), 0) << dim;
-    EXPECT_FALSE(torch::isnan(bf16).any().item<bool>());
+    const std::vector<std::tuple<torch::Tensor, double, std::string>> forms{
+        {by_path, path_rounding, "frame_distance_matrix"}, {by_libtorch, libtorch_rounding, "LibTorch's product"}};
+    for (const auto& [bf16, rounding, name] : forms) {
+      ASSERT_EQ(bf16.sizes(), fp32.sizes()) << name;
+      // A frame and its exact duplicate: 0 up to float32 accumulation (sqrt of ~1e-7), where the
+      // unit-norm formula sqrt(2 - 2 a~.b~) gave 0.04-0.09. (Reference row 7 was zeroed after the
+      // query copied it.)
+      torch::Tensor duplicates = bf16.slice(0, 0, 50).slice(1, 100, 150).diagonal().clone();
+      duplicates[7] = 0;
+      EXPECT_LT(duplicates.max().item<double>(), 2e-3) << dim << " " << name;
+      // Zero rows lie sqrt(1 + |b~|^2) from a rounded row b~, sqrt(2) up to the rounding of its norm
+      // (relative 2^-8 a component at most: 0.003), and sqrt(2) from each other, as in float32.
+      EXPECT_LT((bf16[7] - std::sqrt(2.0)).abs().max().item<double>(), 3e-3 + 2 * rounding) << dim << " " << name;
+      EXPECT_LT((bf16.select(1, 9) - std::sqrt(2.0)).abs().max().item<double>(), 3e-3 + 2 * rounding) << dim << " " << name;
+      EXPECT_NEAR(bf16[7][9].item<double>(), std::sqrt(2.0), 1e-6 + 2 * rounding) << dim << " " << name;
+      // Elsewhere the distance of the rounded rows differs from float32's by at most their rounding
+      // (the triangle inequality: | |a~ - b~| - |a - b| | <= |a~ - a| + |b~ - b|), plus accumulation.
+      const torch::Tensor bound =
+          ref_error.unsqueeze(1) + qry_error.unsqueeze(0) + 2e-3 + rounding * fp32.to(torch::kFloat64);
+      torch::Tensor excess = (bf16 - fp32).abs().to(torch::kFloat64) - bound;
+      excess.select(0, 7).zero_();
+      excess.select(1, 9).zero_();
+      EXPECT_LE(excess.max().item<double>(), 0) << dim << " " << name;
+      EXPECT_FALSE(torch::isnan(bf16).any().item<bool>()) << name;
+    }
   }
 }
 

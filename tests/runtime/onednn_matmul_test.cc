@@ -117,19 +117,20 @@ TEST(OnednnMatmul, ProductsIntoReusedStorageEqualFreshOnes) {
   for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
     const ProductPrecisionScope scope(precision);
     FrameDistanceBlocks blocks(a, b);
-    const torch::Tensor whole = blocks.block(0, 70).clone();
+    const torch::Tensor whole = blocks.block(0, 70, /*reuse_storage=*/true).clone();
     EXPECT_TRUE(torch::equal(whole, frame_distance_matrix(a, b))) << choice_name(precision);
-    const void* storage = blocks.block(0, 70).data_ptr();
+    const void* storage = blocks.block(0, 70, /*reuse_storage=*/true).data_ptr();
     for (const auto& [begin, end] : {std::pair<int64_t, int64_t>{0, 33}, {33, 70}, {69, 70}}) {
-      const torch::Tensor block = blocks.block(begin, end);
+      const torch::Tensor block = blocks.block(begin, end, /*reuse_storage=*/true);
       ASSERT_EQ(block.sizes(), (std::vector<int64_t>{90, end - begin}));
       EXPECT_EQ(block.data_ptr(), storage);
       EXPECT_TRUE(torch::equal(block, frame_distance_matrix(a, b.slice(0, begin, end))))
           << choice_name(precision) << " " << begin;
     }
-    const torch::Tensor fresh = blocks.block(0, 33, /*reuse_storage=*/false);
+    // Fresh blocks (the default) are tensors of their own; products of the same shape give the same bits.
+    const torch::Tensor fresh = blocks.block(0, 33);
     EXPECT_NE(fresh.data_ptr(), storage);
-    EXPECT_TRUE(torch::equal(fresh, whole.slice(1, 0, 33))) << choice_name(precision);
+    EXPECT_TRUE(torch::equal(fresh, frame_distance_matrix(a, b.slice(0, 0, 33)))) << choice_name(precision);
   }
 }
 
