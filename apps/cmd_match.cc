@@ -251,8 +251,8 @@ void add_match_command(CLI::App& root, Action* selected) {
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);
   add_choice_option(cmd, "--precision", a->precision,
                     "Products in fp32, bf16 (bf16 operands, fp32 accumulation: ~2x faster where the CPU has "
-                    "avx512_bf16 or amx_bf16; float32 results through oneDNN on AVX-512 CPUs, results rounded "
-                    "to bf16 (cosines by up to ~0.004) elsewhere) or auto (the default: bf16 where the CPU has "
+                    "avx512_bf16 or amx_bf16; the rounded descriptors' distances, float32 through oneDNN on "
+                    "AVX-512 CPUs, rounded to bf16 elsewhere) or auto (the default: bf16 where the CPU has "
                     "them, fp32 elsewhere)");
   cmd->callback([a, selected] { *selected = [a] { return run_match(*a); }; });
 }

@@ -8,9 +8,10 @@
 //         has a bf16 matmul (AVX-512 CPUs; auto picks bf16 on those with avx512_bf16 or AMX) the
 //         distance products are oneDNN's own, with a float32 result: the distances of the rounded
 //         rows themselves (match/bf16_distance_operand.h: a frame lies ~0 from its duplicate);
-//         elsewhere, on CUDA and in the transform's own product (its forward in training, eval,
-//         match and export, through autograd), LibTorch's, whose result is rounded to bfloat16
-//         (8 bits of mantissa: a cosine moves by up to ~0.004) and converted back. Distances,
+//         elsewhere (CUDA, emulated CPUs) LibTorch's product of the same operands, whose -d^2/2 is
+//         rounded to bfloat16. The transform's own product (its forward in training, eval, match
+//         and export, through autograd) is LibTorch's, whose result is rounded to bfloat16 (8
+//         bits of mantissa: a cosine moves by up to ~0.004) and converted back. Distances,
 //         Eq. 4 sums, norms, the loss, optimiser state and checkpoints stay float32;
 //   auto  the default of train.precision, eval.precision, match and bench: bf16 where the
 //         hardware computes it natively (a CPU with amx_bf16 or avx512_bf16, or a CUDA device),
