@@ -25,10 +25,6 @@ inline float from_bf16(uint16_t bits) {
   return value;
 }
 
-}  // namespace bf16_distance_detail
-
-namespace bf16_distance_detail {
-
 void check_rows(const torch::Tensor& rows) {
   if (rows.dim() != 2 || rows.scalar_type() != torch::kFloat32) {
     throw std::invalid_argument("bf16_distance_operand: expected a 2-D float32 tensor");

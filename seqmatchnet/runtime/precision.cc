@@ -81,9 +81,8 @@ bool bf16_product_keeps_float32() { return onednn_bf16_matmul_available(); }
 
 std::optional<OnednnOperands> onednn_product_operands(const torch::Tensor& a, const torch::Tensor& b_rows) {
   const bool bf16 = current == Precision::kBf16;
-  const auto fits = [bf16](const torch::Tensor& t) {
-    return t.dim() == 2 && t.device().is_cpu() && !t.requires_grad() &&
-           (t.scalar_type() == torch::kFloat32 || (bf16 && t.scalar_type() == torch::kBFloat16));
+  const auto fits = [](const torch::Tensor& t) {
+    return t.dim() == 2 && t.device().is_cpu() && !t.requires_grad() && t.scalar_type() == torch::kFloat32;
   };
   if (!fits(a) || !fits(b_rows)) return std::nullopt;
   if (bf16 && onednn_bf16_matmul_available()) return OnednnOperands::kBf16;

@@ -79,9 +79,9 @@ torch::Tensor product(const torch::Tensor& a, const torch::Tensor& b);
 bool bf16_product_keeps_float32();
 
 // The operands with which a @ b_rows^T goes through oneDNN's matmul (runtime/onednn_matmul.h), or
-// nothing where LibTorch's product is used. Both must be 2-D CPU tensors outside autograd, float32
-// (or, in bf16, already rounded to bfloat16); then bf16 goes through oneDNN wherever it has the
-// matmul, and fp32 where its kernel is the faster one (AVX-512 CPUs).
+// nothing where LibTorch's product is used. Both must be 2-D float32 CPU tensors outside autograd;
+// then bf16 goes through oneDNN wherever it has the matmul, and fp32 where its kernel is the
+// faster one (AVX-512 CPUs).
 std::optional<OnednnOperands> onednn_product_operands(const torch::Tensor& a, const torch::Tensor& b_rows);
 
 // For logs: "fp32", "bf16 (float32 results through oneDNN)" or "bf16 (results rounded to bf16)"

@@ -15,14 +15,12 @@
 
 #include "seqmatchnet/match/frame_distance.h"
 #include "seqmatchnet/runtime/precision.h"
+#include "tests/support/tensor_helpers.h"
 
 namespace seqmatchnet {
 namespace bf16_distance_test {
 
-torch::Tensor unit_rows(int64_t n, int64_t d, uint64_t seed) {
-  torch::manual_seed(seed);
-  return torch::nn::functional::normalize(torch::randn({n, d}), torch::nn::functional::NormalizeFuncOptions().dim(1));
-}
+using test::unit_rows;
 
 // The rounded rows in float64, and their exact Euclidean distances.
 torch::Tensor rounded(const torch::Tensor& rows) { return rows.to(torch::kBFloat16).to(torch::kFloat64); }
