@@ -57,6 +57,7 @@ int run_bench(const BenchArgs& a) {
     DescribeOptions o = a.describe;
     if (!a.image_size.empty()) o.size = parse_image_size(a.image_size, "--image-size");
     if (!o.model.empty()) o.method = DescribeMethod::kModel;
+    o.precision = a.options.precision;
     o.check("describe");
     std::cout << run_describe_benchmark(a.images, o, device, static_cast<int>(a.threads)).format() << std::flush;
     return 0;
@@ -94,7 +95,8 @@ void add_bench_command(CLI::App& root, Action* selected) {
   cmd->add_flag("--shortlist", o.run_shortlist,
                 "Instead: time the shortlist (FAISS top-K + sequence re-ranking) on a simulated route of --n-ref frames");
   add_choice_option(cmd, "--precision", o.precision,
-                    "Products of the default rows: fp32, bf16 or auto (runtime/precision.h; --product times both)")
+                    "Products of the default rows: fp32, bf16 or auto (runtime/precision.h; --product times both; "
+                    "--images: the image model's, its forward timed in both where bf16 is native)")
       ->capture_default_str();
   cmd->add_flag("--product", o.run_product,
                 "Instead: time one float32 matrix product [n-ref, dim] x [dim, n-query] (median of --repeats), the "

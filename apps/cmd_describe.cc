@@ -1,6 +1,6 @@
 // seqmatchnet describe --images DIR|LIST.txt|VIDEO --out FILE [--method patchnorm|model] [--model M.pt]
 //                      [--size WxH] [--patch P] [--mean R G B] [--std R G B] [--batch B]
-//                      [--every-nth K] [--device D] [--threads N]
+//                      [--every-nth K] [--precision fp32|bf16|auto] [--device D] [--threads N]
 //
 // A user's camera frames to descriptor files that every other command reads
 // (model/image_descriptors.h).
@@ -51,8 +51,10 @@ int run_describe(DescribeArgs a) {
   configure_threads(a.threads);
   const ImageDescriptors d = describe_images(a.images, a.options, device, a.threads);
   write_image_descriptors(a.out, d);
-  std::cout << fmt::format("{} images -> {} [{}, {}] float32, names in {}{} ({:.1f} s, {:.1f} images/s)\n",
-                           d.frames.size(), a.out, d.descriptors.size(0), d.descriptors.size(1), names_file_for(a.out),
+  std::cout << fmt::format("{} images -> {} [{}, {}] float32{}, names in {}{} ({:.1f} s, {:.1f} images/s)\n",
+                           d.frames.size(), a.out, d.descriptors.size(0), d.descriptors.size(1),
+                           a.options.method == DescribeMethod::kModel ? " (model in " + choice_name(d.precision) + ")" : "",
+                           names_file_for(a.out),
                            d.kind == ImageSourceKind::kVideo ? ", frame numbers and seconds in " + frames_file_for(a.out) : "",
                            d.seconds, static_cast<double>(d.frames.size()) / std::max(d.seconds, 1e-9))
             << std::flush;
@@ -80,6 +82,9 @@ void add_describe_command(CLI::App& root, Action* selected) {
   cmd->add_option("--std", a->options.std, "model: RGB std (default ImageNet 0.229 0.224 0.225)")->expected(3);
   cmd->add_option("--batch", a->options.batch, "model: images per forward pass (default 32)");
   cmd->add_option("--every-nth", a->options.every_nth, "Keep every n-th frame (default 1: all)");
+  add_choice_option(cmd, "--precision", a->options.precision,
+                    "model: fp32, or bf16 through LibTorch's autocast; auto (default): bf16 where the CPU has bf16 "
+                    "instructions (avx512_bf16, amx_bf16) or on CUDA");
   cmd->add_option("--device", a->device, "cpu or cuda (the model's device)");
   cmd->add_option("--threads", a->threads, "Decoding and LibTorch threads (0 = every core)")->check(CLI::NonNegativeNumber);
   cmd->callback([a, selected] { *selected = [a] { return run_describe(*a); }; });

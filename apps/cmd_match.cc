@@ -150,6 +150,7 @@ int run_match(const MatchArgs& given) {
     spdlog::debug("match: {} {:.3f} s", what, seconds_since(phase_start));
     phase_start = std::chrono::steady_clock::now();
   };
+  a.describe.precision = a.precision;  // --precision covers the image model of --image-model too
   if (!a.reference_images.empty())
     a.reference = descriptors_of_images(a.reference_images, a.reference, "--reference", a.describe, a.image_size, device);
   if (!a.query_images.empty())
@@ -253,7 +254,7 @@ void add_match_command(CLI::App& root, Action* selected) {
                     "Products in fp32, bf16 (bf16 operands, fp32 accumulation: ~2x faster where the CPU has "
                     "avx512_bf16 or amx_bf16; the rounded descriptors' distances, float32 through oneDNN on "
                     "AVX-512 CPUs, rounded to bf16 elsewhere) or auto (the default: bf16 where the CPU has "
-                    "them, fp32 elsewhere)");
+                    "them, fp32 elsewhere); also --image-model's (through LibTorch's autocast)");
   cmd->callback([a, selected] { *selected = [a] { return run_match(*a); }; });
 }
 

@@ -10,6 +10,7 @@
 #include "seqmatchnet/data/images/frame_pipeline.h"
 #include "seqmatchnet/model/image_descriptors.h"
 #include "seqmatchnet/model/image_model.h"
+#include "seqmatchnet/runtime/precision.h"
 
 namespace seqmatchnet {
 
@@ -74,20 +75,28 @@ DescribeBenchReport run_describe_benchmark(const std::string& images, const Desc
       batches.push_back(torch::from_blob(b.values.data(), {n, 3, h, w}, torch::kFloat32).clone());
     }
   }
-  ImageModel model(options.model, device);
-  DescribeBenchRow alone{fmt::format("model forward only ({}, batches of {})", options.model, options.batch)};
-  const auto start = std::chrono::steady_clock::now();
-  for (const torch::Tensor& b : batches) {
-    model.describe(b, "the bench");
-    alone.images += b.size(0);
+  // fp32, and bf16 where it is native (auto picks it) or asked for by name.
+  std::vector<Precision> precisions = {Precision::kFp32};
+  const bool bf16 = options.precision == Precision::kBf16 || resolve_precision(Precision::kAuto, device) == Precision::kBf16;
+  if (bf16 && options.precision != Precision::kFp32) precisions.push_back(Precision::kBf16);
+  for (Precision precision : precisions) {
+    ImageModel model(options.model, device, precision);
+    if (!batches.empty()) model.describe(batches.front(), "the bench");  // the first pass profiles the graph: not timed
+    DescribeBenchRow alone{
+        fmt::format("model forward only ({}, batches of {}, {})", options.model, options.batch, choice_name(precision))};
+    const auto start = std::chrono::steady_clock::now();
+    for (const torch::Tensor& b : batches) {
+      model.describe(b, "the bench");
+      alone.images += b.size(0);
+    }
+    alone.seconds = seconds_since(start);
+    report.rows.push_back(alone);
   }
-  alone.seconds = seconds_since(start);
-  report.rows.push_back(alone);
   batches.clear();
 
   const ImageDescriptors d = describe_images(images, options, device, threads);
-  report.rows.push_back({fmt::format("describe ({} decoding thread(s) overlapped with the model)",
-                                    decoding_threads(DescribeMethod::kModel, threads)),
+  report.rows.push_back({fmt::format("describe ({} decoding thread(s) overlapped with the model, {})",
+                                    decoding_threads(DescribeMethod::kModel, threads), choice_name(d.precision)),
                         static_cast<int64_t>(d.frames.size()), d.seconds});
   return report;
 }

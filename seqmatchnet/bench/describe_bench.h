@@ -3,8 +3,9 @@
 // Rows, each over every image of DIR (a folder, a .txt list or a video) and reported as
 // images per second: decoding alone (the pipeline's threads, rows of nothing), decoding with
 // the built-in patchnorm, and with a model: the model's forward passes alone (on batches
-// decoded beforehand) and the whole describe, whose rate should be the model's when decoding
-// overlaps it.
+// decoded beforehand) in fp32, and in bf16 too where bf16 is native or asked for (LibTorch's
+// autocast), and the whole describe in options.precision, whose rate should be the model's when
+// decoding overlaps it.
 
 #include <string>
 #include <vector>

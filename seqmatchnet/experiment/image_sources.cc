@@ -9,6 +9,7 @@
 #include "seqmatchnet/data/route/traversal_folder.h"
 #include "seqmatchnet/model/image_descriptors.h"
 #include "seqmatchnet/provenance/file_hasher.h"
+#include "seqmatchnet/runtime/precision.h"
 
 namespace seqmatchnet {
 
@@ -18,7 +19,9 @@ namespace {
 
 // The options that change descriptors, as resolved (patchnorm's default size written out, so that
 // `size: [64, 32]` and no size share a key), and not the batch nor where they are cached.
-std::string options_text(const DescribeOptions& o) {
+// `precision`: the model's, resolved; only bf16 is written, so that fp32 keeps the keys it had
+// before precisions existed.
+std::string options_text(const DescribeOptions& o, Precision precision) {
   std::string t = "every_nth " + std::to_string(o.every_nth);
   if (o.method == DescribeMethod::kPatchNorm) {
     const PatchNormGeometry g = o.patchnorm_geometry();
@@ -28,6 +31,7 @@ std::string options_text(const DescribeOptions& o) {
   for (int64_t s : o.size) t += " size " + std::to_string(s);
   for (double m : o.mean) t += fmt::format(" mean {}", m);
   for (double s : o.std) t += fmt::format(" std {}", s);
+  if (precision == Precision::kBf16) t += " precision bf16";
   return t;
 }
 
@@ -63,8 +67,9 @@ std::string source_key(const std::string& images, const DescribeOptions& o, std:
 
 }  // namespace
 
-std::string image_descriptor_key(const std::string& images, const DescribeOptions& o) {
-  return source_key(images, o, "seqmatchnet image descriptors v1\n" + options_text(o) + "\n",
+std::string image_descriptor_key(const std::string& images, const DescribeOptions& o, const torch::Device& device) {
+  const Precision precision = o.method == DescribeMethod::kModel ? resolve_precision(o.precision, device) : Precision::kFp32;
+  return source_key(images, o, "seqmatchnet image descriptors v1\n" + options_text(o, precision) + "\n",
                     o.method == DescribeMethod::kModel);
 }
 
@@ -89,7 +94,7 @@ std::string cached_image_pixels(const std::string& images, const DescribeOptions
 
 std::string cached_image_descriptors(const std::string& images, const DescribeOptions& o, const torch::Device& device) {
   fs::create_directories(o.cache);
-  const std::string key = image_descriptor_key(images, o);
+  const std::string key = image_descriptor_key(images, o, device);
   const std::string file = cache_file_for(images, o, key);
   if (fs::is_regular_file(file)) {
     spdlog::info("{}: descriptors from the cache, {}", images, file);

@@ -4,7 +4,7 @@
 // train, eval and figures of one experiment, and later experiments on the same images, describe
 // them once. The key is the SHA-256 of the frames' names and contents (file hashes cached by
 // size and modification time, provenance/file_hasher.h), the model file's contents, and the
-// describe options that change descriptors; the file is <cache>/<images' folder name>-<key>.npy
+// describe options that change descriptors (a model's precision among them); the file is <cache>/<images' folder name>-<key>.npy
 // with its _names.txt beside it (and _frames.csv for a video).
 
 #include <string>
@@ -15,8 +15,9 @@
 
 namespace seqmatchnet {
 
-// The key of `images` described with `options` (64 hex digits). UserError for a bad source.
-std::string image_descriptor_key(const std::string& images, const DescribeOptions& options);
+// The key of `images` described with `options` on `device` (64 hex digits; a model's precision
+// as resolved there, so that bf16 and fp32 descriptors are kept apart). UserError for a bad source.
+std::string image_descriptor_key(const std::string& images, const DescribeOptions& options, const torch::Device& device);
 
 // The cached descriptor file of `images`, computed now when absent. Logs which.
 std::string cached_image_descriptors(const std::string& images, const DescribeOptions& options,

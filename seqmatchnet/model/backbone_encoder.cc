@@ -10,6 +10,7 @@
 
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/model/pixel_input.h"
+#include "seqmatchnet/runtime/bf16_autocast.h"
 
 namespace seqmatchnet {
 
@@ -81,6 +82,8 @@ BackboneEncoderImpl::BackboneEncoderImpl(const std::string& bytes, const std::st
 torch::Tensor BackboneEncoderImpl::run_backbone(const torch::Tensor& x) {
   c10::IValue out;
   try {
+    // The backbone's layers as torch.autocast runs them, under bf16 products; float32 out below.
+    const Bf16Autocast autocast(x.device().type());
     out = backbone_.forward({x});
   } catch (const std::exception& e) {
     const auto* c10 = dynamic_cast<const c10::Error*>(&e);
@@ -103,7 +106,10 @@ torch::Tensor BackboneEncoderImpl::forward(const torch::Tensor& frames) {
 
 torch::Tensor BackboneEncoderImpl::forward_normalised(const torch::Tensor& x) {
   torch::Tensor d = run_backbone(x);
-  if (!head_.is_empty()) d = head_->forward(d);
+  if (!head_.is_empty()) {
+    const Bf16Autocast autocast(d.device().type());
+    d = head_->forward(d).to(torch::kFloat32);
+  }
   return l2_normalise(d);
 }
 

@@ -6,6 +6,7 @@
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/model/pixel_input.h"
 #include "seqmatchnet/model/transform.h"
+#include "seqmatchnet/runtime/bf16_autocast.h"
 
 namespace seqmatchnet {
 
@@ -78,14 +79,24 @@ torch::Tensor CnnEncoderImpl::forward(const torch::Tensor& frames) {
 
 torch::Tensor CnnEncoderImpl::forward_normalised(const torch::Tensor& input) {
   torch::Tensor x = input;
-  const auto stages = convs_.size();
-  for (size_t s = 0; s < stages; ++s) {
-    x = convs_[s]->forward(x);
-    if (s + 1 < stages) {
-      x = torch::relu(x);
-      if (options_.pool > 1) x = torch::max_pool2d(x, options_.pool);
+  {
+    // Under bf16 products the convolutions (the work) run through autocast; the pooling and the
+    // norms after them see float32 features.
+    const Bf16Autocast autocast(input.device().type());
+    const auto stages = convs_.size();
+    for (size_t s = 0; s < stages; ++s) {
+      x = convs_[s]->forward(x);
+      // In bf16 the feature maps are kept channels-last: LibTorch 1.13's bf16 max-pooling is a
+      // scalar loop on NCHW maps (36% of a cnn training run) and vectorised on channels-last ones
+      // (~13x faster); oneDNN's convolutions then keep the layout. The values are the same.
+      if (s == 0 && autocast.on()) x = x.contiguous(at::MemoryFormat::ChannelsLast);
+      if (s + 1 < stages) {
+        x = torch::relu(x);
+        if (options_.pool > 1) x = torch::max_pool2d(x, options_.pool);
+      }
     }
   }
+  x = x.to(torch::kFloat32);
   if (options_.pooling == CnnPooling::kFlatten) {
     x = x.flatten(1);
   } else if (options_.pooling == CnnPooling::kGem) {
@@ -98,7 +109,10 @@ torch::Tensor CnnEncoderImpl::forward_normalised(const torch::Tensor& input) {
     const torch::Tensor vlad = torch::bmm(assign, local) - assign.sum(2, true) * vlad_centres_.unsqueeze(0);
     x = l2_normalise(vlad).flatten(1);
   }
-  if (!head_.is_empty()) x = head_->forward(x);
+  if (!head_.is_empty()) {
+    const Bf16Autocast autocast(x.device().type());
+    x = head_->forward(x).to(torch::kFloat32);
+  }
   return l2_normalise(x);
 }
 

@@ -17,6 +17,7 @@
 #include "seqmatchnet/data/images/frame_pipeline.h"
 #include "seqmatchnet/data/matrix_io.h"
 #include "seqmatchnet/model/image_model.h"
+#include "seqmatchnet/runtime/precision.h"
 
 namespace seqmatchnet {
 
@@ -55,15 +56,18 @@ ImageDescriptors describe_images(const std::string& images, const DescribeOption
   o.check("describe");
   const auto start = std::chrono::steady_clock::now();
   const ImageSource source = open_image_source(images, o.every_nth);
+  ImageDescriptors out;
+  out.kind = source.kind;
   std::optional<ImageModel> model;
-  if (o.method == DescribeMethod::kModel) model.emplace(o.model, device);  // a bad model fails before decoding
+  if (o.method == DescribeMethod::kModel) {
+    out.precision = resolve_precision(o.precision, device);
+    model.emplace(o.model, device, out.precision);  // a bad model fails before decoding
+  }
   FramePipelineOptions pipeline_options;
   pipeline_options.batch = o.method == DescribeMethod::kModel ? o.batch : 256;
   pipeline_options.threads = decoding_threads(o.method, threads);
   pipeline_options.same_size = o.method == DescribeMethod::kModel && o.size.empty();
   FramePipeline pipeline(source, pipeline_options, row_function(o));
-  ImageDescriptors out;
-  out.kind = source.kind;
   std::vector<torch::Tensor> parts;
   Progress progress("describe " + images, pipeline.expected_frames(), "images");
   FrameBatch batch;
@@ -83,7 +87,8 @@ ImageDescriptors describe_images(const std::string& images, const DescribeOption
   progress.finish();
   spdlog::info("described {} images in {:.1f} s ({:.1f} images/s): [{}, {}] {} descriptors", out.frames.size(), out.seconds,
                static_cast<double>(out.frames.size()) / std::max(out.seconds, 1e-9), out.descriptors.size(0),
-               out.descriptors.size(1), o.method == DescribeMethod::kModel ? o.model : std::string("patchnorm"));
+               out.descriptors.size(1),
+               o.method == DescribeMethod::kModel ? o.model + " (" + choice_name(out.precision) + ")" : std::string("patchnorm"));
   return out;
 }
 

@@ -16,6 +16,7 @@
 #include "seqmatchnet/data/images/describe_options.h"
 #include "seqmatchnet/data/npy.h"
 #include "seqmatchnet/data/images/image_source.h"
+#include "seqmatchnet/runtime/precision_choice.h"
 
 namespace seqmatchnet {
 
@@ -24,9 +25,11 @@ struct ImageDescriptors {
   std::vector<FrameRef> frames;    // in source order
   ImageSourceKind kind = ImageSourceKind::kFolder;
   double seconds = 0;              // wall time of decoding and describing
+  Precision precision = Precision::kFp32;  // the model's, resolved (patchnorm: fp32)
 };
 
 // Describes every kept frame of `images` (a folder, a .txt list or a video; image_source.h).
+// A model runs in options.precision, resolved for `device` (runtime/precision.h).
 // `threads`: decoding threads and LibTorch's (0 = every core). Shows progress (a bar with
 // images/s on a terminal, log lines otherwise) and logs the rate at the end. Throws UserError
 // for a bad source, an unreadable image (naming it), images of different sizes for a model

@@ -1,10 +1,12 @@
 #include "seqmatchnet/model/image_model.h"
 
 #include <filesystem>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/runtime/bf16_autocast.h"
 
 namespace seqmatchnet {
 
@@ -14,7 +16,9 @@ std::string shape_of(const torch::Tensor& t) { return fmt::format("[{}]", fmt::j
 
 }  // namespace
 
-ImageModel::ImageModel(const std::string& path, const torch::Device& device) : path_(path), device_(device) {
+ImageModel::ImageModel(const std::string& path, const torch::Device& device, Precision precision)
+    : path_(path), device_(device), precision_(precision) {
+  if (precision == Precision::kAuto) throw std::logic_error("ImageModel: resolve precision auto first");
   if (!std::filesystem::is_regular_file(path)) throw UserError(path + ": image model not found (expected a TorchScript .pt file)");
   try {
     module_ = torch::jit::load(path, device);
@@ -29,6 +33,7 @@ torch::Tensor ImageModel::describe(const torch::Tensor& images, const std::strin
   torch::NoGradGuard no_grad;
   c10::IValue out;
   try {
+    const Bf16Autocast autocast(device_.type(), precision_ == Precision::kBf16);
     out = module_.forward({images.to(device_)});
   } catch (const c10::Error& e) {
     std::string reason = e.what_without_backtrace();

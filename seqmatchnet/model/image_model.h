@@ -1,7 +1,8 @@
 #pragma once
 // A TorchScript image model as a descriptor: any module a user exported from Python
 // (torch.jit.script or torch.jit.trace of a NetVLAD, a ResNet with pooling, a DINOv2 wrapper)
-// whose forward takes [B, 3, H, W] float32 images and returns [B, D] (or [B, D, 1, 1]) descriptors.
+// whose forward takes [B, 3, H, W] float32 images and returns [B, D] (or [B, D, 1, 1]) descriptors,
+// run in float32 or under autocast to bfloat16.
 
 #include <cstdint>
 #include <string>
@@ -9,13 +10,16 @@
 #include <torch/script.h>
 #include <torch/torch.h>
 
+#include "seqmatchnet/runtime/precision_choice.h"
+
 namespace seqmatchnet {
 
 class ImageModel {
  public:
-  // Loads `path` onto `device` in eval mode. Throws UserError naming the file when it is missing
-  // or not a TorchScript module.
-  ImageModel(const std::string& path, const torch::Device& device);
+  // Loads `path` onto `device` in eval mode. `precision` (fp32 or bf16, resolved): bf16 runs the
+  // forward under LibTorch's autocast (runtime/bf16_autocast.h), as torch.autocast would in
+  // Python. Throws UserError naming the file when it is missing or not a TorchScript module.
+  ImageModel(const std::string& path, const torch::Device& device, Precision precision = Precision::kFp32);
 
   // Descriptors [B, D] float32 on the CPU of a [B, 3, H, W] batch (any device; moved to the
   // model's), without gradient. Throws UserError naming the model when its output is not a
@@ -24,10 +28,12 @@ class ImageModel {
   torch::Tensor describe(const torch::Tensor& images, const std::string& what);
 
   const std::string& path() const { return path_; }
+  Precision precision() const { return precision_; }
 
  private:
   std::string path_;
   torch::Device device_;
+  Precision precision_;
   torch::jit::Module module_;
 };
 

@@ -11,32 +11,30 @@
 //         elsewhere (CUDA, emulated CPUs) LibTorch's product of the same operands, whose -d^2/2 is
 //         rounded to bfloat16. The transform's own product (its forward in training, eval, match
 //         and export, through autograd) is LibTorch's, whose result is rounded to bfloat16 (8
-//         bits of mantissa: a cosine moves by up to ~0.004) and converted back. Distances,
-//         Eq. 4 sums, norms, the loss, optimiser state and checkpoints stay float32;
-//   auto  the default of train.precision, eval.precision, match and bench: bf16 where the
-//         hardware computes it natively (a CPU with amx_bf16 or avx512_bf16, or a CUDA device),
-//         fp32 elsewhere, where bf16 would be emulated and slower.
+//         bits of mantissa: a cosine moves by up to ~0.004) and converted back. The image
+//         models (model.kind cnn and image_model, and describe's TorchScript model) run their
+//         convolutions and linear layers through LibTorch's autocast (runtime/bf16_autocast.h),
+//         pooling and norms in float32. Distances, Eq. 4 sums, norms, the loss, optimiser state
+//         and checkpoints stay float32;
+//   auto  the default of train.precision, eval.precision, data.describe.precision, match,
+//         describe and bench: bf16 where the hardware computes it natively (a CPU with
+//         amx_bf16 or avx512_bf16, or a CUDA device), fp32 elsewhere, where bf16 would be
+//         emulated and slower.
 //
 // The choice is a scope, not an argument threaded through every retriever:
 //
 //   const ProductPrecisionScope scope(resolve_precision(options.eval.precision, device));
 //   ... every frame_distance_matrix() in this thread now uses it; product_precision() says which.
 
-#include <array>
 #include <optional>
 #include <string>
 
 #include <torch/torch.h>
 
-#include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/runtime/onednn_matmul.h"
+#include "seqmatchnet/runtime/precision_choice.h"
 
 namespace seqmatchnet {
-
-enum class Precision { kAuto, kFp32, kBf16 };
-constexpr std::array<Choice<Precision>, 3> choices(Precision) {
-  return {{{Precision::kAuto, "auto"}, {Precision::kFp32, "fp32"}, {Precision::kBf16, "bf16"}}};
-}
 
 // The bfloat16 instructions a CPU has, from its /proc/cpuinfo flags.
 struct CpuBf16Features {

@@ -468,8 +468,11 @@ void require_image_model_fits(const TransformOptions& model, const Dataset& data
 TrainReport train_model(const TrainerInputs& in) {
   const Precision precision = resolve_precision(in.train.precision, in.device);
   const ProductPrecisionScope scope(precision);  // the steps, mining, validation and final evaluations
-  spdlog::info("products in {} (train.precision {}; this CPU's bf16 instructions: {})",
+  spdlog::info("products in {}{} (train.precision {}; this CPU's bf16 instructions: {})",
                precision_description(precision, in.device),
+               precision == Precision::kBf16 && is_image_kind(in.model.kind)
+                   ? ", the " + choice_name(in.model.kind) + "'s convolutions and linear layers through autocast"
+                   : "",
                choice_name(in.train.precision), cpu_bf16_features().flags());
   const Splits splits = select_splits(in);
   TrainingRun run(in, splits);  // phase 1: start or resume

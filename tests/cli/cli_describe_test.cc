@@ -78,8 +78,10 @@ TEST_F(CliDescribe, PatchNormOfAFolderWritesDescriptorsAndNamesInNaturalOrder) {
 TEST_F(CliDescribe, ATorchScriptModelGivesItsForwardPassOfThePixels) {
   if (!python_torch()) GTEST_SKIP() << "Debian's python3-torch is not installed (it writes the test's TorchScript models)";
   const std::vector<cv::Mat> frames = write_frames("frames", 10);
-  test::RunResult r = run("describe --images frames --model cnn.pt --batch 4 --out d.npy --mean 0.5 0.5 0.5 --std 0.25 0.25 0.25");
+  const std::string normalised = " --mean 0.5 0.5 0.5 --std 0.25 0.25 0.25";
+  test::RunResult r = run("describe --images frames --model cnn.pt --batch 4 --out d.npy --precision fp32" + normalised);
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("[10, 16] float32 (model in fp32)"), std::string::npos) << r.output;
   const Matrix<float> d = read_descriptor_matrix(path("d.npy"));
   ASSERT_EQ(d.rows, 10);
   ASSERT_EQ(d.cols, 16);
@@ -98,8 +100,18 @@ TEST_F(CliDescribe, ATorchScriptModelGivesItsForwardPassOfThePixels) {
   for (int i = 0; i < 10; ++i)
     for (int c = 0; c < 16; ++c) worst = std::max(worst, std::abs(d(i, c) - expected[i][c].item<double>()));
   EXPECT_LE(worst, 1e-5);
+  // In bf16 (autocast: bf16 convolutions, float32 out) the same forward within bf16's rounding.
+  r = run("describe --images frames --model cnn.pt --batch 4 --out b.npy --precision bf16" + normalised);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("(model in bf16)"), std::string::npos) << r.output;
+  const Matrix<float> b = read_descriptor_matrix(path("b.npy"));
+  double bf16_worst = 0;
+  for (int i = 0; i < 10; ++i)
+    for (int c = 0; c < 16; ++c) bf16_worst = std::max(bf16_worst, static_cast<double>(std::abs(b(i, c) - d(i, c))));
+  EXPECT_GT(bf16_worst, 0);     // it did run in bf16
+  EXPECT_LT(bf16_worst, 0.02);  // 0.0016 seen for these descriptors of norm ~1
   // [B, D, 1, 1] is flattened to the same descriptors.
-  r = run("describe --images frames --model cnn4d.pt --out d4.npy --mean 0.5 0.5 0.5 --std 0.25 0.25 0.25");
+  r = run("describe --images frames --model cnn4d.pt --out d4.npy --precision fp32" + normalised);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(read_descriptor_matrix(path("d4.npy")).values, d.values);
   // Resized when --size is given: the model sees 24 x 12 images.
@@ -143,6 +155,7 @@ TEST_F(CliDescribe, BadInputIsOneLineAndWritesNothing) {
   refused("describe --images frames --out out.csv", {"--out: out.csv: expected a .npy file or file.h5:/dataset"});
   refused("describe --images frames --out missing/out.npy", {"the folder missing does not exist"});
   refused("describe --images frames --method nothing --out out.npy", {"--method"});
+  refused("describe --images frames --precision fp16 --out out.npy", {"--precision", "fp16"});
   cv::imwrite(path("frames/f4.png"), cv::Mat(20, 48, CV_8UC1, cv::Scalar(3)));
   refused("describe --images frames --model none.pt --out out.npy", {"none.pt: image model not found"});
   if (python_torch()) {

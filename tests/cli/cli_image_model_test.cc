@@ -126,7 +126,8 @@ TEST_F(CliImageModel, TrainEvalExportAndDescribeAgree) {
     const torch::Tensor frame = pixels[i].contiguous();
     cv::imwrite(path("frames/f" + std::to_string(i) + ".png"), cv::Mat(16, 32, CV_8UC1, frame.data_ptr<uint8_t>()));
   }
-  const test::RunResult described = run("describe --images frames --method model --model model.pt --out d.npy");
+  const test::RunResult described =
+      run("describe --images frames --method model --model model.pt --precision fp32 --out d.npy");
   ASSERT_EQ(described.exit_code, 0) << described.output;
   const torch::Tensor d = torch::from_blob(read_npy_float32(path("d.npy")).values.data(), {5, expected.size(1)}).clone();
   EXPECT_TRUE(torch::allclose(d, expected.slice(0, 0, 5), 1e-3, 1e-4)) << (d - expected.slice(0, 0, 5)).abs().max();
@@ -185,7 +186,8 @@ TEST_F(CliImageModel, ImagesAreDecodedOnceIntoPixelsForACnn) {
 
 TEST_F(CliImageModel, TwoWorkersTrainTheOneProcessCnn) {
   write_route(90);
-  const std::string cfg = config("{kind: cnn, cnn: {channels: [4, 8]}}", ", frames_per_pass: 64");
+  // fp32: in bf16 the two workers' halves round apart (docs/distributed.md), beyond 1e-4.
+  const std::string cfg = config("{kind: cnn, cnn: {channels: [4, 8]}}", ", frames_per_pass: 64, precision: fp32");
   const test::RunResult one = run("train " + cfg + " --out one");
   ASSERT_EQ(one.exit_code, 0) << one.output;
   const test::RunResult two = run("train " + cfg + " --out two --nproc 2");
@@ -200,6 +202,35 @@ TEST_F(CliImageModel, TwoWorkersTrainTheOneProcessCnn) {
   const nlohmann::json ha = metrics("one")["history"], hb = metrics("two")["history"];
   ASSERT_EQ(ha.size(), hb.size());
   for (size_t e = 0; e < ha.size(); ++e) EXPECT_NEAR(ha[e]["loss"].get<double>(), hb[e]["loss"].get<double>(), 1e-4);
+}
+
+// train.precision bf16 with a cnn: its convolutions and head through autocast, per-epoch losses
+// within 2 % of fp32's on the same seed, test Recall@1 within 0.1 (30 test queries: 3 of them),
+// and a float32 checkpoint that evaluates in fp32 like any other.
+TEST_F(CliImageModel, ABf16CnnRunFollowsFp32sLossesAndItsCheckpointIsFloat32) {
+  write_route(90);
+  for (const char* p : {"fp32", "bf16"}) {
+    const std::string cfg = config("{kind: cnn, cnn: {channels: [4, 8]}}", std::string(", precision: ") + p);
+    const test::RunResult r = run("train " + cfg + " --set eval.precision=" + p + " --out " + p);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.output.find("the cnn's convolutions and linear layers through autocast") != std::string::npos,
+              std::string(p) == "bf16")
+        << r.output;
+  }
+  const nlohmann::json a = metrics("fp32"), b = metrics("bf16");
+  EXPECT_EQ(b["precision"], "bf16");
+  ASSERT_EQ(a["history"].size(), b["history"].size());
+  for (size_t e = 0; e < a["history"].size(); ++e) {
+    const double fa = a["history"][e]["loss"], fb = b["history"][e]["loss"];
+    EXPECT_NEAR(fb, fa, 0.02 * fa) << "epoch " << e + 1;  // 0.5 % seen
+  }
+  EXPECT_NEAR(b["test"]["recall"]["1"].get<double>(), a["test"]["recall"]["1"].get<double>(), 0.1);
+  const LoadedCheckpoint best = load_model(path("bf16/checkpoints/best.pt"), torch::kCPU);
+  for (const torch::Tensor& t : best.model->parameters()) EXPECT_EQ(t.scalar_type(), torch::kFloat32);
+  const test::RunResult ev = run("eval " + path("bf16/config.yaml") + " --checkpoint bf16/checkpoints/best.pt "
+                                 "--set eval.precision=fp32 --out ev");
+  ASSERT_EQ(ev.exit_code, 0) << ev.output;
+  EXPECT_EQ(metrics("ev")["retrieval"]["precision"], "fp32");
 }
 
 TEST_F(CliImageModel, ATorchScriptBackboneIsFineTunedWithItsFrozenLayersKept) {

@@ -14,6 +14,7 @@
 
 #include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/data/images/frame_features.h"
+#include "seqmatchnet/runtime/precision_choice.h"
 
 namespace seqmatchnet {
 
@@ -36,6 +37,9 @@ struct DescribeOptions {
   std::vector<double> std = {0.229, 0.224, 0.225};
   int64_t batch = 32;         // model: images per forward pass
   int64_t every_nth = 1;      // keep every n-th frame of a folder, list or video (1 = all)
+  // model: its convolutions and linear layers in fp32, or bf16 through LibTorch's autocast
+  // (runtime/precision.h); auto: bf16 where the CPU has bf16 instructions or on CUDA.
+  Precision precision = Precision::kAuto;
   // Experiments: where the descriptors of data.*.images are kept, one file per (images,
   // options), so that train, eval and figures describe them once (experiment/image_sources.h).
   std::string cache = "runs/descriptor-cache";
@@ -50,6 +54,7 @@ struct DescribeOptions {
     v("std", std);
     v("batch", batch);
     v("every_nth", every_nth);
+    v("precision", precision);
     v("cache", cache);
   }
   // Throws UserError("<prefix>.<key>: expected ...") for a model method without a model, a model
