@@ -84,7 +84,9 @@ torch::Tensor BackboneEncoderImpl::run_backbone(const torch::Tensor& x) {
   try {
     // The backbone's layers as torch.autocast runs them, under bf16 products; float32 out below.
     const Bf16Autocast autocast(x.device().type());
-    out = backbone_.forward({x});
+    // Channels-last in bf16, as the cnn's maps (cnn_encoder.cc): bf16 max-pooling is a scalar
+    // loop on NCHW in LibTorch 1.13. fp32 keeps NCHW, and its results those of earlier runs.
+    out = backbone_.forward({autocast.on() ? x.contiguous(at::MemoryFormat::ChannelsLast) : x});
   } catch (const std::exception& e) {
     const auto* c10 = dynamic_cast<const c10::Error*>(&e);
     throw UserError(fmt::format("{}: forward failed on [{}] images: {}", name_, fmt::join(x.sizes(), ", "),

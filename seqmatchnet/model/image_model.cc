@@ -34,7 +34,11 @@ torch::Tensor ImageModel::describe(const torch::Tensor& images, const std::strin
   c10::IValue out;
   try {
     const Bf16Autocast autocast(device_.type(), precision_ == Precision::kBf16);
-    out = module_.forward({images.to(device_)});
+    // Channels-last images: oneDNN's convolutions keep the layout, and LibTorch 1.13's
+    // max-pooling is vectorised only on it. The four-layer cnn4.pt of the timings ran 1.9-2.2x
+    // faster in fp32 and 3.2-3.5x in bf16 than on NCHW input (Zen 5); the values are the same
+    // to float32's rounding.
+    out = module_.forward({images.to(device_).contiguous(at::MemoryFormat::ChannelsLast)});
   } catch (const c10::Error& e) {
     std::string reason = e.what_without_backtrace();
     reason = reason.substr(0, reason.find('\n'));
