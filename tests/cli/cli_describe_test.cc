@@ -8,7 +8,6 @@
 #include <torch/torch.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -48,11 +47,7 @@ class CliDescribe : public test::TempFolderTest {
     return frames;
   }
 
-  bool python_torch() {
-    return std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") == 0 &&
-           std::system(("/usr/bin/python3 " SEQMATCHNET_SOURCE_DIR "/tests/python/make_image_model.py " + dir().string())
-                           .c_str()) == 0;
-  }
+  bool python_torch() { return test::write_python_image_models(dir()); }
 };
 
 TEST_F(CliDescribe, PatchNormOfAFolderWritesDescriptorsAndNamesInNaturalOrder) {

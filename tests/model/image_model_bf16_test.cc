@@ -8,7 +8,6 @@
 #include <torch/torch.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <vector>
 
 #include "seqmatchnet/model/backbone_encoder.h"
@@ -89,11 +88,7 @@ TEST(CnnBf16, WithoutAGradientTheEmbeddingIsTheSame) {
 // The batch-norm backbone of tests/python/make_image_model.py, in training mode, with a head.
 struct Bf16Backbone : test::TempFolderTest {
   Bf16Backbone() : TempFolderTest("bf16_backbone_") {}
-  bool make_models() {
-    return std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") == 0 &&
-           std::system(("/usr/bin/python3 " SEQMATCHNET_SOURCE_DIR "/tests/python/make_image_model.py " + dir().string())
-                           .c_str()) == 0;
-  }
+  bool make_models() { return test::write_python_image_models(dir()); }
 };
 
 TEST_F(Bf16Backbone, ATorchScriptBackboneRunsUnderAutocastAndStaysCloseToFp32) {

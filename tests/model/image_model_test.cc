@@ -8,7 +8,6 @@
 #include <torch/script.h>
 #include <torch/torch.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -276,11 +275,7 @@ TEST_F(ImageCheckpoint, TheExportComputesWhatTheCnnDoes) {
 // The TorchScript backbones the describe tests use (tests/python/make_image_model.py).
 struct Backbone : test::TempFolderTest {
   Backbone() : TempFolderTest("backbone_") {}
-  bool make_models() {
-    return std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") == 0 &&
-           std::system(("/usr/bin/python3 " SEQMATCHNET_SOURCE_DIR "/tests/python/make_image_model.py " + dir().string())
-                           .c_str()) == 0;
-  }
+  bool make_models() { return test::write_python_image_models(dir()); }
 };
 
 TEST_F(Backbone, FreezesByPrefixTrainsTheRestAndReachesBatchNorm) {

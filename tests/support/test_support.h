@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstddef>
+#include <cstdlib>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -92,6 +93,14 @@ std::string error_of(F f) {
   }
   ADD_FAILURE() << "expected a UserError";
   return "";
+}
+
+// Writes the small TorchScript image models of tests/python/make_image_model.py (cnn.pt, bn.pt,
+// ...) into `dir`; false where Debian's python3-torch is missing (the caller skips, saying so).
+inline bool write_python_image_models(const std::filesystem::path& dir) {
+  return std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") == 0 &&
+         std::system(("/usr/bin/python3 " SEQMATCHNET_SOURCE_DIR "/tests/python/make_image_model.py " + dir.string())
+                         .c_str()) == 0;
 }
 
 // The whole contents of a file ("" when it cannot be read).
