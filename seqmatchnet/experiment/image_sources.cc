@@ -19,8 +19,7 @@ namespace {
 
 // The options that change descriptors, as resolved (patchnorm's default size written out, so that
 // `size: [64, 32]` and no size share a key), and not the batch nor where they are cached.
-// `precision`: the model's, resolved; only bf16 is written, so that fp32 keeps the keys it had
-// before precisions existed.
+// `precision`: the model's, resolved.
 std::string options_text(const DescribeOptions& o, Precision precision) {
   std::string t = "every_nth " + std::to_string(o.every_nth);
   if (o.method == DescribeMethod::kPatchNorm) {
@@ -31,8 +30,7 @@ std::string options_text(const DescribeOptions& o, Precision precision) {
   for (int64_t s : o.size) t += " size " + std::to_string(s);
   for (double m : o.mean) t += fmt::format(" mean {}", m);
   for (double s : o.std) t += fmt::format(" std {}", s);
-  if (precision == Precision::kBf16) t += " precision bf16";
-  return t;
+  return t + " precision " + choice_name(precision);
 }
 
 std::string cache_file_for(const std::string& images, const DescribeOptions& o, const std::string& key) {
@@ -68,9 +66,12 @@ std::string source_key(const std::string& images, const DescribeOptions& o, std:
 }  // namespace
 
 std::string image_descriptor_key(const std::string& images, const DescribeOptions& o, const torch::Device& device) {
-  const Precision precision = o.method == DescribeMethod::kModel ? resolve_precision(o.precision, device) : Precision::kFp32;
-  return source_key(images, o, "seqmatchnet image descriptors v1\n" + options_text(o, precision) + "\n",
-                    o.method == DescribeMethod::kModel);
+  // v2 for a model: since its images go in channels-last its fp32 descriptors moved by float32's
+  // rounding (~4e-7), and the precision is part of the key. Patchnorm's are as they were.
+  const bool model = o.method == DescribeMethod::kModel;
+  const std::string version = model ? "v2" : "v1";
+  const std::string text = options_text(o, model ? resolve_precision(o.precision, device) : Precision::kFp32);
+  return source_key(images, o, "seqmatchnet image descriptors " + version + "\n" + text + "\n", model);
 }
 
 std::string cached_image_pixels(const std::string& images, const DescribeOptions& o, int64_t channels) {

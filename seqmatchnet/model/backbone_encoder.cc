@@ -10,6 +10,7 @@
 
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/model/pixel_input.h"
+#include "seqmatchnet/model/torchscript_forward.h"
 #include "seqmatchnet/runtime/bf16_autocast.h"
 
 namespace seqmatchnet {
@@ -69,7 +70,15 @@ BackboneEncoderImpl::BackboneEncoderImpl(const std::string& bytes, const std::st
   for (const auto& b : backbone_.named_buffers(/*recurse=*/true)) register_buffer(registered_name(b.name), b.value);
   torch::NoGradGuard no_grad;
   backbone_.eval();
-  const torch::Tensor probe = run_backbone(normalise_channels(pixels_to_nchw(sample, 3, name) / 255.0, options.mean, options.std));
+  const torch::Tensor input = normalise_channels(pixels_to_nchw(sample, 3, name) / 255.0, options.mean, options.std);
+  // In eval mode a channels-last pass that fails (a `.view` of the maps) leaves no trace in the
+  // batch-norm statistics, so the layout is settled here rather than in a training pass.
+  try {
+    forward_channels_last_or_as_is(backbone_, input, channels_last_);
+  } catch (const std::exception&) {
+    // run_backbone below names the error
+  }
+  const torch::Tensor probe = run_backbone(input);
   backbone_dim_ = probe.size(1);
   out_dim_ = backbone_dim_;
   if (options.head == ImageHead::kLinear) {
@@ -84,9 +93,10 @@ torch::Tensor BackboneEncoderImpl::run_backbone(const torch::Tensor& x) {
   try {
     // The backbone's layers as torch.autocast runs them, under bf16 products; float32 out below.
     const Bf16Autocast autocast(x.device().type());
-    // Channels-last in bf16, as the cnn's maps (cnn_encoder.cc): bf16 max-pooling is a scalar
-    // loop on NCHW in LibTorch 1.13. fp32 keeps NCHW, and its results those of earlier runs.
-    out = backbone_.forward({autocast.on() ? x.contiguous(at::MemoryFormat::ChannelsLast) : x});
+    // Channels-last in bf16 where the backbone takes it (the constructor's probe found out):
+    // LibTorch 1.13's bf16 max-pooling is a scalar loop on NCHW. fp32 keeps NCHW, and its results
+    // those of earlier runs.
+    out = autocast.on() ? forward_channels_last_or_as_is(backbone_, x, channels_last_) : backbone_.forward({x});
   } catch (const std::exception& e) {
     const auto* c10 = dynamic_cast<const c10::Error*>(&e);
     throw UserError(fmt::format("{}: forward failed on [{}] images: {}", name_, fmt::join(x.sizes(), ", "),

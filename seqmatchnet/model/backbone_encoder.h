@@ -66,6 +66,7 @@ class BackboneEncoderImpl : public FrameEncoderImpl {
   torch::jit::Module backbone_;
   torch::nn::Linear head_{nullptr};
   int64_t backbone_dim_ = 0, out_dim_ = 0, frozen_ = 0, height_ = 0, width_ = 0;
+  bool channels_last_ = true;  // whether the backbone takes channels-last images (bf16 passes use them)
 };
 TORCH_MODULE(BackboneEncoder);
 

@@ -80,8 +80,9 @@ torch::Tensor CnnEncoderImpl::forward(const torch::Tensor& frames) {
 torch::Tensor CnnEncoderImpl::forward_normalised(const torch::Tensor& input) {
   torch::Tensor x = input;
   {
-    // Under bf16 products the convolutions (the work) run through autocast; the pooling and the
-    // norms after them see float32 features.
+    // Under bf16 products the stages (the work) run through autocast: bf16 convolutions, and
+    // ReLU and max-pooling of bf16 maps; the final pooling (flatten, GeM, NetVLAD with its 1x1
+    // assignment convolution) and the norms see float32 features.
     const Bf16Autocast autocast(input.device().type());
     const auto stages = convs_.size();
     for (size_t s = 0; s < stages; ++s) {

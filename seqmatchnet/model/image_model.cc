@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/model/torchscript_forward.h"
 #include "seqmatchnet/runtime/bf16_autocast.h"
 
 namespace seqmatchnet {
@@ -34,11 +35,7 @@ torch::Tensor ImageModel::describe(const torch::Tensor& images, const std::strin
   c10::IValue out;
   try {
     const Bf16Autocast autocast(device_.type(), precision_ == Precision::kBf16);
-    // Channels-last images: oneDNN's convolutions keep the layout, and LibTorch 1.13's
-    // max-pooling is vectorised only on it. The four-layer cnn4.pt of the timings ran 1.9-2.2x
-    // faster in fp32 and 3.2-3.5x in bf16 than on NCHW input (Zen 5); the values are the same
-    // to float32's rounding.
-    out = module_.forward({images.to(device_).contiguous(at::MemoryFormat::ChannelsLast)});
+    out = forward_channels_last_or_as_is(module_, images.to(device_), channels_last_);
   } catch (const c10::Error& e) {
     std::string reason = e.what_without_backtrace();
     reason = reason.substr(0, reason.find('\n'));

@@ -19,10 +19,10 @@ class ImageModel {
   // Loads `path` onto `device` in eval mode. `precision` (fp32 or bf16, resolved): bf16 runs the
   // forward under LibTorch's autocast (runtime/bf16_autocast.h), as torch.autocast would in
   // Python. Throws UserError naming the file when it is missing or not a TorchScript module.
-  ImageModel(const std::string& path, const torch::Device& device, Precision precision = Precision::kFp32);
+  ImageModel(const std::string& path, const torch::Device& device, Precision precision);
 
   // Descriptors [B, D] float32 on the CPU of a [B, 3, H, W] batch (any device; moved to the
-  // model's), without gradient. Throws UserError naming the model when its output is not a
+  // model's, channels-last where the model takes it: model/torchscript_forward.h), without gradient. Throws UserError naming the model when its output is not a
   // tensor of shape [B, D] or [B, D, 1, 1], or is not finite; `what` names the batch's first
   // frame for the message.
   torch::Tensor describe(const torch::Tensor& images, const std::string& what);
@@ -34,6 +34,7 @@ class ImageModel {
   std::string path_;
   torch::Device device_;
   Precision precision_;
+  bool channels_last_ = true;  // until the model refuses that layout
   torch::jit::Module module_;
 };
 

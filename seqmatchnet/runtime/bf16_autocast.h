@@ -2,16 +2,19 @@
 // LibTorch's autocast to bfloat16 (at::autocast) for the image models' layers, while this
 // thread's products are in bf16 (runtime/precision.h). Autocast is what torch.autocast is in
 // Python: convolutions, linear layers and matrix products take bf16 operands (float32
-// accumulation inside oneDNN or cuBLAS) and give bf16 results; ops it lists as float32 ones
-// (norms, softmax, losses) run in float32. Parameters, their gradients and the optimiser state
-// stay float32: autocast casts copies of the weights, cached while its outermost scope lives.
+// accumulation inside oneDNN or cuBLAS) and give bf16 results. On the CPU (LibTorch 1.13) the
+// ops after them mostly keep bf16 too: ReLU, max- and average pooling, batch and layer norm,
+// softmax and normalize of a bf16 input give bf16; only a few losses run in float32. So a caller
+// that wants its norms in float32 converts before them. Parameters, their gradients, batch norm's
+// statistics and the optimiser state stay float32: autocast casts copies of the weights, cached
+// while its outermost scope lives.
 //
 //   torch::Tensor features;
 //   {
-//     const Bf16Autocast autocast(x.device());  // on when product_precision() is bf16
-//     features = stages->forward(x);             // bf16
+//     const Bf16Autocast autocast(x.device().type());  // on when product_precision() is bf16
+//     features = stages->forward(x);                    // bf16
 //   }
-//   features = features.to(torch::kFloat32);     // pooling and the L2 norm in float32
+//   features = features.to(torch::kFloat32);            // the final pooling and the L2 norm in float32
 //
 // A scope covers one forward pass, never an optimiser step: autocast's copies of the weights are
 // dropped when the outermost scope ends, so a weight changed in place is cast again next time.

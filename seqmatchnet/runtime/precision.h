@@ -12,10 +12,10 @@
 //         rounded to bfloat16. The transform's own product (its forward in training, eval, match
 //         and export, through autograd) is LibTorch's, whose result is rounded to bfloat16 (8
 //         bits of mantissa: a cosine moves by up to ~0.004) and converted back. The image
-//         models (model.kind cnn and image_model, and describe's TorchScript model) run their
-//         convolutions and linear layers through LibTorch's autocast (runtime/bf16_autocast.h),
-//         pooling and norms in float32. Distances, Eq. 4 sums, norms, the loss, optimiser state
-//         and checkpoints stay float32;
+//         models (model.kind cnn and image_model, and describe's TorchScript model) run through
+//         LibTorch's autocast (runtime/bf16_autocast.h): bf16 convolutions and linear layers,
+//         float32 descriptors out (the cnn's final pooling and norm in float32). Distances,
+//         Eq. 4 sums, norms of descriptors, the loss, optimiser state and checkpoints stay float32;
 //   auto  the default of train.precision, eval.precision, data.describe.precision, match,
 //         describe and bench: bf16 where the hardware computes it natively (a CPU with
 //         amx_bf16 or avx512_bf16, or a CUDA device), fp32 elsewhere, where bf16 would be

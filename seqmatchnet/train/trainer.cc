@@ -471,7 +471,7 @@ TrainReport train_model(const TrainerInputs& in) {
   spdlog::info("products in {}{} (train.precision {}; this CPU's bf16 instructions: {})",
                precision_description(precision, in.device),
                precision == Precision::kBf16 && is_image_kind(in.model.kind)
-                   ? ", the " + choice_name(in.model.kind) + "'s convolutions and linear layers through autocast"
+                   ? ", the " + choice_name(in.model.kind) + " through LibTorch's autocast (bf16 convolutions and linear layers)"
                    : "",
                choice_name(in.train.precision), cpu_bf16_features().flags());
   const Splits splits = select_splits(in);

@@ -109,6 +109,20 @@ TEST_F(CliDescribe, ATorchScriptModelGivesItsForwardPassOfThePixels) {
   r = run("describe --images frames --model cnn4d.pt --out d4.npy --precision fp32" + normalised);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(read_descriptor_matrix(path("d4.npy")).values, d.values);
+  // A model that flattens with .view(B, -1) refuses channels-last images: it gets them as NCHW,
+  // in both precisions.
+  torch::jit::Module view = torch::jit::load(path("view.pt"));
+  view.eval();
+  const torch::Tensor view_expected = view.forward({x}).toTensor();
+  for (const char* precision : {"fp32", "bf16"}) {
+    r = run(std::string("describe --images frames --model view.pt --out v.npy --precision ") + precision + normalised);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Matrix<float> v = read_descriptor_matrix(path("v.npy"));
+    ASSERT_EQ(v.cols, view_expected.size(1));
+    const torch::Tensor got = torch::from_blob(const_cast<float*>(v.values.data()), {v.rows, v.cols}).clone();
+    const double relative = ((got - view_expected).abs().max() / view_expected.abs().max()).item<double>();
+    EXPECT_LT(relative, std::string(precision) == "fp32" ? 1e-6 : 0.01) << precision;
+  }
   // Resized when --size is given: the model sees 24 x 12 images.
   r = run("describe --images frames --model cnn.pt --size 24x12 --out small.npy");
   ASSERT_EQ(r.exit_code, 0) << r.output;

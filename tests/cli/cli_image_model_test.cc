@@ -213,7 +213,7 @@ TEST_F(CliImageModel, ABf16CnnRunFollowsFp32sLossesAndItsCheckpointIsFloat32) {
     const std::string cfg = config("{kind: cnn, cnn: {channels: [4, 8]}}", std::string(", precision: ") + p);
     const test::RunResult r = run("train " + cfg + " --set eval.precision=" + p + " --out " + p);
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    EXPECT_EQ(r.output.find("the cnn's convolutions and linear layers through autocast") != std::string::npos,
+    EXPECT_EQ(r.output.find("the cnn through LibTorch's autocast") != std::string::npos,
               std::string(p) == "bf16")
         << r.output;
   }

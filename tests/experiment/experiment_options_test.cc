@@ -335,13 +335,18 @@ TEST_F(ExperimentTest, EveryChoiceKeyListsItsAllowedValues) {
       {"train.mining", "single or seqmatch"},
       {"train.optimizer", "sgd or adam"},
       {"eval.shortlist.index", "flat, ivf or hnsw"},
+      {"train.precision", "auto, fp32 or bf16"},
+      {"data.describe.precision", "auto, fp32 or bf16"},
   };
   for (const auto& [key, allowed] : cases) {
     EXPECT_EQ(load_error(path, {key + "=bogus"}), key + ": expected " + allowed + ", got 'bogus'");
   }
-  const ExperimentOptions o = load_experiment(path, {"match.aggregation=conv2d", "eval.shortlist.index=ivf"});
+  const ExperimentOptions o =
+      load_experiment(path, {"match.aggregation=conv2d", "eval.shortlist.index=ivf", "data.describe.precision=fp32"});
   EXPECT_EQ(o.match.aggregation, Aggregation::kConv2d);
   EXPECT_EQ(o.eval.shortlist.index, ShortlistIndex::kIvf);
+  EXPECT_EQ(o.data.describe.precision, Precision::kFp32);
+  EXPECT_EQ(ExperimentOptions{}.data.describe.precision, Precision::kAuto);
   EXPECT_NE(resolved_config_yaml(o).find("aggregation: conv2d"), std::string::npos);
 }
 

@@ -116,5 +116,21 @@ TEST_F(Bf16Backbone, ATorchScriptBackboneRunsUnderAutocastAndStaysCloseToFp32) {
   }
 }
 
+// A backbone that flattens with .view(B, -1) cannot take channels-last maps: its constructor's
+// probe finds that out, and its bf16 passes get NCHW maps (autocast still on).
+TEST_F(Bf16Backbone, ABackboneThatRefusesChannelsLastTrainsInBf16OnNchwMaps) {
+  if (!make_models()) GTEST_SKIP() << "needs Debian's python3-torch to write the TorchScript backbones";
+  torch::manual_seed(4);
+  const torch::Tensor frames = torch::randint(0, 256, {4, 8, 16, 3}, torch::kInt64).to(torch::kUInt8);
+  BackboneEncoder b(read_backbone_file(path("view.pt")), "view.pt", BackboneOptions{}, frames.slice(0, 0, 1));
+  EXPECT_EQ(b->backbone_dim(), 4 * 4 * 8);
+  b->train();
+  const Pass fp32 = forward_backward(b, frames, Precision::kFp32);
+  const Pass bf16 = forward_backward(b, frames, Precision::kBf16);
+  const double worst = (bf16.embedding - fp32.embedding).abs().max().item<double>();
+  EXPECT_GT(worst, 0);
+  EXPECT_LT(worst, 0.02);
+}
+
 }  // namespace image_model_bf16_test
 }  // namespace seqmatchnet

@@ -8,6 +8,8 @@ Usage: make_image_model.py OUT_DIR
                       the first three, flattened): the small image model of docs/images.md's timings
   OUT_DIR/bn.pt       a backbone to fine-tune (model.kind image_model): conv 3x3 (conv1), batch norm
                       (bn1), ReLU, conv 3x3 stride 2 (layer2.0), ReLU, global average pool -> [B, 16]
+  OUT_DIR/view.pt     conv 3x3 (4 channels), ReLU, 2x2 max-pool, flattened with .view(B, -1): a model
+                      that refuses channels-last input (its strides do not allow the view)
 """
 import sys
 
@@ -62,6 +64,16 @@ class BatchNormBackbone(torch.nn.Module):
         return y.mean(dim=(2, 3))
 
 
+class ViewFlatten(torch.nn.Module):
+    def __init__(self):
+        super().__init__()
+        self.conv = torch.nn.Conv2d(3, 4, 3, padding=1)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        y = torch.max_pool2d(torch.relu(self.conv(x)), 2)
+        return y.view(y.size(0), -1)
+
+
 def main() -> None:
     out = sys.argv[1]
     torch.manual_seed(7)
@@ -73,6 +85,7 @@ def main() -> None:
     torch.jit.script(Bad()).save(f"{out}/bad.pt")
     torch.jit.script(FourLayerCnn().eval()).save(f"{out}/cnn4.pt")
     torch.jit.script(BatchNormBackbone().eval()).save(f"{out}/bn.pt")
+    torch.jit.script(ViewFlatten().eval()).save(f"{out}/view.pt")
 
 
 if __name__ == "__main__":

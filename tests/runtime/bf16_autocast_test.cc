@@ -1,6 +1,6 @@
 // LibTorch's autocast as the image models use it: on only under bf16 products (or when asked),
 // convolutions and linear layers in bf16 inside, float32 after; scopes nest and restore what they
-// found; the weights' bf16 copies are dropped with the outermost scope, so a weight changed in
+// found, an exception included; the weights' bf16 copies are dropped with the outermost scope, so a weight changed in
 // place (an optimiser step) is seen by the next forward.
 
 #include "seqmatchnet/runtime/bf16_autocast.h"
@@ -44,6 +44,18 @@ TEST(Bf16Autocast, ConvolutionsRunInBf16InsideAndFloat32OutsideAndNestedScopesRe
     const Bf16Autocast off(c10::DeviceType::CPU, false);
     EXPECT_EQ(conv(x, w).scalar_type(), torch::kFloat32);
   }
+}
+
+// A forward pass that throws (a user's model raising) leaves autocast as it found it.
+TEST(Bf16Autocast, AnExceptionInsideTheScopeLeavesAutocastOff) {
+  try {
+    const Bf16Autocast autocast(c10::DeviceType::CPU, true);
+    torch::conv2d(torch::zeros({1, 3, 4, 4}), torch::zeros({2, 5, 3, 3}));  // channels do not match
+    FAIL() << "expected the convolution to throw";
+  } catch (const c10::Error&) {
+  }
+  EXPECT_FALSE(at::autocast::is_cpu_enabled());
+  EXPECT_EQ(torch::conv2d(torch::zeros({1, 3, 4, 4}), torch::zeros({2, 3, 3, 3})).scalar_type(), torch::kFloat32);
 }
 
 TEST(Bf16Autocast, FollowsThisThreadsProductPrecision) {
