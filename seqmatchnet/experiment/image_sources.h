@@ -4,8 +4,9 @@
 // train, eval and figures of one experiment, and later experiments on the same images, describe
 // them once. The key is the SHA-256 of the frames' names and contents (file hashes cached by
 // size and modification time, provenance/file_hasher.h), the model file's contents, and the
-// describe options that change descriptors (a model's precision among them); the file is <cache>/<images' folder name>-<key>.npy
-// with its _names.txt beside it (and _frames.csv for a video).
+// describe options that change descriptors (a model's precision among them); the file is
+// <cache>/<images' folder name>-<key>.npy with its _names.txt beside it (and _frames.csv for a
+// video).
 
 #include <string>
 

@@ -88,8 +88,9 @@ torch::Tensor CnnEncoderImpl::forward_normalised(const torch::Tensor& input) {
     for (size_t s = 0; s < stages; ++s) {
       x = convs_[s]->forward(x);
       // In bf16 the feature maps are kept channels-last: LibTorch 1.13's bf16 max-pooling is a
-      // scalar loop on NCHW maps (36% of a cnn training run) and vectorised on channels-last ones
-      // (~13x faster); oneDNN's convolutions then keep the layout. The values are the same.
+      // scalar loop on NCHW maps (36% of a bf16 cnn training run's samples) and vectorised on
+      // channels-last ones (~13x faster); oneDNN's convolutions then keep the layout. The values
+      // are the same.
       if (s == 0 && autocast.on()) x = x.contiguous(at::MemoryFormat::ChannelsLast);
       if (s + 1 < stages) {
         x = torch::relu(x);

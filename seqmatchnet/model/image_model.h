@@ -22,13 +22,12 @@ class ImageModel {
   ImageModel(const std::string& path, const torch::Device& device, Precision precision);
 
   // Descriptors [B, D] float32 on the CPU of a [B, 3, H, W] batch (any device; moved to the
-  // model's, channels-last where the model takes it: model/torchscript_forward.h), without gradient. Throws UserError naming the model when its output is not a
-  // tensor of shape [B, D] or [B, D, 1, 1], or is not finite; `what` names the batch's first
-  // frame for the message.
+  // model's, channels-last where the model takes it: model/torchscript_forward.h), without
+  // gradient. Throws UserError naming the model when its output is not a tensor of shape [B, D]
+  // or [B, D, 1, 1], or is not finite; `what` names the batch's first frame for the message.
   torch::Tensor describe(const torch::Tensor& images, const std::string& what);
 
   const std::string& path() const { return path_; }
-  Precision precision() const { return precision_; }
 
  private:
   std::string path_;
