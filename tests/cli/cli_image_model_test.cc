@@ -82,9 +82,7 @@ class CliImageModel : public test::TempFolderTest {
   }
 
   bool python_torch() {
-    return std::system("/usr/bin/python3 -c 'import torch, numpy' >/dev/null 2>&1") == 0 &&
-           std::system(("/usr/bin/python3 " SEQMATCHNET_SOURCE_DIR "/tests/python/make_image_model.py " + dir().string())
-                           .c_str()) == 0;
+    return std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0 && test::write_python_image_models(dir());
   }
 };
 

@@ -13,15 +13,13 @@
 #include "seqmatchnet/model/backbone_encoder.h"
 #include "seqmatchnet/model/cnn_encoder.h"
 #include "seqmatchnet/runtime/precision.h"
+#include "tests/support/tensor_helpers.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace image_model_bf16_test {
 
-torch::Tensor random_pixels(int64_t n, int64_t h, int64_t w, uint64_t seed) {
-  torch::manual_seed(seed);
-  return torch::randint(0, 256, {n, h, w, 1}, torch::kInt64).to(torch::kUInt8);
-}
+using test::random_pixels;
 
 struct Pass {
   torch::Tensor embedding;            // [K, D]
@@ -55,7 +53,7 @@ TEST(CnnBf16, EveryPoolingGivesFloat32UnitRowsCloseToFp32sAndGradientsAlongFp32s
       o.clusters = 4;
       torch::manual_seed(7);
       CnnEncoder cnn(o, 16, 32, head);
-      const torch::Tensor pixels = random_pixels(12, 16, 32, 3);
+      const torch::Tensor pixels = random_pixels(12, 16, 32, 1, 3);
       const Pass fp32 = forward_backward(cnn, pixels, Precision::kFp32);
       const Pass bf16 = forward_backward(cnn, pixels, Precision::kBf16);
       const std::string what = choice_name(pooling) + (head ? " + head" : "");
@@ -78,7 +76,7 @@ TEST(CnnBf16, EveryPoolingGivesFloat32UnitRowsCloseToFp32sAndGradientsAlongFp32s
 TEST(CnnBf16, WithoutAGradientTheEmbeddingIsTheSame) {
   torch::manual_seed(8);
   CnnEncoder cnn(CnnOptions{}, 32, 64, 0);
-  const torch::Tensor pixels = random_pixels(5, 32, 64, 4);
+  const torch::Tensor pixels = random_pixels(5, 32, 64, 1, 4);
   const ProductPrecisionScope bf16(Precision::kBf16);
   const torch::Tensor with_grad = cnn->forward(pixels).detach();
   const torch::NoGradGuard no_grad;
@@ -93,8 +91,7 @@ struct Bf16Backbone : test::TempFolderTest {
 
 TEST_F(Bf16Backbone, ATorchScriptBackboneRunsUnderAutocastAndStaysCloseToFp32) {
   if (!make_models()) GTEST_SKIP() << "needs Debian's python3-torch to write the TorchScript backbones";
-  torch::manual_seed(3);
-  const torch::Tensor frames = torch::randint(0, 256, {6, 8, 16, 3}, torch::kInt64).to(torch::kUInt8);
+  const torch::Tensor frames = random_pixels(6, 8, 16, 3, 3);
   BackboneOptions o;
   o.head = ImageHead::kLinear;
   o.out_dim = 6;
@@ -120,8 +117,7 @@ TEST_F(Bf16Backbone, ATorchScriptBackboneRunsUnderAutocastAndStaysCloseToFp32) {
 // probe finds that out, and its bf16 passes get NCHW maps (autocast still on).
 TEST_F(Bf16Backbone, ABackboneThatRefusesChannelsLastTrainsInBf16OnNchwMaps) {
   if (!make_models()) GTEST_SKIP() << "needs Debian's python3-torch to write the TorchScript backbones";
-  torch::manual_seed(4);
-  const torch::Tensor frames = torch::randint(0, 256, {4, 8, 16, 3}, torch::kInt64).to(torch::kUInt8);
+  const torch::Tensor frames = random_pixels(4, 8, 16, 3, 4);
   BackboneEncoder b(read_backbone_file(path("view.pt")), "view.pt", BackboneOptions{}, frames.slice(0, 0, 1));
   EXPECT_EQ(b->backbone_dim(), 4 * 4 * 8);
   b->train();

@@ -27,6 +27,7 @@
 #include "seqmatchnet/train/loss.h"
 #include "seqmatchnet/train/step_frames.h"
 #include "seqmatchnet/train/training_set.h"
+#include "tests/support/tensor_helpers.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -34,11 +35,7 @@ namespace image_model_test {
 
 namespace fs = std::filesystem;
 
-// n frames of h x w random grey pixels, as [n, h, w, 1] uint8.
-torch::Tensor random_pixels(int64_t n, int64_t h, int64_t w, int64_t c = 1, uint64_t seed = 3) {
-  torch::manual_seed(seed);
-  return torch::randint(0, 256, {n, h, w, c}, torch::kInt64).to(torch::kUInt8);
-}
+using test::random_pixels;
 
 // A traversal of those pixels along a line (position = frame index), one sequence.
 Traversal pixel_traversal(const std::string& name, const torch::Tensor& pixels) {

@@ -19,6 +19,12 @@ inline torch::Tensor unit_rows(int64_t n, int64_t d, int64_t seed) {
   return l2_normalise(torch::randn({n, d}));
 }
 
+// n frames of h x w x c random pixels of a fixed seed, as [n, h, w, c] uint8.
+inline torch::Tensor random_pixels(int64_t n, int64_t h, int64_t w, int64_t c = 1, uint64_t seed = 3) {
+  torch::manual_seed(seed);
+  return torch::randint(0, 256, {n, h, w, c}, torch::kInt64).to(torch::kUInt8);
+}
+
 // [N, 2] bounds [start, end) of consecutive sequences of the given lengths.
 inline torch::Tensor bounds_of(const std::vector<int64_t>& lengths) {
   std::vector<int64_t> flat;
