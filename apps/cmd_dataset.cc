@@ -21,7 +21,7 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/images/image_source.h"
 #include "seqmatchnet/data/route/gps_track.h"
-#include "seqmatchnet/data/route/release_db_writer.h"
+#include "seqmatchnet/data/release/db_writer.h"
 #include "seqmatchnet/data/route/route_builder.h"
 #include "seqmatchnet/data/route/ros_bag.h"
 #include "seqmatchnet/data/route/route_text.h"

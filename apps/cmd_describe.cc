@@ -14,7 +14,7 @@
 #include "apps/choice_option.h"
 #include "apps/commands.h"
 #include "seqmatchnet/common/error.h"
-#include "seqmatchnet/data/hdf5_file.h"
+#include "seqmatchnet/data/io/hdf5_file.h"
 #include "seqmatchnet/model/image_descriptors.h"
 #include "seqmatchnet/runtime/device.h"
 

@@ -7,7 +7,7 @@
 #include "apps/commands.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/experiment/experiment_options.h"
-#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/io/matrix_io.h"
 
 namespace seqmatchnet::cli {
 

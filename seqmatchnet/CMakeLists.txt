@@ -5,12 +5,15 @@
 file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/config/yaml_reader.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/npy.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/hdf5_file.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/text_matrix.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/matrix_io.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator*.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/release/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/io/npy.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/io/hdf5_file.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/io/text_matrix.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/io/matrix_io.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator/*.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/release/db_struct.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/release/db_writer.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/release/release_layout.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/release/release_presets.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/images/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/data/route/*.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cc

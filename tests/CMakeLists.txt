@@ -1,9 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Tests of the code without LibTorch (file formats, simulator, YAML): quick to build.
-file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/data/*_test.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/plot/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/report/*_test.cc)
+# Tests of the code without LibTorch (file formats, simulator, YAML, camera logs): quick to build.
+# The folders mirror the library's; the two data tests on tensors are the torch suite's.
+file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/common/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/config/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/provenance/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/plot/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/report/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/data/io/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/data/images/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/data/release/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/data/route/*_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/data/simulator/*_test.cc)
+list(REMOVE_ITEM CORE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/data/io/tensor_io_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/data/release/release_dataset_test.cc)
 add_executable(seqmatchnet_core_tests ${CORE_TEST_SOURCES})
 target_link_libraries(seqmatchnet_core_tests PRIVATE seqmatchnet_core GTest::gtest GTest::gtest_main
                       seqmatchnet_rosbag)  # the ROS bag tests write their bags

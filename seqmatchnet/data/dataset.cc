@@ -6,11 +6,11 @@
 
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/images/frame_features.h"
-#include "seqmatchnet/data/matrix_io.h"
-#include "seqmatchnet/data/npy.h"
+#include "seqmatchnet/data/io/matrix_io.h"
+#include "seqmatchnet/data/io/npy.h"
 #include "seqmatchnet/data/release/release_presets.h"
-#include "seqmatchnet/data/release_dataset.h"
-#include "seqmatchnet/data/tensor_io.h"
+#include "seqmatchnet/data/release/release_dataset.h"
+#include "seqmatchnet/data/io/tensor_io.h"
 #include "seqmatchnet/data/windows.h"
 
 namespace seqmatchnet {

@@ -10,7 +10,7 @@
 #include "seqmatchnet/config/choice.h"
 #include "seqmatchnet/config/fields.h"
 #include "seqmatchnet/data/images/describe_options.h"
-#include "seqmatchnet/data/simulator.h"
+#include "seqmatchnet/data/simulator/simulator.h"
 #include "seqmatchnet/data/traversal.h"
 
 namespace seqmatchnet {

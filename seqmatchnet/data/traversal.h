@@ -50,7 +50,7 @@ Traversal make_traversal(const std::string& name, const Matrix<float>& descripto
                          const Matrix<double>& positions, const Matrix<int64_t>& seq_bounds);
 
 // The same with descriptors already in an [N, D] float32 tensor, which the traversal keeps as
-// it is (no copy): how files read by data/tensor_io.h become a traversal.
+// it is (no copy): how files read by data/io/tensor_io.h become a traversal.
 Traversal make_traversal(const std::string& name, torch::Tensor descriptors, const Matrix<double>& positions,
                          const Matrix<int64_t>& seq_bounds);
 

@@ -13,9 +13,9 @@
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/progress.h"
 #include "seqmatchnet/common/stopwatch.h"
-#include "seqmatchnet/data/hdf5_file.h"
+#include "seqmatchnet/data/io/hdf5_file.h"
 #include "seqmatchnet/data/images/frame_pipeline.h"
-#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/io/matrix_io.h"
 #include "seqmatchnet/model/image_model.h"
 #include "seqmatchnet/runtime/precision.h"
 

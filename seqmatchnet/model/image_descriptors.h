@@ -14,7 +14,7 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/data/images/describe_options.h"
-#include "seqmatchnet/data/npy.h"
+#include "seqmatchnet/data/io/npy.h"
 #include "seqmatchnet/data/images/image_source.h"
 #include "seqmatchnet/runtime/precision_choice.h"
 

@@ -9,7 +9,7 @@
 
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/run_folder.h"
-#include "seqmatchnet/data/hdf5_file.h"
+#include "seqmatchnet/data/io/hdf5_file.h"
 #include "seqmatchnet/data/release/release_presets.h"
 #include "seqmatchnet/provenance/build_info.h"
 #include "seqmatchnet/provenance/file_hasher.h"

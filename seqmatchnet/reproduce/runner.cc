@@ -18,7 +18,7 @@
 #include "seqmatchnet/common/progress.h"
 #include "seqmatchnet/common/run_folder.h"
 #include "seqmatchnet/config/yaml_reader.h"
-#include "seqmatchnet/data/release_dataset.h"
+#include "seqmatchnet/data/release/release_dataset.h"
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/experiment/eval_inputs.h"
 #include "seqmatchnet/experiment/image_sources.h"

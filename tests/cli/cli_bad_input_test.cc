@@ -21,8 +21,8 @@
 #include <nlohmann/json.hpp>
 
 #include "seqmatchnet/common/matrix.h"
-#include "seqmatchnet/data/matrix_io.h"
-#include "seqmatchnet/data/npy.h"
+#include "seqmatchnet/data/io/matrix_io.h"
+#include "seqmatchnet/data/io/npy.h"
 #include "seqmatchnet/model/transform.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "seqmatchnet/train/train_options.h"

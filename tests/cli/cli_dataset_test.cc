@@ -13,7 +13,7 @@
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "seqmatchnet/data/npy.h"
+#include "seqmatchnet/data/io/npy.h"
 #include "seqmatchnet/data/release/db_struct.h"
 #include "seqmatchnet/data/route/traversal_folder.h"
 #include "seqmatchnet/data/route/utm.h"

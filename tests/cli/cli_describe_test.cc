@@ -16,7 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/io/matrix_io.h"
 #include <nlohmann/json.hpp>
 
 #include "tests/support/cli_run.h"

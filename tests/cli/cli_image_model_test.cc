@@ -15,7 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "seqmatchnet/data/dataset.h"
-#include "seqmatchnet/data/npy.h"
+#include "seqmatchnet/data/io/npy.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"

@@ -11,8 +11,8 @@
 #include <fstream>
 #include <string>
 
-#include "seqmatchnet/data/matrix_io.h"
-#include "seqmatchnet/data/npy.h"
+#include "seqmatchnet/data/io/matrix_io.h"
+#include "seqmatchnet/data/io/npy.h"
 
 namespace seqmatchnet {
 namespace cli_match_test {

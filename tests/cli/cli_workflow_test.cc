@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/io/matrix_io.h"
 #include "tests/support/cli_run.h"
 
 namespace seqmatchnet {

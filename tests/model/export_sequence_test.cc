@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/io/matrix_io.h"
 #include "seqmatchnet/data/traversal.h"
 #include "tests/support/test_support.h"
 

@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "seqmatchnet/common/sha256.h"
-#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/io/matrix_io.h"
 #include "seqmatchnet/data/traversal.h"
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/sequence_distance.h"

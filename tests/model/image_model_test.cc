@@ -16,7 +16,7 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/images/frame_features.h"
-#include "seqmatchnet/data/npy.h"
+#include "seqmatchnet/data/io/npy.h"
 #include "seqmatchnet/model/backbone_encoder.h"
 #include "seqmatchnet/model/cnn_encoder.h"
 #include "seqmatchnet/model/export_image.h"

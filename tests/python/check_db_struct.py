@@ -1,4 +1,4 @@
-"""Reads a .db struct file written by seqmatchnet (data/route/release_db_writer.h) the way
+"""Reads a .db struct file written by seqmatchnet (data/release/db_writer.h) the way
 pytorch-NetVlad does, with scipy.io.loadmat, and compares every field with EXPECTED.json.
 
 usage: check_db_struct.py DB EXPECTED.json

@@ -10,7 +10,7 @@
 #include <random>
 #include <string>
 
-#include "seqmatchnet/data/npy.h"
+#include "seqmatchnet/data/io/npy.h"
 
 namespace seqmatchnet {
 namespace test {

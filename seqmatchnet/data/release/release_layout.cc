@@ -9,7 +9,7 @@
 #include <unordered_map>
 
 #include "seqmatchnet/common/error.h"
-#include "seqmatchnet/data/matrix_io.h"
+#include "seqmatchnet/data/io/matrix_io.h"
 #include "seqmatchnet/data/release/db_struct.h"
 
 namespace seqmatchnet {

@@ -12,7 +12,7 @@
 #include <optional>
 
 #include "seqmatchnet/common/error.h"
-#include "seqmatchnet/data/format_text.h"
+#include "seqmatchnet/data/io/format_text.h"
 #include "seqmatchnet/data/route/route_text.h"
 #include "seqmatchnet/data/route/utm.h"
 

@@ -9,7 +9,7 @@
 
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/config/fields.h"
-#include "seqmatchnet/data/format_text.h"
+#include "seqmatchnet/data/io/format_text.h"
 
 namespace seqmatchnet {
 

@@ -14,7 +14,7 @@
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/sha256.h"
-#include "seqmatchnet/data/npy.h"
+#include "seqmatchnet/data/io/npy.h"
 
 namespace seqmatchnet {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "seqmatchnet/common/error.h"
-#include "seqmatchnet/data/format_text.h"
+#include "seqmatchnet/data/io/format_text.h"
 
 namespace seqmatchnet {
 
