@@ -30,7 +30,40 @@ LAYERS = [
     ["reproduce"],
 ]
 RANK = {folder: rank for rank, folders in enumerate(LAYERS) for folder in folders}
-INCLUDE = re.compile(r'^\s*#\s*include\s+"seqmatchnet/([^/"]+)/')
+INCLUDE = re.compile(r'^\s*#\s*include\s+"seqmatchnet/([^"]+)"')
+
+# Inside data/, the same rule among its parts, lowest first: each part is a subfolder, or files
+# of data/ itself named by their stem. A file belongs to the part with the longest prefix of its
+# path (under seqmatchnet/, without the extension). The release's loader is a loader like the
+# others, kept in release/ beside the formats it reads.
+DATA_LAYERS = [
+    {"io": ["data/io"]},
+    {"simulator": ["data/simulator"], "images": ["data/images"]},
+    {"route": ["data/route"]},
+    {"release formats": ["data/release"]},
+    {"the data's types": ["data/data_options", "data/traversal", "data/windows"]},
+    {"loaders": ["data/dataset", "data/release/release_dataset"]},
+]
+DATA_RANK = {name: rank for rank, parts in enumerate(DATA_LAYERS) for name in parts}
+DATA_PREFIXES = {prefix: name for parts in DATA_LAYERS for name, prefixes in parts.items() for prefix in prefixes}
+
+
+def data_part(relative: str):
+    """The part of data/ that `relative` (a path under seqmatchnet/, no extension) belongs to."""
+    matches = [p for p in DATA_PREFIXES if relative == p or relative.startswith(p + "/")]
+    return DATA_PREFIXES[max(matches, key=len)] if matches else None
+
+
+def data_problem(source: str, target: str):
+    """Why an include of `target` from `source` (both under data/) breaks data's layers, or None."""
+    a, b = data_part(source), data_part(target)
+    if a is None or b is None:
+        return f"{source if a is None else target} is in no part of DATA_LAYERS"
+    if a == b or DATA_RANK[b] < DATA_RANK[a]:
+        return None
+    if DATA_RANK[b] > DATA_RANK[a]:
+        return f"data/ {a} includes {b}, a higher part of data/"
+    return f"data/ {a} includes {b} of the same layer of data/"
 
 
 def check(root: pathlib.Path) -> int:
@@ -40,6 +73,7 @@ def check(root: pathlib.Path) -> int:
         if path.suffix not in (".h", ".cc"):
             continue
         folder = path.relative_to(library).parts[0]
+        source = str(path.relative_to(library).with_suffix(""))
         if folder not in RANK:
             problems.append(f"{path.relative_to(root)}: folder '{folder}' has no layer in scripts/check-layers.py")
             continue
@@ -49,8 +83,13 @@ def check(root: pathlib.Path) -> int:
             if not match:
                 continue
             includes += 1
-            target = match.group(1)
+            target_path = match.group(1)
+            target = target_path.split("/")[0]
             if target == folder:
+                if folder == "data":
+                    why = data_problem(source, str(pathlib.PurePosixPath(target_path).with_suffix("")))
+                    if why:
+                        problems.append(f"{path.relative_to(root)}:{number}: {why}")
                 continue
             if target not in RANK:
                 problems.append(f"{path.relative_to(root)}:{number}: includes unknown folder '{target}'")
@@ -71,14 +110,15 @@ def self_test() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         root = pathlib.Path(tmp)
         for name, text in {
-            "seqmatchnet/data/a.h": '#include "seqmatchnet/common/x.h"\n#include "seqmatchnet/data/b.h"\n',
+            "seqmatchnet/data/dataset.h": '#include "seqmatchnet/common/x.h"\n#include "seqmatchnet/data/io/b.h"\n',
             "seqmatchnet/model/m.h": '#include "seqmatchnet/train/t.h"\n',   # upwards
             "seqmatchnet/plot/p.h": '#include "seqmatchnet/config/c.h"\n',  # sideways
+            "seqmatchnet/data/io/n.h": '#include "seqmatchnet/data/route/r.h"\n',  # upwards inside data/
         }.items():
             (root / name).parent.mkdir(parents=True, exist_ok=True)
             (root / name).write_text(text)
         found = check(root)
-    print("self-test:", "caught both" if found == 1 else "MISSED the planted includes")
+    print("self-test:", "caught all three" if found == 1 else "MISSED the planted includes")
     return 0 if found == 1 else 1
 
 

@@ -2,7 +2,7 @@
 // data.source: seqnet-release: the traversals, splits and radii of a dataset of the authors'
 // data release (SeqNet / SeqMatchNet), read from ROOT/descData/ and ROOT/structFiles/.
 
-#include "seqmatchnet/data/dataset.h"
+#include "seqmatchnet/data/data_options.h"
 
 namespace seqmatchnet {
 
