@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "apps/choice_option.h"
 #include "apps/commands.h"
 #include "apps/experiment_setup.h"
 #include "apps/job_options.h"
@@ -33,7 +34,7 @@ namespace {
 struct EvalArgs {
   std::string config;
   std::string checkpoint;
-  std::string split = "test";
+  SplitName split = SplitName::kTest;
   std::vector<std::string> overrides;
   std::string out;
   JobArgs job;                     // --nproc and the workers' timeouts
@@ -44,8 +45,7 @@ struct EvalArgs {
 int run_eval_worker(const EvalArgs& args, const World& world, const CommunicatorOptions& comm_options) {
   spdlog::default_logger()->set_level(spdlog::level::warn);  // rank 0 says it all once
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
-  const EvalInputs in = load_eval_inputs(setup.options, setup.device, args.checkpoint,
-                                         parse_choice_or_throw<SplitName>(args.split, "--split"));
+  const EvalInputs in = load_eval_inputs(setup.options, setup.device, args.checkpoint, args.split);
   Communicator comm(world, comm_options);
   evaluate_inputs(in, setup.options, setup.device, &comm);
   return 0;
@@ -59,12 +59,11 @@ int run_eval(const EvalArgs& args) {
   const CommunicatorOptions comm_options = args.job.communicator();
   if (!world.is_writer()) return run_eval_worker(args, world, comm_options);
   ExperimentSetup setup = load_experiment_setup(args.config, args.overrides);
-  check_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
+  check_run_folder(setup, args.out, "eval-" + choice_name(args.split), RunFolderUse::kResults);
   ExperimentOptions& o = setup.options;
-  const EvalInputs in = load_eval_inputs(o, setup.device, args.checkpoint, parse_choice_or_throw<SplitName>(args.split, "--split"));
+  const EvalInputs in = load_eval_inputs(o, setup.device, args.checkpoint, args.split);
   o.data = in.data.options;  // config.yaml shows a release's splits and radii
-  FrameEncoder model = in.model;
-  open_run_folder(setup, args.out, "eval-" + args.split, RunFolderUse::kResults);
+  open_run_folder(setup, args.out, "eval-" + choice_name(args.split), RunFolderUse::kResults);
   std::vector<InputFile> inputs = {{"config", args.config}};
   if (!args.checkpoint.empty()) inputs.push_back({"checkpoint", args.checkpoint});
   if (!in.shortlist_checkpoint.empty()) inputs.push_back({"shortlist", in.shortlist_checkpoint});
@@ -79,11 +78,11 @@ int run_eval(const EvalArgs& args) {
   setup.run->write_metrics(metrics);
   const std::string page = report::write_run_report(setup.run->dir());
   std::cout << fmt::format("{} ({} split, L={}, {} queries, radius {}): {}  PR-AUC {:.3f}  R@100%P {:.3f}\n",
-                           in.shortlist_model ? "hierarchical"
-                           : in.sequence_model ? choice_name(in.sequence_model->kind())
-                           : model             ? "trained"
-                                               : "raw descriptors",
-                           args.split, o.eval.seq_len, report.num_queries,
+                           in.shortlist_model                                   ? "hierarchical"
+                           : in.model && in.model->input() == ModelInput::kWindows ? choice_name(in.model->kind())
+                           : in.model                                           ? "trained"
+                                                                                : "raw descriptors",
+                           choice_name(args.split), o.eval.seq_len, report.num_queries,
                            report.radius, report.summary(), report.precision_recall->auc,
                            report.precision_recall->recall_at_100p);
   if (!args.checkpoint.empty()) {
@@ -102,7 +101,7 @@ void add_eval_command(CLI::App& root, Action* selected) {
   CLI::App* cmd = root.add_subcommand("eval", "Recall@N of a checkpoint (or of the raw descriptors) on a split");
   cmd->add_option("config", args->config, "Experiment YAML file")->required();
   cmd->add_option("--checkpoint", args->checkpoint, "Checkpoint (.pt from train); none = raw descriptors");
-  cmd->add_option("--split", args->split, "Split to evaluate")->check(CLI::IsMember(choice_names<SplitName>()));
+  add_choice_option(cmd, "--split", args->split, "Split to evaluate");
   cmd->add_option("--set", args->overrides, "Override a config key: --set eval.seq_len=10 (repeatable)")
       ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows
   cmd->add_option("--out", args->out, "Run folder (default runs/<name>/eval-<split>)");

@@ -4,12 +4,10 @@
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
-#include "seqmatchnet/model/export.h"
-#include "seqmatchnet/model/export_image.h"
-#include "seqmatchnet/model/export_sequence.h"
-#include "seqmatchnet/model/image_encoders.h"
 #include "seqmatchnet/experiment/model_provenance.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
+#include "seqmatchnet/model/export_model.h"
+#include "seqmatchnet/model/sequence_descriptor.h"
 
 namespace seqmatchnet::cli {
 
@@ -28,7 +26,7 @@ int run_fixed_export(const ExportArgs& a) {
   if (!is_fixed_kind(kind)) throw UserError("--fixed: expected smoothing or delta (learnt kinds export from --checkpoint), got '" + a.fixed + "'");
   if (!a.checkpoint.empty()) throw UserError("--fixed: " + a.fixed + " has no parameters: drop --checkpoint");
   if (a.dim <= 0 || a.seq_len <= 0) throw UserError("--fixed: needs --dim D and --seq-len L (both >= 1)");
-  export_sequence_torchscript(SequenceDescriptor(kind, a.dim, 0, 1, a.seq_len), a.out);
+  export_model(SequenceDescriptor(kind, a.dim, 0, 1, a.seq_len), a.seq_len, a.out);
   spdlog::info("wrote {} ({}, {} dims, seq_len {})", a.out, a.fixed, a.dim, a.seq_len);
   return 0;
 }
@@ -36,26 +34,9 @@ int run_fixed_export(const ExportArgs& a) {
 int run_export(const ExportArgs& a) {
   if (!a.fixed.empty()) return run_fixed_export(a);
   if (a.checkpoint.empty()) throw UserError("--checkpoint: required (or --fixed smoothing|delta)");
-  LoadedCheckpoint loaded = load_model(a.checkpoint, torch::kCPU);
-  if (loaded.sequence_model) {
-    // A SeqNet describes windows of any length >= its kernel: seq_len is the training L it records.
-    export_sequence_torchscript(loaded.sequence_model, a.out, export_provenance(loaded, a.checkpoint));
-    spdlog::info("wrote {} (seqnet, {} -> {} dims, kernel {}, trained at L = {}): torch.jit.load(\"{}\") in Python",
-                 a.out, loaded.state.in_dim, loaded.state.out_dim, loaded.state.kernel_size, loaded.state.seq_len, a.out);
-    return 0;
-  }
+  const LoadedCheckpoint loaded = load_model(a.checkpoint, torch::kCPU);
   const int64_t seq_len = a.seq_len > 0 ? a.seq_len : loaded.state.seq_len;
-  if (is_image_encoder(loaded.model)) {
-    export_image_torchscript(loaded.model, seq_len, a.out, export_provenance(loaded, a.checkpoint));
-    spdlog::info("wrote {} ({}, frames -> {} dims, seq_len {}): forward(images [B, 3, H, W]) and embed_pixels(frames "
-                 "[B, H, W, C]) in Python or C++, or `seqmatchnet describe --model {}`",
-                 a.out, loaded.state.model_kind, loaded.model->out_dim(), seq_len, a.out);
-    return 0;
-  }
-  export_torchscript(require_transform(loaded, a.checkpoint, "export"), seq_len, a.out,
-                     export_provenance(loaded, a.checkpoint));
-  spdlog::info("wrote {} ({} -> {} dims, seq_len {}): torch.jit.load(\"{}\") in Python, torch::jit::load in C++",
-               a.out, loaded.state.in_dim, loaded.state.out_dim, seq_len, a.out);
+  spdlog::info("{}", export_model(loaded.model, seq_len, a.out, export_provenance(loaded, a.checkpoint)));
   return 0;
 }
 

@@ -4,7 +4,7 @@
 
 #include "apps/commands.h"
 #include "seqmatchnet/common/error.h"
-#include "seqmatchnet/experiment/describe.h"
+#include "seqmatchnet/experiment/file_info.h"
 
 namespace seqmatchnet::cli {
 
@@ -16,8 +16,8 @@ struct InfoArgs {
 };
 
 int run_info(const InfoArgs& a) {
-  const nlohmann::json d = describe(a.path);
-  std::cout << (a.json ? d.dump(2) + "\n" : format_description(d)) << std::flush;
+  const nlohmann::json d = file_info(a.path);
+  std::cout << (a.json ? d.dump(2) + "\n" : format_file_info(d)) << std::flush;
   // A run folder is described even when one of its checkpoints is damaged; the exit code and
   // the last line still say so.
   if (d.contains("damaged")) throw UserError(d["damaged"].get<std::string>());

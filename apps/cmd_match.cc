@@ -25,7 +25,7 @@
 #include "seqmatchnet/model/export.h"
 #include "seqmatchnet/runtime/device.h"
 #include "seqmatchnet/runtime/precision.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 
 namespace seqmatchnet::cli {
 
@@ -37,8 +37,9 @@ struct MatchArgs {
   int64_t seq_len = 0;
   int64_t top_k = 0;
   bool online = false;
-  std::string shortlist;  // "" = exhaustive matrix
-  std::string aggregation = choice_name(Aggregation::kShiftedDiagonal);
+  bool shortlist = false;  // --shortlist given: top-K through the FAISS shortlist (else exhaustive)
+  ShortlistIndex shortlist_index = ShortlistIndex::kFlat;
+  Aggregation aggregation = Aggregation::kShiftedDiagonal;
   std::vector<double> velocities = {1.0};
   std::string reference_positions;  // "" = frame index
   double radius = 10;               // data.radius.eval's default
@@ -116,19 +117,19 @@ EmbeddedPair embed_pair(const MatchArgs& a, Traversal& reference, Traversal& que
 }
 
 RetrieverOptions retriever_options(const MatchArgs& a, int64_t seq_len) {
-  if (a.online && !a.shortlist.empty()) throw UserError("--online and --shortlist: give one of them, not both");
-  if (!a.shortlist.empty() && a.top_k <= 0) {
+  if (a.online && a.shortlist) throw UserError("--online and --shortlist: give one of them, not both");
+  if (a.shortlist && a.top_k <= 0) {
     throw UserError("--shortlist: expected --top-k K as well (the shortlist yields top-K lists, not a matrix)");
   }
   RetrieverOptions o;
-  o.mode = a.online ? RetrievalMode::kOnline : a.shortlist.empty() ? RetrievalMode::kExhaustive : RetrievalMode::kShortlist;
+  o.mode = a.online ? RetrievalMode::kOnline : a.shortlist ? RetrievalMode::kShortlist : RetrievalMode::kExhaustive;
   o.seq_len = seq_len;
-  o.aggregation = parse_choice_or_throw<Aggregation>(a.aggregation, "--aggregation");
+  o.aggregation = a.aggregation;
   check_velocities(a.velocities, "", "--velocities");
   o.velocities = a.velocities;
-  if (!a.shortlist.empty()) {
+  if (a.shortlist) {
     o.shortlist.enabled = true;
-    o.shortlist.index = parse_choice_or_throw<ShortlistIndex>(a.shortlist, "--shortlist");
+    o.shortlist.index = a.shortlist_index;
     o.shortlist.k = a.top_k;
   }
   return o;
@@ -144,7 +145,8 @@ int run_match(const MatchArgs& given) {
   spdlog::info("products in {} (--precision {}; this CPU's bf16 instructions: {})", precision_description(precision, device),
                choice_name(a.precision), cpu_bf16_features().flags());
   if (!(a.radius > 0)) throw UserError("--radius: expected a localisation radius > 0, got " + std::to_string(a.radius));
-  // -v: where the time goes (issue 9 compares the whole run with one matrix product).
+  // -v: where the time goes, phase by phase (docs/performance.md compares the whole run with one
+  // matrix product).
   auto phase_start = std::chrono::steady_clock::now();
   const auto phase_done = [&phase_start](const char* what) {
     spdlog::debug("match: {} {:.3f} s", what, seconds_since(phase_start));
@@ -231,14 +233,14 @@ void add_match_command(CLI::App& root, Action* selected) {
   cmd->add_flag("--online", a->online,
                 "Match query frames one at a time with trailing windows (the robot's mode); writes the --top-k "
                 "(default 1) best reference frames per query frame");
-  cmd->add_option("--shortlist", a->shortlist,
-                  "With --top-k: FAISS top-K single-frame candidates re-ranked by sequence distance, no N x M matrix "
-                  "(rows with fewer than K candidates end in index -1, distance inf)")
-      ->check(CLI::IsMember(choice_names<ShortlistIndex>()));
-  cmd->add_option("--aggregation", a->aggregation,
-                  "How Eq. 4 sums the aligned frame distances: shifted (default, fast) or conv2d (the paper's form); "
-                  "same numbers")
-      ->check(CLI::IsMember(choice_names<Aggregation>()));
+  CLI::Option* shortlist = add_choice_option(
+      cmd, "--shortlist", a->shortlist_index,
+      "With --top-k: FAISS top-K single-frame candidates re-ranked by sequence distance, no N x M matrix "
+      "(rows with fewer than K candidates end in index -1, distance inf)");
+  shortlist->default_str("");  // none: exhaustive
+  add_choice_option(cmd, "--aggregation", a->aggregation,
+                    "How Eq. 4 sums the aligned frame distances: shifted (default, fast) or conv2d (the paper's form); "
+                    "same numbers");
   cmd->add_option("--velocities", a->velocities,
                   "Reference frames per query frame tried, e.g. 1,1.5,2: each window pair's distance is the minimum "
                   "over these slopes (default 1 = Eq. 4)")
@@ -255,7 +257,10 @@ void add_match_command(CLI::App& root, Action* selected) {
                     "avx512_bf16 or amx_bf16; the rounded descriptors' distances, float32 through oneDNN on "
                     "AVX-512 CPUs, rounded to bf16 elsewhere) or auto (the default: bf16 where the CPU has "
                     "them, fp32 elsewhere); also --image-model's (through LibTorch's autocast)");
-  cmd->callback([a, selected] { *selected = [a] { return run_match(*a); }; });
+  cmd->callback([a, selected, shortlist] {
+    a->shortlist = shortlist->count() > 0;
+    *selected = [a] { return run_match(*a); };
+  });
 }
 
 }  // namespace seqmatchnet::cli

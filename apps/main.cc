@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include <c10/util/Exception.h>
 #include <spdlog/spdlog.h>
@@ -25,6 +26,16 @@ std::string version_text() {
   const RuntimeInfo r = runtime_info();
   return "seqmatchnet " + version_line() + ", " + b.build_type + " build, " + b.compiler + "\n" +
          "LibTorch " + r.libtorch + ", BLAS: " + r.blas + ", devices: " + device_support();
+}
+
+// "train, eval, ... or info": the commands registered with `app`, in their order.
+std::string command_list(CLI::App& app) {
+  const std::vector<CLI::App*> commands = app.get_subcommands([](CLI::App*) { return true; });
+  std::string out;
+  for (size_t i = 0; i < commands.size(); ++i) {
+    out += (i == 0 ? "" : i + 1 == commands.size() ? " or " : ", ") + commands[i]->get_name();
+  }
+  return out;
 }
 
 }  // namespace
@@ -65,10 +76,8 @@ int main(int argc, char** argv) {
     if (app.get_subcommands().empty()) {
       for (int i = 1; i < argc; ++i) {
         if (argv[i][0] == '-') continue;
-        std::fprintf(stderr,
-                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, describe, synth, bench, figures, reproduce, report or info; "
-                     "see seqmatchnet --help)\n",
-                     argv[i]);
+        std::fprintf(stderr, "seqmatchnet: error: %s: unknown command (expected %s; see seqmatchnet --help)\n", argv[i],
+                     command_list(app).c_str());
         return kUserErrorExitCode;
       }
     }

@@ -228,7 +228,7 @@ void bench_top_k(Bench& bench, const MatrixInputs& in, const torch::Tensor& sequ
 struct TrainingFixture {
   TrainingFixture(const BenchOptions& o, const torch::Device& device)
       : ref(random_traversal(o.n_ref, o.dim)), qry(random_traversal(o.n_query, o.dim)), train(with_seq_len(o.seq_len)),
-        set(make_training_set(ref, qry, train.seq_len, 2.0, 10.0)), model(make_transform(TransformOptions{}, o.dim)) {
+        set(make_training_set(ref, qry, train.seq_len, 2.0, 10.0)), model(make_transform(ModelOptions{}, o.dim)) {
     model->to(device);
   }
   static TrainOptions with_seq_len(int64_t seq_len) {
@@ -333,7 +333,7 @@ void bench_online_localisation(Bench& bench) {
   bench.add("matrix-vector product over the map", matvec, map_bytes, "GB/s", map_bytes / bench.byte_rate,
             fmt::format("[{}, {}]", n, o.dim));
   OnlineLocalizer localizer(map, single_sequence_bounds(n), o.seq_len);
-  SeqMatchTransform model = make_transform(TransformOptions{}, o.dim);
+  SeqMatchTransform model = make_transform(ModelOptions{}, o.dim);
   model->to(device);
   const torch::Tensor raw = torch::randn({1, o.dim}, torch::TensorOptions().device(device));
   for (int64_t i = 0; i < o.seq_len; ++i) localizer.localize(frame, 1);  // a full window from here on

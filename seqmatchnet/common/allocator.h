@@ -2,9 +2,9 @@
 // Process-wide memory allocator settings for large tensors.
 //
 // glibc serves big blocks (here: every distance-matrix block) with mmap and unmaps them on free,
-// so each new tensor of the same size is faulted in page by page again. On this project's VMs a
-// page fault costs so much that cloning a 36 MB matrix took 59 ms instead of under 1 ms
-// (`seqmatchnet bench` shows the effect on the aggregation rows). Keeping freed blocks in the
+// so each new tensor of the same size is faulted in page by page again. Where page faults are
+// costly (virtual machines) that can make a copy of a large matrix many times slower than the
+// copy itself (`seqmatchnet bench` shows the effect on the aggregation rows). Keeping freed blocks in the
 // heap makes them reusable without faults; the price is that the process keeps its peak heap.
 
 namespace seqmatchnet {

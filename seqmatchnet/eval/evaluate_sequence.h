@@ -12,7 +12,7 @@ namespace seqmatchnet {
 
 // What `model` gives of a traversal for retrieval at windows of `seq_len` frames: one
 // descriptor per frame's window, or for S1 (describes_frames()) its single-frame outputs.
-EmbeddedTraversal describe_traversal(SequenceDescriptor model, const Traversal& traversal, int64_t seq_len,
+EmbeddedTraversal embed_traversal_windows(SequenceDescriptor model, const Traversal& traversal, int64_t seq_len,
                                      const torch::Device& device);
 
 // The retriever for `model`: S1 is matched by sequence matching like the transform
@@ -29,11 +29,10 @@ RecallReport evaluate_sequence_model(SequenceDescriptor model, const SplitData& 
                                      Communicator* comm = nullptr);
 
 // Hierarchical retrieval (HVPR): the top eval.hierarchical.k windows by `shortlist` (a
-// sequence-descriptor model) re-ranked by sequence matching at eval.seq_len of the frame model:
-// `frame_model` (S1) when given, else `transform` (the raw descriptors when empty too).
-RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, FrameEncoder transform,
-                                   SequenceDescriptor frame_model, const SplitData& split, const EvalOptions& options,
-                                   double radius, const torch::Device& device, const MatchOptions& match = {},
-                                   Communicator* comm = nullptr);
+// sequence-descriptor model) re-ranked by sequence matching at eval.seq_len of `frame_model`
+// (a per-frame model, SeqNet S1, or the raw descriptors when empty).
+RecallReport evaluate_hierarchical(SequenceDescriptor shortlist, const Model& frame_model, const SplitData& split,
+                                   const EvalOptions& options, double radius, const torch::Device& device,
+                                   const MatchOptions& match = {}, Communicator* comm = nullptr);
 
 }  // namespace seqmatchnet

@@ -2,20 +2,14 @@
 
 #include <filesystem>
 
+#include "seqmatchnet/eval/evaluate_model.h"
 #include "seqmatchnet/eval/evaluate_sequence.h"
 #include "seqmatchnet/experiment/image_sources.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "seqmatchnet/model/image_encoders.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/model_factory.h"
 
 namespace seqmatchnet {
-
-FrameEncoder load_model_for(const std::string& checkpoint, const torch::Device& device, const std::string& data_name,
-                            int64_t data_dim) {
-  if (checkpoint.empty()) return nullptr;
-  FrameEncoder model = require_frame_model(load_model(checkpoint, device), checkpoint, "this evaluation");
-  if (model->input() == FrameInput::kDescriptors) require_input_dim(checkpoint, model->in_dim(), data_name, data_dim);
-  return model;
-}
 
 namespace {
 
@@ -34,15 +28,16 @@ void load_shortlist_model(const ExperimentOptions& options, const torch::Device&
     throw UserError(key + ": expected smoothing, delta, a SeqNet checkpoint or a train run folder, got '" + what + "'");
   }
   const LoadedCheckpoint loaded = load_model(path, device);
-  if (!loaded.sequence_model || loaded.sequence_model->describes_frames()) {
-    throw UserError(key + ": " + path + " is a " + (loaded.sequence_model ? "SeqNet S1 (single frames)" : "transform") +
+  const SequenceDescriptor shortlist = loaded.sequence_descriptor();
+  if (!shortlist || shortlist->describes_frames()) {
+    throw UserError(key + ": " + path + " is a " + (shortlist ? "SeqNet S1 (single frames)" : choice_name(loaded.record.kind)) +
                     " checkpoint; the shortlist needs a sequence descriptor (a SeqNet trained with train.seq_len > 1)");
   }
-  require_input_dim(path, loaded.sequence_model->in_dim(), key, dim);
-  require(loaded.sequence_model->kernel_size() <= options.eval.seq_len, "eval", "seq_len",
-          "at least the shortlist SeqNet's kernel_size (" + std::to_string(loaded.sequence_model->kernel_size()) + "), got " +
+  require_input_dim(path, shortlist->in_dim(), key, dim);
+  require(shortlist->kernel_size() <= options.eval.seq_len, "eval", "seq_len",
+          "at least the shortlist SeqNet's kernel_size (" + std::to_string(shortlist->kernel_size()) + "), got " +
               std::to_string(options.eval.seq_len));
-  in->shortlist_model = loaded.sequence_model;
+  in->shortlist_model = shortlist;
   in->shortlist_checkpoint = path;
 }
 
@@ -51,15 +46,13 @@ RecallReport evaluate_inputs_in_scope(const EvalInputs& in, const ExperimentOpti
                                       Communicator* comm) {
   const double radius = in.data.options.radius.eval;
   if (in.shortlist_model) {
-    if (in.sequence_model && !in.sequence_model->describes_frames()) {
+    if (in.model && in.model->matching() != Matching::kSequenceMatching) {
       throw UserError("eval.hierarchical: the re-ranking model must match frames (a transform, SeqNet S1 or the raw "
-                      "descriptors), not " + choice_name(in.sequence_model->kind()) + " descriptors");
+                      "descriptors), not " + choice_name(in.model->kind()) + " descriptors");
     }
-    return evaluate_hierarchical(in.shortlist_model, in.model, in.sequence_model, in.split, o.eval, radius, device,
-                                 o.match, comm);
+    return evaluate_hierarchical(in.shortlist_model, in.model, in.split, o.eval, radius, device, o.match, comm);
   }
-  if (in.sequence_model) return evaluate_sequence_model(in.sequence_model, in.split, o.eval, radius, device, o.match, comm);
-  return evaluate(in.model, in.split, o.eval, radius, device, o.match, comm);
+  return evaluate_model(in.model, in.split, o.eval, radius, device, o.match, comm);
 }
 
 }  // namespace
@@ -92,11 +85,10 @@ void load_checkpoint_model(const ExperimentOptions& options, const torch::Device
   if (!checkpoint.empty()) {
     const LoadedCheckpoint loaded = load_model(checkpoint, device);
     in.model = loaded.model;
-    in.sequence_model = loaded.sequence_model;
-    if (in.sequence_model && !in.sequence_model->describes_frames()) {
-      require(in.sequence_model->kernel_size() <= options.eval.seq_len, "eval", "seq_len",
-              "at least the SeqNet's kernel_size (" + std::to_string(in.sequence_model->kernel_size()) + ", " +
-                  checkpoint + "), got " + std::to_string(options.eval.seq_len));
+    if (loaded.model->matching() == Matching::kWindowDescriptors) {
+      require(loaded.record.kernel_size <= options.eval.seq_len, "eval", "seq_len",
+              "at least the SeqNet's kernel_size (" + std::to_string(loaded.record.kernel_size) + ", " + checkpoint +
+                  "), got " + std::to_string(options.eval.seq_len));
     }
     in.model_provenance = loaded.state.provenance_json;
   }
@@ -107,15 +99,11 @@ void complete_eval_inputs(const ExperimentOptions& options, const torch::Device&
                           SplitName split, const std::string& data_name, EvalInputs* out) {
   EvalInputs& in = *out;
   const ModelKind kind = options.model.kind;
-  if (in.model && in.model->input() == FrameInput::kDescriptors) {
-    require_input_dim(checkpoint, in.model->in_dim(), data_name, in.data.reference.dim());
-  }
-  if (in.model && in.model->input() == FrameInput::kPixels) pixels_of(in.data.reference, in.model->kind_name());
-  if (in.sequence_model) require_input_dim(checkpoint, in.sequence_model->in_dim(), data_name, in.data.reference.dim());
+  require_model_reads(in.model, checkpoint, in.data.reference, data_name);
   if (options.eval.hierarchical.enabled()) load_shortlist_model(options, device, in.data.reference.dim(), &in);
   if (is_fixed_kind(kind)) {
-    in.sequence_model = make_sequence_descriptor(options.model, in.data.reference.dim(), options.eval.seq_len);
-    in.sequence_model->to(device);
+    in.model = make_model(options.model, in.data.reference, options.eval.seq_len);
+    in.model->to(device);
   }
   in.split = *select_split(in.data, split, /*whole_if_unset=*/true, options.eval.seq_len);
 }

@@ -10,15 +10,15 @@
 #include "seqmatchnet/distributed/communicator.h"
 #include "seqmatchnet/experiment/experiment_options.h"
 #include "seqmatchnet/model/sequence_descriptor.h"
-#include "seqmatchnet/model/transform.h"
+#include "seqmatchnet/model/model.h"
 
 namespace seqmatchnet {
 
 struct EvalInputs {
-  FrameEncoder model{nullptr};  // transform or image model, on the device, in eval mode; empty = raw descriptors
-  // A sequence-descriptor model instead (model.kind smoothing or delta: built from the options
-  // for windows of eval.seq_len; seqnet: from its checkpoint); empty otherwise.
-  SequenceDescriptor sequence_model{nullptr};
+  // On the device, in eval mode: the checkpoint's model, or for model.kind smoothing | delta
+  // without a checkpoint that fixed descriptor for windows of eval.seq_len; empty = the raw
+  // descriptors.
+  Model model{nullptr};
   // eval.hierarchical.shortlist's model (a sequence descriptor), when hierarchical retrieval is on.
   SequenceDescriptor shortlist_model{nullptr};
   std::string shortlist_checkpoint;  // its file ("" for smoothing | delta)
@@ -41,16 +41,10 @@ EvalInputs eval_inputs_for(const ExperimentOptions& options, const Dataset& data
                            const std::string& checkpoint, SplitName split, const std::string& data_name = "the data");
 
 // Evaluates what `in` holds on in.split, as options.eval says: hierarchical retrieval when
-// eval.hierarchical is on, a sequence-descriptor model by its descriptors, else the transform (or
-// the raw descriptors) by sequence matching. With `comm` (a worker of a distributed job), the
+// eval.hierarchical is on, else the model as it is matched (eval/evaluate_model.h). With `comm` (a worker of a distributed job), the
 // queries are shared among its ranks and every rank returns the whole report
 // (eval/shared_retrieval.h).
 RecallReport evaluate_inputs(const EvalInputs& in, const ExperimentOptions& options, const torch::Device& device,
                              Communicator* comm = nullptr);
-
-// The per-frame model of `checkpoint` on `device` for data of dimension `data_dim` (empty when
-// `checkpoint` is empty): load_model plus, for a transform, the dimension check.
-FrameEncoder load_model_for(const std::string& checkpoint, const torch::Device& device, const std::string& data_name,
-                                 int64_t data_dim);
 
 }  // namespace seqmatchnet

@@ -21,7 +21,7 @@ struct ExperimentOptions {
   std::string device = "cpu";       // cpu | cuda (| cuda:N)
   int64_t threads = 0;              // LibTorch intra-op threads; 0 = every hardware core
   DataOptions data;
-  TransformOptions model;
+  ModelOptions model;
   MatchOptions match;               // how sequence distances are aggregated (eval and mining)
   TrainOptions train;
   EvalOptions eval;

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "seqmatchnet/model/export.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "seqmatchnet/train/trainer.h"
 
 namespace seqmatchnet {

@@ -18,8 +18,7 @@
 // without oneDNN's bf16 matmul) -d^2/2 rounded to bf16, still an error in proportion to d^2. An
 // all-zero row counts as |x|^2 = 1, so that it lies sqrt(2) from every unit row (up to that row's
 // rounded norm) and from another zero row, as in float32. The two padding columns make the width
-// k + 8; they cost nothing measurable (4104 columns ran faster than 4096: 83 against 97 ms per
-// [8000, 4096] x [4096, 1028] block on a Zen 5 EPYC).
+// k + 8; they cost nothing measurable (a width a little past a power of two even ran faster).
 //
 // Rounding is to nearest, ties to even, as LibTorch's .to(torch::kBFloat16) and oneDNN's reorder.
 

@@ -24,7 +24,7 @@ struct DescriptorRetrieverOptions {
 };
 
 // reference.frames / query.frames: [N, D'] L2-normalised, row i the descriptor of frame i's
-// window (describe_windows); seq_bounds as usual. parameters_used(): {"mode": "descriptor",
+// window (embed_windows); seq_bounds as usual. parameters_used(): {"mode": "descriptor",
 // "seq_len", "k", "search": "exhaustive" | the FAISS index, ...}.
 std::unique_ptr<Retriever> make_descriptor_retriever(const DescriptorRetrieverOptions& options);
 

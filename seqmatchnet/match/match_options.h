@@ -11,8 +11,8 @@ namespace seqmatchnet {
 
 struct MatchOptions {
   // shifted (default) | conv2d. Both compute paper Eq. 4 to the same numbers (tests/match);
-  // shifted sums the L diagonals by slice additions and is ~34x faster on the CPU than conv2d
-  // at 15000 x 15000 (`seqmatchnet bench`), conv2d is the paper's formulation, for checking.
+  // shifted sums the L diagonals by slice additions, far faster on the CPU than conv2d
+  // (`seqmatchnet bench` times both); conv2d is the paper's formulation, for checking.
   Aggregation aggregation = Aggregation::kShiftedDiagonal;
 
   template <class Visitor>

@@ -29,8 +29,8 @@ torch::Tensor shifted_diagonal_aggregate(const torch::Tensor& frame_distances, i
 
 // How Eq. 4 sums the L aligned frame distances; both give the same numbers (tests/match).
 enum class Aggregation {
-  kShiftedDiagonal,  // default: L shifted slice additions, one pass over memory per t; ~34x faster
-                     // than conv2d on the CPU at 15000 x 15000 (`seqmatchnet bench`)
+  kShiftedDiagonal,  // default: L shifted slice additions, one pass over memory per t; far faster
+                     // than conv2d on the CPU (`seqmatchnet bench` times both)
   kConv2d,           // the paper's formulation, torch::conv2d with I_L / L
 };
 constexpr std::array<Choice<Aggregation>, 2> choices(Aggregation) {

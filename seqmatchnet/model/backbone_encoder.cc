@@ -12,6 +12,7 @@
 #include "seqmatchnet/model/pixel_input.h"
 #include "seqmatchnet/model/torchscript_forward.h"
 #include "seqmatchnet/runtime/bf16_autocast.h"
+#include "seqmatchnet/runtime/error_line.h"
 
 namespace seqmatchnet {
 
@@ -21,8 +22,6 @@ std::string registered_name(std::string dotted) {
   std::replace(dotted.begin(), dotted.end(), '.', '_');
   return "backbone_" + dotted;  // "layer1.0.weight" -> "backbone_layer1_0_weight"
 }
-
-std::string first_line(std::string text) { return text.substr(0, text.find('\n')); }
 
 }  // namespace
 
@@ -43,7 +42,7 @@ BackboneEncoderImpl::BackboneEncoderImpl(const std::string& bytes, const std::st
     backbone_ = torch::jit::load(in, torch::kCPU);
   } catch (const std::exception& e) {
     throw UserError(name + ": not a TorchScript module (save it from Python with torch.jit.script(model).save(path) "
-                           "or torch.jit.trace): " + first_line(e.what()).substr(0, 200));
+                           "or torch.jit.trace): " + first_error_line(e, 200));
   }
   std::vector<bool> prefix_used(options.freeze.size(), false);
   for (const auto& p : backbone_.named_parameters(/*recurse=*/true)) {
@@ -98,9 +97,8 @@ torch::Tensor BackboneEncoderImpl::run_backbone(const torch::Tensor& x) {
     // those of earlier runs.
     out = autocast.on() ? forward_channels_last_or_as_is(backbone_, x, channels_last_) : backbone_.forward({x});
   } catch (const std::exception& e) {
-    const auto* c10 = dynamic_cast<const c10::Error*>(&e);
     throw UserError(fmt::format("{}: forward failed on [{}] images: {}", name_, fmt::join(x.sizes(), ", "),
-                                first_line(c10 ? c10->what_without_backtrace() : e.what())));
+                                first_error_line(e, std::string::npos)));
   }
   if (!out.isTensor()) throw UserError(name_ + ": forward returned " + out.tagKind() + ", expected a [B, D] descriptor tensor");
   torch::Tensor d = out.toTensor();

@@ -43,9 +43,12 @@ class BackboneEncoderImpl : public FrameEncoderImpl {
   // The backbone and head on a normalised input [K, 3, H, W].
   torch::Tensor forward_normalised(const torch::Tensor& x);
 
-  FrameInput input() const override { return FrameInput::kPixels; }
+  ModelInput input() const override { return ModelInput::kPixels; }
   int64_t out_dim() const override { return out_dim_; }
-  std::string kind_name() const override { return "image_model"; }
+  ModelKind kind() const override { return ModelKind::kImageModel; }
+  // in_dim: H * W * 3; config_json: the options, the sample's size and the file's name;
+  // backbone: the file's bytes.
+  ModelRecord record() const override;
   void train(bool on = true) override;
 
   const std::string& bytes() const { return bytes_; }

@@ -9,7 +9,7 @@
 //     -> pooling -> [linear] -> L2  =  [K, out_dim()]
 //
 // The layers are fixed by (CnnOptions, the frames' height and width, out_dim): a checkpoint stores
-// those and rebuilds the same module (train/checkpoint.h).
+// those (record()) and rebuilds the same module (model/model_factory.h).
 
 #include <cstdint>
 #include <string>
@@ -33,9 +33,11 @@ class CnnEncoderImpl : public FrameEncoderImpl {
   // The layers after input normalisation: x [K, in_channels, H, W] normalised -> [K, out_dim()].
   torch::Tensor forward_normalised(const torch::Tensor& x);
 
-  FrameInput input() const override { return FrameInput::kPixels; }
+  ModelInput input() const override { return ModelInput::kPixels; }
   int64_t out_dim() const override { return out_dim_; }
-  std::string kind_name() const override { return "cnn"; }
+  ModelKind kind() const override { return ModelKind::kCnn; }
+  // in_dim: H * W * in_channels; config_json: {"cnn": model.cnn, "height", "width", "out_dim"}.
+  ModelRecord record() const override;
 
   const CnnOptions& options() const { return options_; }
   int64_t height() const { return height_; }

@@ -3,6 +3,7 @@
 #include <torch/script.h>
 
 #include "seqmatchnet/model/export_metadata.h"
+#include "seqmatchnet/runtime/error_line.h"
 
 #include <filesystem>
 
@@ -183,18 +184,7 @@ void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::str
   finish_export(module, std::string(kTransformSource) + kSequenceDistanceSource, path);
 }
 
-}  // namespace seqmatchnet
-
-namespace seqmatchnet {
-
 namespace {
-
-std::string export_error_line(const std::exception& e) {
-  const auto* c10 = dynamic_cast<const c10::Error*>(&e);
-  std::string what = c10 ? c10->what_without_backtrace() : e.what();
-  what = what.substr(0, what.find('\n'));
-  return what.size() > 160 ? what.substr(0, 157) + "..." : what;
-}
 
 std::string string_attr(const torch::jit::Module& m, const char* name) {
   return m.hasattr(name) ? m.attr(name).toStringRef() : std::string();
@@ -272,7 +262,7 @@ torch::jit::Module load_verified_export(const std::string& path, ExportMetadata&
     m = torch::jit::load(path, torch::kCPU);
   } catch (const std::exception& e) {  // c10::Error, and torch::jit::ErrorReport for damaged code/
     throw UserError(path + ": not a seqmatchnet TorchScript export, or damaged (LibTorch cannot read it: " +
-                    export_error_line(e) + ")");
+                    first_error_line(e) + ")");
   }
   if (m.hasattr("seqmatchnet_checkpoint")) {
     throw UserError(path + ": a training checkpoint, not a TorchScript export (make one with `seqmatchnet export`, "
@@ -290,16 +280,23 @@ torch::jit::Module load_verified_export(const std::string& path, ExportMetadata&
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {
-    throw UserError(path + ": damaged: " + export_error_line(e));
+    throw UserError(path + ": damaged: " + first_error_line(e));
   }
   m.eval();
   return m;
 }
 
-// Exports written before `kind` existed are transforms.
-std::string export_kind(const torch::jit::Module& m) {
+// Exports written before `kind` existed are transforms; a kind this build does not know is
+// a file of a newer seqmatchnet (or damage) and refused.
+ModelKind export_kind(const std::string& path, const torch::jit::Module& m) {
   const std::string kind = string_attr(m, "kind");
-  return kind.empty() ? "transform" : kind;
+  if (kind.empty()) return ModelKind::kTransform;
+  const std::optional<ModelKind> parsed = parse_choice<ModelKind>(kind);
+  if (!parsed) {
+    throw UserError(path + ": an export of kind '" + kind + "', which this seqmatchnet does not know (" +
+                    choice_list<ModelKind>() + "): written by a newer seqmatchnet, or damaged");
+  }
+  return *parsed;
 }
 
 }  // namespace
@@ -307,7 +304,7 @@ std::string export_kind(const torch::jit::Module& m) {
 TorchScriptTransform::TorchScriptTransform(const std::string& path) : impl_(std::make_unique<Impl>()) {
   impl_->module = load_verified_export(path, impl_->metadata);
   if (!impl_->module.find_method("match")) {
-    throw UserError(path + ": a " + export_kind(impl_->module) +
+    throw UserError(path + ": a " + choice_name(export_kind(path, impl_->module)) +
                     " export (one descriptor per window of frames), not a frame transform: this takes a transform "
                     "export (SeqMatchNet's); evaluate a sequence descriptor with `seqmatchnet eval --checkpoint`");
   }
@@ -320,8 +317,8 @@ bool is_seqmatchnet_export(const torch::jit::Module& m) {
 ExportSummary inspect_export(const std::string& path) {
   ExportSummary s;
   const torch::jit::Module m = load_verified_export(path, s.metadata);
-  s.kind = export_kind(m);
-  s.kernel_size = m.hasattr("kernel_size") && s.kind == "seqnet" ? m.attr("kernel_size").toInt() : 0;
+  s.kind = export_kind(path, m);
+  s.kernel_size = m.hasattr("kernel_size") && s.kind == ModelKind::kSeqNet ? m.attr("kernel_size").toInt() : 0;
   return s;
 }
 

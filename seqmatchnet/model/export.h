@@ -54,10 +54,6 @@ struct ExportProvenance {
 void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::string& path,
                         const ExportProvenance& provenance = {});
 
-}  // namespace seqmatchnet
-
-namespace seqmatchnet {
-
 // What an export says about itself (the attributes above; defaults for an export written
 // before they existed).
 struct ExportMetadata {
@@ -96,8 +92,8 @@ class TorchScriptTransform {
 // descriptor's (export_sequence.h), loaded and verified as TorchScriptTransform verifies a
 // transform, with the same one-line errors.
 struct ExportSummary {
-  std::string kind;         // transform | smoothing | delta | seqnet
-  int64_t kernel_size = 0;  // seqnet's w; 0 for the other kinds
+  ModelKind kind = ModelKind::kTransform;  // the export's `kind` attribute (absent: transform)
+  int64_t kernel_size = 0;                 // seqnet's w; 0 for the other kinds
   ExportMetadata metadata;
 };
 ExportSummary inspect_export(const std::string& path);

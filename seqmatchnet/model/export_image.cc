@@ -175,7 +175,7 @@ void export_image_torchscript(FrameEncoder model, int64_t seq_len, const std::st
   module.register_attribute("image_height", c10::IntType::get(), height);
   module.register_attribute("image_width", c10::IntType::get(), width);
   module.register_attribute("image_channels", c10::IntType::get(), channels);
-  register_export_metadata(module, model->kind_name(), seq_len, height * width * channels, model->out_dim(), parameters,
+  register_export_metadata(module, choice_name(model->kind()), seq_len, height * width * channels, model->out_dim(), parameters,
                            provenance);
   finish_export(module, source + checksum_source(covered), path);
 }

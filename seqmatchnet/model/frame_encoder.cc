@@ -7,14 +7,18 @@
 
 namespace seqmatchnet {
 
-const torch::Tensor& frames_of(const Traversal& t, FrameEncoder encoder) {
-  if (encoder.is_empty() || encoder->input() == FrameInput::kDescriptors) return t.descriptors;
-  return pixels_of(t, encoder->kind_name());
+FrameEncoder as_frame_encoder(const Model& model) {
+  return FrameEncoder(std::dynamic_pointer_cast<FrameEncoderImpl>(model.is_empty() ? nullptr : model.ptr()));
 }
 
-const torch::Tensor& pixels_of(const Traversal& t, const std::string& kind) {
+const torch::Tensor& frames_of(const Traversal& t, FrameEncoder encoder) {
+  if (encoder.is_empty() || encoder->input() == ModelInput::kDescriptors) return t.descriptors;
+  return pixels_of(t, encoder->kind());
+}
+
+const torch::Tensor& pixels_of(const Traversal& t, ModelKind kind) {
   if (!t.has_pixels()) {
-    throw UserError(t.name + ": model.kind " + kind +
+    throw UserError(t.name + ": model.kind " + choice_name(kind) +
                     " reads pixels, and this traversal has none (give data.reference/query.pixels: an [N, H, W] "
                     "or [N, H, W, 3] uint8 .npy, or images)");
   }

@@ -4,15 +4,15 @@
 //
 // Two kinds of frames exist: descriptors [N, D] float (the transform of paper Eq. 1 reads these)
 // and pixels [N, H, W, C] uint8 (the image models: model/cnn_encoder.h, model/backbone_encoder.h).
-// An encoder says which it reads (input()), and frames_of() picks them from a traversal, so the
-// code around a model never asks what kind of model it is:
+// An encoder says which it reads (input(), model/model.h), and frames_of() picks them from a
+// traversal, so the code around a model never asks what kind of model it is:
 //
 //   const torch::Tensor frames = frames_of(traversal, encoder);      // descriptors or pixels
 //   const torch::Tensor embedded = embed_frames(encoder, frames, device);  // [N, D'], no gradient
 //
 // FrameEncoder is the holder; a SeqMatchTransform (or any holder of a FrameEncoderImpl subclass)
 // converts to it implicitly, and an empty holder means "no model": the raw descriptors, only
-// L2-normalised.
+// L2-normalised. as_frame_encoder() gives a Model's per-frame view.
 
 #include <cstdint>
 #include <memory>
@@ -23,28 +23,20 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/data/traversal.h"
+#include "seqmatchnet/model/model.h"
 
 namespace seqmatchnet {
 
-// What an encoder reads of a traversal.
-enum class FrameInput {
-  kDescriptors,  // Traversal::descriptors [N, D] float32
-  kPixels,       // Traversal::pixels [N, H, W, C] uint8 (or float on the 0..255 scale, augmented)
-};
-
-class FrameEncoderImpl : public torch::nn::Module {
+class FrameEncoderImpl : public ModelImpl {
  public:
   ~FrameEncoderImpl() override = default;
 
   // Rows of frames (as frames_of gives them, any device) -> [K, out_dim()] float32,
   // L2-normalised along the last axis; differentiable.
-  virtual torch::Tensor forward(const torch::Tensor& frames) = 0;
+  torch::Tensor forward(const torch::Tensor& frames) override = 0;
 
-  virtual FrameInput input() const { return FrameInput::kDescriptors; }
-  virtual int64_t in_dim() const { return 0; }  // the descriptors' D; 0 for pixel models
-  virtual int64_t out_dim() const = 0;
-  // The model.kind this encoder is (transform, cnn, image_model): checkpoints and messages.
-  virtual std::string kind_name() const = 0;
+  ModelInput input() const override { return ModelInput::kDescriptors; }
+  int64_t in_dim() const override { return 0; }
 
   // Frames per forward pass when embedding without gradient (embed_frames): image models bound
   // their activations' memory by it; the transform takes large chunks.
@@ -64,6 +56,9 @@ class FrameEncoder : public torch::nn::ModuleHolder<FrameEncoderImpl> {
       : ModuleHolder(holder.is_empty() ? nullptr : std::shared_ptr<FrameEncoderImpl>(holder.ptr())) {}
 };
 
+// `model` as the per-frame model it is; empty for an empty model and for window models.
+FrameEncoder as_frame_encoder(const Model& model);
+
 // The frames `encoder` reads of `t`: its pixels for an image model, its descriptors otherwise
 // (and for an empty encoder). UserError("<t.name>: model.kind cnn reads pixels, and this
 // traversal has none (give data.<traversal>.pixels or images)") when an image model meets a
@@ -71,7 +66,7 @@ class FrameEncoder : public torch::nn::ModuleHolder<FrameEncoderImpl> {
 const torch::Tensor& frames_of(const Traversal& t, FrameEncoder encoder);
 
 // t.pixels, or the UserError above for a model of kind `kind`.
-const torch::Tensor& pixels_of(const Traversal& t, const std::string& kind);
+const torch::Tensor& pixels_of(const Traversal& t, ModelKind kind);
 
 // `encoder` over rows of `frames` [N, ...] in chunks of its inference_chunk(), without
 // gradients, on `device`; an empty encoder only L2-normalises (descriptors). Returns [N, D'].

@@ -9,7 +9,7 @@
 
 namespace seqmatchnet {
 
-FrameEncoder make_image_encoder(const TransformOptions& model, const torch::Tensor& pixels) {
+FrameEncoder make_image_encoder(const ModelOptions& model, const torch::Tensor& pixels) {
   if (model.kind == ModelKind::kCnn) {
     CnnEncoder cnn(model.cnn, pixels.size(1), pixels.size(2), model.out_dim);
     spdlog::info("model: cnn, {} stages ({}), {}x{} frames -> {}-D ({} pooling{})", model.cnn.channels.size(),
@@ -63,53 +63,40 @@ CnnOptions cnn_from_json(const nlohmann::json& j, const std::string& what) {
 
 }  // namespace
 
-int64_t pixel_channels_for(const TransformOptions& model) {
+int64_t pixel_channels_for(const ModelOptions& model) {
   if (model.kind == ModelKind::kCnn) return model.cnn.in_channels;
   return model.kind == ModelKind::kImageModel ? 3 : 0;
 }
 
-int64_t pixel_channels_of(FrameEncoder encoder) {
-  if (!is_image_encoder(encoder)) return 0;
-  if (const auto* cnn = dynamic_cast<const CnnEncoderImpl*>(encoder.get())) return cnn->options().in_channels;
+int64_t pixel_channels_of(const Model& model) {
+  if (model.is_empty() || model->input() != ModelInput::kPixels) return 0;
+  if (const auto* cnn = dynamic_cast<const CnnEncoderImpl*>(model.get())) return cnn->options().in_channels;
   return 3;
 }
 
-bool is_image_encoder(FrameEncoder encoder) {
-  return !encoder.is_empty() && encoder->input() == FrameInput::kPixels;
+ModelRecord CnnEncoderImpl::record() const {
+  const nlohmann::json config = {
+      {"cnn", cnn_json(options_)}, {"height", height_}, {"width", width_}, {"out_dim", requested_out_dim_}};
+  return {ModelKind::kCnn, height_ * width_ * options_.in_channels, out_dim_, 1, config.dump(), ""};
 }
 
-ImageEncoderRecord record_image_encoder(FrameEncoder encoder) {
-  ImageEncoderRecord r;
-  r.kind = encoder->kind_name();
-  if (const auto* cnn = dynamic_cast<const CnnEncoderImpl*>(encoder.get())) {
-    r.config_json = nlohmann::json{{"cnn", cnn_json(cnn->options())}, {"height", cnn->height()}, {"width", cnn->width()},
-                                   {"out_dim", cnn->requested_out_dim()}}
-                        .dump();
-    return r;
-  }
-  const auto* b = dynamic_cast<const BackboneEncoderImpl*>(encoder.get());
-  r.config_json = nlohmann::json{{"image_model", b->name()},
-                                 {"freeze", b->options().freeze},
-                                 {"head", choice_name(b->options().head)},
-                                 {"out_dim", b->options().out_dim},
-                                 {"input_mean", b->options().mean},
-                                 {"input_std", b->options().std},
-                                 {"height", b->height()},
-                                 {"width", b->width()}}
-                      .dump();
-  r.backbone = b->bytes();
-  return r;
+ModelRecord BackboneEncoderImpl::record() const {
+  const nlohmann::json config = {{"image_model", name_},          {"freeze", options_.freeze},
+                                 {"head", choice_name(options_.head)}, {"out_dim", options_.out_dim},
+                                 {"input_mean", options_.mean},   {"input_std", options_.std},
+                                 {"height", height_},             {"width", width_}};
+  return {ModelKind::kImageModel, height_ * width_ * 3, out_dim_, 1, config.dump(), bytes_};
 }
 
-FrameEncoder rebuild_image_encoder(const ImageEncoderRecord& record, const std::string& what) {
+FrameEncoder rebuild_image_encoder(const ModelRecord& record, const std::string& what) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(record.config_json);
-    if (record.kind == "cnn") {
+    if (record.kind == ModelKind::kCnn) {
       return CnnEncoder(cnn_from_json(j.at("cnn"), what), j.at("height").get<int64_t>(), j.at("width").get<int64_t>(),
                         j.at("out_dim").get<int64_t>());
     }
-    if (record.kind == "image_model") {
+    if (record.kind == ModelKind::kImageModel) {
       BackboneOptions o;
       o.freeze = j.at("freeze").get<std::vector<std::string>>();
       o.head = parse_choice_or_throw<ImageHead>(j.at("head").get<std::string>(), what + ": head");
@@ -123,7 +110,8 @@ FrameEncoder rebuild_image_encoder(const ImageEncoderRecord& record, const std::
   } catch (const nlohmann::json::exception& e) {
     throw UserError(what + ": damaged: the image model's configuration does not read (" + std::string(e.what()) + ")");
   }
-  throw UserError(what + ": model_kind '" + record.kind + "' is not an image model this seqmatchnet builds (cnn, image_model)");
+  throw UserError(what + ": model_kind '" + choice_name(record.kind) +
+                  "' is not an image model this seqmatchnet builds (cnn, image_model)");
 }
 
 }  // namespace seqmatchnet

@@ -1,5 +1,6 @@
 #pragma once
-// Builds the image model model.kind asks for (cnn, image_model) for frames like `pixels`.
+// The image models (model.kind cnn, image_model): built for frames like `pixels`, and rebuilt
+// from the record a checkpoint keeps of them.
 
 #include <string>
 
@@ -15,29 +16,18 @@ namespace seqmatchnet {
 // A backbone's head starts at the identity (truncated when out_dim < D) when model.init is
 // identity, so training starts from the backbone's own descriptors; a cnn starts from LibTorch's
 // default initialisation (seeded by the experiment's seed).
-FrameEncoder make_image_encoder(const TransformOptions& model, const torch::Tensor& pixels);
+FrameEncoder make_image_encoder(const ModelOptions& model, const torch::Tensor& pixels);
 
-// What rebuilds an image encoder: its kind's options and the frames' size as JSON text, and for
-// a backbone the TorchScript file's bytes. Checkpoints store both (train/checkpoint.h).
-struct ImageEncoderRecord {
-  std::string kind;          // cnn | image_model
-  std::string config_json;   // {"cnn": {...}, "height": H, "width": W, "out_dim": ...} or the backbone's
-  std::string backbone;      // image_model: the TorchScript file's contents; "" for cnn
-};
-ImageEncoderRecord record_image_encoder(FrameEncoder encoder);
-
-// The encoder `record` describes, with freshly initialised parameters (a checkpoint then loads
-// its own). UserError("<what>: ...") for a record this seqmatchnet cannot rebuild.
-FrameEncoder rebuild_image_encoder(const ImageEncoderRecord& record, const std::string& what);
+// The image encoder `record` describes (record.kind cnn or image_model, as CnnEncoderImpl::record
+// and BackboneEncoderImpl::record write it), with freshly initialised parameters (a checkpoint
+// then loads its own). UserError("<what>: ...") for a record this seqmatchnet cannot rebuild.
+FrameEncoder rebuild_image_encoder(const ModelRecord& record, const std::string& what);
 
 // The channels of the pixels model.kind reads: cnn its in_channels, image_model 3, others 0 (none).
-int64_t pixel_channels_for(const TransformOptions& model);
+int64_t pixel_channels_for(const ModelOptions& model);
 
-// The channels of the pixels `encoder` reads (a cnn's in_channels, a backbone's 3); 0 for an
-// empty encoder or a transform.
-int64_t pixel_channels_of(FrameEncoder encoder);
-
-// True when `encoder` is a cnn or a TorchScript backbone.
-bool is_image_encoder(FrameEncoder encoder);
+// The channels of the pixels `model` reads (a cnn's in_channels, a backbone's 3); 0 for an
+// empty model and for models of descriptors.
+int64_t pixel_channels_of(const Model& model);
 
 }  // namespace seqmatchnet

@@ -8,6 +8,7 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/model/torchscript_forward.h"
 #include "seqmatchnet/runtime/bf16_autocast.h"
+#include "seqmatchnet/runtime/error_line.h"
 
 namespace seqmatchnet {
 
@@ -25,7 +26,7 @@ ImageModel::ImageModel(const std::string& path, const torch::Device& device, Pre
     module_ = torch::jit::load(path, device);
   } catch (const c10::Error& e) {
     throw UserError(path + ": not a TorchScript module (save it from Python with torch.jit.script(model).save(path) "
-                           "or torch.jit.trace): " + std::string(e.what_without_backtrace()).substr(0, 200));
+                           "or torch.jit.trace): " + first_error_line(e, 200));
   }
   module_.eval();
 }
@@ -36,14 +37,9 @@ torch::Tensor ImageModel::describe(const torch::Tensor& images, const std::strin
   try {
     const Bf16Autocast autocast(device_.type(), precision_ == Precision::kBf16);
     out = forward_channels_last_or_as_is(module_, images.to(device_), channels_last_);
-  } catch (const c10::Error& e) {
-    std::string reason = e.what_without_backtrace();
-    reason = reason.substr(0, reason.find('\n'));
-    throw UserError(path_ + ": forward failed on " + shape_of(images) + " images from " + what + ": " + reason);
-  } catch (const std::exception& e) {  // a `raise` in the model's TorchScript (JITException)
-    std::string reason = e.what();
-    reason = reason.substr(0, reason.find('\n'));
-    throw UserError(path_ + ": forward failed on " + shape_of(images) + " images from " + what + ": " + reason);
+  } catch (const std::exception& e) {  // c10::Error, or a `raise` in the model's TorchScript (JITException)
+    throw UserError(path_ + ": forward failed on " + shape_of(images) + " images from " + what + ": " +
+                    first_error_line(e, std::string::npos));
   }
   if (!out.isTensor())
     throw UserError(path_ + ": forward returned " + out.tagKind() + ", expected a [B, D] descriptor tensor");

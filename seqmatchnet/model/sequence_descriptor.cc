@@ -16,6 +16,10 @@ SequenceDescriptorImpl::SequenceDescriptorImpl(ModelKind kind, int64_t in_dim, i
   }
 }
 
+SequenceDescriptor as_sequence_descriptor(const Model& model) {
+  return SequenceDescriptor(std::dynamic_pointer_cast<SequenceDescriptorImpl>(model.is_empty() ? nullptr : model.ptr()));
+}
+
 torch::Tensor delta_weights(int64_t seq_len) {
   torch::Tensor w = torch::full({seq_len}, 1.0 / (static_cast<double>(seq_len) / 2.0), torch::kFloat32);
   w.slice(0, 0, seq_len / 2).neg_();
@@ -51,14 +55,14 @@ void SequenceDescriptorImpl::reset_to_identity() {
   conv_->bias.zero_();
 }
 
-SequenceDescriptor make_sequence_descriptor(const TransformOptions& options, int64_t in_dim, int64_t seq_len) {
+SequenceDescriptor make_sequence_descriptor(const ModelOptions& options, int64_t in_dim, int64_t seq_len) {
   SequenceDescriptor model(options.kind, in_dim, options.out_dim > 0 ? options.out_dim : in_dim, options.kernel_size,
                            seq_len);
   if (options.init == TransformInit::kIdentity) model->reset_to_identity();
   return model;
 }
 
-torch::Tensor describe_windows(SequenceDescriptor model, const torch::Tensor& descriptors, const torch::Tensor& starts,
+torch::Tensor embed_windows(SequenceDescriptor model, const torch::Tensor& descriptors, const torch::Tensor& starts,
                                int64_t seq_len, const torch::Device& device, int64_t chunk) {
   const torch::NoGradGuard no_grad;
   const torch::Tensor cpu_starts = starts.to(torch::kCPU, torch::kLong);
@@ -75,7 +79,7 @@ torch::Tensor describe_windows(SequenceDescriptor model, const torch::Tensor& de
   return torch::cat(parts, 0).masked_fill_(~valid.to(device).unsqueeze(1), 0.0);
 }
 
-torch::Tensor describe_frames(SequenceDescriptor model, const torch::Tensor& descriptors, const torch::Device& device) {
+torch::Tensor embed_single_frames(SequenceDescriptor model, const torch::Tensor& descriptors, const torch::Device& device) {
   return map_row_chunks(descriptors, 8192, [&](const torch::Tensor& rows) {
     return model->forward(rows.to(device).unsqueeze(1));
   });

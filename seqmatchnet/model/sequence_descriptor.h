@@ -18,11 +18,12 @@
 
 #include <torch/torch.h>
 
+#include "seqmatchnet/model/model.h"
 #include "seqmatchnet/model/transform.h"
 
 namespace seqmatchnet {
 
-class SequenceDescriptorImpl : public torch::nn::Module {
+class SequenceDescriptorImpl : public ModelImpl {
  public:
   // kind: smoothing, delta or seqnet. seq_len: the L it is trained (or, fixed, evaluated) with;
   // out_dim and kernel_size matter for seqnet only (smoothing and delta keep D). The seqnet's
@@ -31,7 +32,7 @@ class SequenceDescriptorImpl : public torch::nn::Module {
 
   // windows: [B, L, D] float -> [B, out_dim], L2-normalised rows (zero rows stay zero).
   // UserError when L < kernel_size (seqnet): there is no output position.
-  torch::Tensor forward(const torch::Tensor& windows);
+  torch::Tensor forward(const torch::Tensor& windows) override;
 
   // seqnet: every tap W_t = I / w (truncated or zero-padded when out_dim != D), bias 0, so the
   // descriptor starts as an average of the window's frames: Smoothing when w = L, triangular
@@ -39,9 +40,14 @@ class SequenceDescriptorImpl : public torch::nn::Module {
   // fixed kinds.
   void reset_to_identity();
 
-  ModelKind kind() const { return kind_; }
-  int64_t in_dim() const { return in_dim_; }
-  int64_t out_dim() const { return out_dim_; }
+  ModelKind kind() const override { return kind_; }
+  ModelInput input() const override { return ModelInput::kWindows; }
+  Matching matching() const override {
+    return describes_frames() ? Matching::kSequenceMatching : Matching::kWindowDescriptors;
+  }
+  int64_t in_dim() const override { return in_dim_; }
+  int64_t out_dim() const override { return out_dim_; }
+  ModelRecord record() const override { return {kind_, in_dim_, out_dim_, kernel_size_, "", ""}; }
   int64_t kernel_size() const { return kernel_size_; }
   int64_t seq_len() const { return seq_len_; }
   // True for S1 (seqnet of L = 1): it describes single frames, and sequences are then matched by
@@ -56,20 +62,23 @@ class SequenceDescriptorImpl : public torch::nn::Module {
 };
 TORCH_MODULE(SequenceDescriptor);
 
+// `model` as the window model it is; empty for an empty model and for per-frame models.
+SequenceDescriptor as_sequence_descriptor(const Model& model);
+
 // The delta weights for windows of L frames: [L] float, -1/(L/2) before floor(L/2), +1/(L/2) after.
 torch::Tensor delta_weights(int64_t seq_len);
 
 // Builds the model `options.kind` names (not the transform) for `in_dim`-D descriptors and
 // windows of `seq_len` frames, initialised as options.init says (seqnet).
-SequenceDescriptor make_sequence_descriptor(const TransformOptions& options, int64_t in_dim, int64_t seq_len);
+SequenceDescriptor make_sequence_descriptor(const ModelOptions& options, int64_t in_dim, int64_t seq_len);
 
 // The descriptor of every frame's window: descriptors [N, D], starts [N] int64 window starts
 // (data/windows.h; -1 = no window), windows of `seq_len` frames. Returns [N, out_dim] on `device`,
 // zero rows where there is no window; in chunks, without gradients.
-torch::Tensor describe_windows(SequenceDescriptor model, const torch::Tensor& descriptors, const torch::Tensor& starts,
+torch::Tensor embed_windows(SequenceDescriptor model, const torch::Tensor& descriptors, const torch::Tensor& starts,
                                int64_t seq_len, const torch::Device& device, int64_t chunk = 4096);
 
 // S1 applied to single frames: [N, D] -> [N, out_dim] (each frame a window of one).
-torch::Tensor describe_frames(SequenceDescriptor model, const torch::Tensor& descriptors, const torch::Device& device);
+torch::Tensor embed_single_frames(SequenceDescriptor model, const torch::Tensor& descriptors, const torch::Device& device);
 
 }  // namespace seqmatchnet

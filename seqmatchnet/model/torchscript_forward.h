@@ -1,8 +1,8 @@
 #pragma once
 // One forward pass of a user's TorchScript image model on channels-last images where the model
 // takes them. oneDNN keeps that layout through the convolutions and LibTorch 1.13 max-pools it
-// vectorised (NCHW maps are pooled in a scalar loop): describe's cnn4.pt ran 1.9-2.2x faster in
-// fp32 and 3.2-3.5x in bf16. A model that flattens its feature maps with `.view(B, -1)` refuses
+// vectorised (NCHW maps are pooled in a scalar loop; docs/performance.md has the measurements).
+// A model that flattens its feature maps with `.view(B, -1)` refuses
 // channels-last strides; it then gets its images as they are, from that pass on.
 //
 //   bool channels_last = true;  // kept with the module

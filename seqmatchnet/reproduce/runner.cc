@@ -29,7 +29,7 @@
 #include "seqmatchnet/experiment/model_provenance.h"
 #include "seqmatchnet/provenance/run_provenance.h"
 #include "seqmatchnet/report/run_report.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 
 namespace seqmatchnet {
 
@@ -111,13 +111,12 @@ double train_cell(const std::vector<std::string>& assignments, const std::string
   // sequence mining under the trained model, on the training dataset's test split.
   const SplitData split = *select_split(data, SplitName::kTest, /*whole_if_unset=*/true, o.train.seq_len);
   const std::string best = (fs::path(dir) / "checkpoints" / "best.pt").string();
-  const LoadedCheckpoint loaded = load_model(best, device);
-  if (!loaded.model) {  // a SeqNet: Figure 2 profiles sequence matching of frame embeddings
+  const FrameEncoder model = load_model(best, device).frame_encoder();
+  if (!model) {  // a SeqNet: Figure 2 profiles sequence matching of frame embeddings
     run.write_metrics(metrics);
     report::write_run_report(dir);
     return seconds_since(start);
   }
-  const FrameEncoder model = loaded.model;
   DistanceProfileOptions profile_options;
   profile_options.seq_len = o.train.seq_len;
   profile_options.negative_radius = data.options.radius.train_negative;

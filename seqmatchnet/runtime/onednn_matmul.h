@@ -15,9 +15,8 @@
 // oneDNN 2.6 has a bf16 matmul only for CPUs with AVX-512 (natively with avx512_bf16 or AMX,
 // where precision auto picks bf16); elsewhere onednn_bf16_matmul_available() is false and
 // callers keep LibTorch's product. Float32 operands work on every CPU; on AVX-512 CPUs oneDNN's
-// float32 matmul was also the faster one where measured (a 2-core Zen 5 EPYC: 391-395 GFLOP/s
-// against OpenBLAS's 338 with its SkylakeX kernels, 214-224 with the AVX2 ones that machine's
-// environment forced), so retrieval uses it there in float32 too. That choice is a heuristic by
+// float32 matmul was also the faster one where measured (docs/performance.md), so retrieval uses
+// it there in float32 too. That choice is a heuristic by
 // instruction set (onednn_fp32_matmul_preferred()), not a measurement on each machine: a LibTorch
 // built with MKL on an Intel CPU may do as well; `bench --product` times both.
 
@@ -38,8 +37,8 @@ enum class OnednnEpilogue { kNone, kUnitDistance, kDistanceFromMinusHalfSquare }
 bool onednn_bf16_matmul_available();
 
 // Whether oneDNN's float32 matmul for this CPU is its AVX-512 kernel (brgemm), which outruns
-// LibTorch's BLAS product; on AVX2 CPUs the two ran at the same rate (47 and 45 GFLOP/s on a Zen 1
-// EPYC), and LibTorch's is kept there. Decided once.
+// LibTorch's BLAS product; on AVX2 CPUs the two ran at about the same rate, and LibTorch's is
+// kept there. Decided once.
 bool onednn_fp32_matmul_preferred();
 
 // a [n, k] times b_rows [m, k] transposed: [n, m] float32, on the CPU (a and b_rows float32, any

@@ -51,7 +51,7 @@ const CpuBf16Features& cpu_bf16_features();
 
 // fp32 or bf16: `requested` itself, or for auto the choice above for `device` and `cpu`. bf16
 // asked for by name on a CPU without bf16 instructions is kept, with one warning per process
-// (its products are emulated, ~55x below float32's rate on a Zen 1 EPYC).
+// (its products are emulated, far below float32's rate; docs/performance.md).
 Precision resolve_precision(Precision requested, const torch::Device& device,
                             const CpuBf16Features& cpu = cpu_bf16_features());
 

@@ -55,7 +55,7 @@ torch::Tensor sequence_mining_distances(SequenceDescriptor model, const Training
   centres.reserve(chunk.size());
   for (int64_t k : chunk) centres.push_back(set.queries[static_cast<size_t>(k)]);
   const torch::Tensor reference =
-      describe_windows(model, set.reference->descriptors, set.reference_starts, set.seq_len, device);
+      embed_windows(model, set.reference->descriptors, set.reference_starts, set.seq_len, device);
   const torch::Tensor query = describe(model, set.query->descriptors,
                                        set.query_starts.index_select(0, torch::tensor(centres, torch::kInt64)),
                                        set.seq_len, device);

@@ -71,7 +71,7 @@ torch::Tensor embed_in_micro_batches(FrameEncoder model, const torch::Tensor& in
 torch::Tensor embed_step_frames(FrameEncoder model, const torch::Tensor& traversal_frames, const torch::Tensor& frames,
                                 AugmentTraversal traversal, const StepFrames& step, const torch::Device& device) {
   torch::Tensor rows = traversal_frames.index_select(0, frames.to(traversal_frames.device()));
-  if (model->input() == FrameInput::kDescriptors) return model->forward(rows.to(device));
+  if (model->input() == ModelInput::kDescriptors) return model->forward(rows.to(device));
   if (step.augment && step.augment->enabled()) {
     rows = augment_frames(rows, frames, *step.augment, step.seed, step.epoch, traversal);
   }

@@ -31,7 +31,7 @@ struct StepFrames {
 
 // The embeddings [K, D'] of `frames` [K] (distinct int64 indices into `traversal_frames`, the
 // traversal's descriptors or pixels as frames_of gives them) through `model`, differentiable.
-// Descriptor models take the K rows in one pass, as before image models existed.
+// Descriptor models take the K rows in one pass (their activations are small).
 torch::Tensor embed_step_frames(FrameEncoder model, const torch::Tensor& traversal_frames, const torch::Tensor& frames,
                                 AugmentTraversal traversal, const StepFrames& step, const torch::Device& device);
 

@@ -14,13 +14,12 @@
 #include "seqmatchnet/common/progress.h"
 #include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/common/stop_request.h"
-#include "seqmatchnet/model/image_encoders.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/eval/evaluate_model.h"
+#include "seqmatchnet/model/checkpoint.h"
+#include "seqmatchnet/model/model_factory.h"
 #include "seqmatchnet/train/data_parallel.h"
-#include "seqmatchnet/train/loss.h"
-#include "seqmatchnet/eval/evaluate_sequence.h"
 #include "seqmatchnet/train/mining.h"
-#include "seqmatchnet/train/sequence_training.h"
+#include "seqmatchnet/train/objective.h"
 #include "seqmatchnet/train/training_set.h"
 #include "seqmatchnet/train/triplet_tensor.h"
 
@@ -52,15 +51,11 @@ std::unique_ptr<torch::optim::Optimizer> make_optimizer(const TrainOptions& o, c
       parameters, torch::optim::SGDOptions(o.lr).momentum(o.momentum).weight_decay(o.weight_decay));
 }
 
-// Recall of a trained model of either kind: the transform by sequence matching, a SeqNet by
-// its descriptors (S1 by sequence matching of its frame outputs). In a data-parallel job every
-// rank calls it with the same model and retrieves its share of the queries
-// (eval/shared_retrieval.h); all get the whole report.
-RecallReport evaluate_trained(FrameEncoder transform, SequenceDescriptor sequence, const SplitData& split,
-                              const TrainerInputs& in) {
-  const double radius = in.data->options.radius.eval;
-  if (sequence) return evaluate_sequence_model(sequence, split, in.eval, radius, in.device, in.match, in.comm);
-  return evaluate(transform, split, in.eval, radius, in.device, in.match, in.comm);
+// Recall of the model being trained, as eval retrieves with it (eval/evaluate_model.h). In a
+// data-parallel job every rank calls it with the same model and retrieves its share of the
+// queries (eval/shared_retrieval.h); all get the whole report.
+RecallReport evaluate_trained(const Model& model, const SplitData& split, const TrainerInputs& in) {
+  return evaluate_model(model, split, in.eval, in.data->options.radius.eval, in.device, in.match, in.comm);
 }
 
 void set_learning_rate(torch::optim::Optimizer& optimizer, double lr) {
@@ -140,49 +135,26 @@ class TrainingRun {
                       " (check positions, units and data.splits.train)");
     }
     require_trainable(in.model);
-    if (in.model.kind == ModelKind::kSeqNet) {
-      spdlog::info("training a SeqNet (w = {}) on {} of {} query frames ({} reference frames), L = {}: triplet loss "
-                   "and mining on its descriptors (Euclidean)",
-                   in.model.kernel_size, set_.queries.size(), splits.train.query.size(), splits.train.reference.size(),
-                   o_.seq_len);
-    } else {
-      spdlog::info("training on {} of {} query frames ({} reference frames), L = {}, loss {}, mining {}",
-                   set_.queries.size(), splits.train.query.size(), splits.train.reference.size(), o_.seq_len,
-                   choice_name(o_.loss), choice_name(o_.mining));
-    }
     const std::string checkpoints = (std::filesystem::path(in.run_dir) / "checkpoints").string();
     if (writer()) std::filesystem::create_directories(checkpoints);
     last_path_ = checkpoints + "/last.pt";
     best_path_ = checkpoints + "/best.pt";
     torch::manual_seed(in.seed);
     if (in.resume) {
-      resume(splits.train.reference.dim());
-    } else if (in.model.kind == ModelKind::kSeqNet) {
-      sequence_model_ = make_sequence_descriptor(in.model, splits.train.reference.dim(), o_.seq_len);
-      state_.in_dim = sequence_model_->in_dim();
-      state_.out_dim = sequence_model_->out_dim();
-      state_.model_kind = "seqnet";
-      state_.kernel_size = sequence_model_->kernel_size();
-    } else if (is_image_kind(in.model.kind)) {
-      const torch::Tensor& pixels = pixels_of(splits.train.reference, choice_name(in.model.kind));
-      model_ = make_image_encoder(in.model, pixels);
-      state_.in_dim = pixels[0].numel();  // values per frame
-      state_.out_dim = model_->out_dim();
+      resume(splits.train.reference);
     } else {
-      SeqMatchTransform transform = make_transform(in.model, splits.train.reference.dim());
-      state_.in_dim = transform->in_dim();
-      state_.out_dim = transform->out_dim();
-      model_ = transform;
-    }
-    if (model_) model_->set_inference_chunk(o_.frames_per_pass);
-    if (!in.resume) {
+      model_ = make_model(in.model, splits.train.reference, o_.seq_len);
       state_.seq_len = o_.seq_len;
       state_.optimizer = choice_name(o_.optimizer);
     }
+    if (FrameEncoder frames = as_frame_encoder(model_)) frames->set_inference_chunk(o_.frames_per_pass);
+    objective_ = make_training_objective(model_, set_, o_, in.device, in.seed);
+    spdlog::info("training on {} of {} query frames ({} reference frames), L = {}, {}", set_.queries.size(),
+                 splits.train.query.size(), splits.train.reference.size(), o_.seq_len, objective_->description());
     if (!in.provenance_json.empty()) state_.provenance_json = in.provenance_json;  // a resumed run records its resumption
-    module().to(in.device);
-    parallel_.synchronise(module().parameters());
-    optimizer_ = make_optimizer(o_, trainable_parameters(module()));
+    model_->to(in.device);
+    parallel_.synchronise(model_->parameters());
+    optimizer_ = make_optimizer(o_, trainable_parameters(*model_));
     if (in.resume) load_optimizer_state(last_path_, *optimizer_);
   }
 
@@ -212,14 +184,15 @@ class TrainingRun {
       };
       int64_t reported = done_in_chunk(p.next_batch);
       progress.advance(reported);
-      module().train();
+      model_->train();
       while (p.next_batch < p.triplets.size()) {
         const size_t end = std::min(p.triplets.size(), p.next_batch + batch);
         const StepResult result =
-            parallel_.step(trainable_parameters(module()), *optimizer_,
+            parallel_.step(trainable_parameters(*model_), *optimizer_,
                            std::vector<Triplet>(p.triplets.begin() + static_cast<std::ptrdiff_t>(p.next_batch),
                                                 p.triplets.begin() + static_cast<std::ptrdiff_t>(end)),
-                           [this](const std::vector<Triplet>& t) { return batch_loss_of(t); }, stop_requested());
+                           [this](const std::vector<Triplet>& t) { return objective_->batch_loss(t, epoch_); },
+                           stop_requested());
         p.loss_sum += result.loss;
         ++p.steps;
         p.next_batch = end;
@@ -247,8 +220,8 @@ class TrainingRun {
     const auto start = std::chrono::steady_clock::now();
     std::optional<RecallReport> recall;
     if (val) {
-      module().eval();
-      recall = evaluate_trained(model_, sequence_model_, *val, in_);
+      model_->eval();
+      recall = evaluate_trained(model_, *val, in_);
     }
     const std::string verdict_key = fmt::format("epoch-{}-verdict", epoch);
     if (!writer()) {
@@ -268,12 +241,11 @@ class TrainingRun {
       best = load_model(best_path_, in_.device);
     } else {
       best.model = model_;
-      best.sequence_model = sequence_model_;
-      module().eval();
+      model_->eval();
     }
     if (parallel_.size() > 1) {
       in_.comm->wait_for_all("the read of best.pt");  // rank 0 reads it while the others wait
-      parallel_.synchronise(best.model ? best.model->parameters() : best.sequence_model->parameters());
+      parallel_.synchronise(best.model->parameters());
     }
     return best;
   }
@@ -329,12 +301,11 @@ class TrainingRun {
     return stop_requested() && epoch < o_.epochs ? EpochOutcome::kStopRequest : EpochOutcome::kContinue;
   }
 
-  void resume(int64_t data_dim) {
+  void resume(const Traversal& train_reference) {
     LoadedCheckpoint loaded = load_checkpoint(last_path_);
     model_ = loaded.model;
-    sequence_model_ = loaded.sequence_model;
     state_ = loaded.state;
-    if (!is_image_encoder(model_)) require_input_dim(last_path_, state_.in_dim, "the data", data_dim);
+    require_model_reads(model_, last_path_, train_reference, "the data");
     history_ = nlohmann::json::parse(state_.history_json);
     if (state_.negative_cache.defined()) miner_.import_cache(state_.negative_cache);
     if (state_.mid_epoch()) {
@@ -357,31 +328,17 @@ class TrainingRun {
   // The cache refresh: the training frames through the current model, triplets of the chunk
   // (shared among the ranks of a data-parallel job, data_parallel.h).
   void mine(int64_t epoch, const std::vector<int64_t>& chunk, EpochPosition* p) {
-    module().eval();
+    model_->eval();
     MiningStats stats;
-    if (sequence_model_) {
-      p->triplets = parallel_.mine_all(miner_, set_, chunk,
-                                       sequence_mining_distances(sequence_model_, set_, chunk, in_.device), epoch,
-                                       &stats);
-    } else {
-      p->triplets = parallel_.mine_chunk(miner_, set_, model_, chunk, epoch, in_.device, &stats);
-    }
+    p->triplets = objective_->mine(parallel_, miner_, chunk, epoch, &stats);
     p->mined += stats.mined;
     p->skipped += stats.skipped;
     p->chunk_mined = true;
     p->next_batch = 0;
   }
 
-  // The loss of some triplets under the model being trained, for DataParallel::step.
-  torch::Tensor batch_loss_of(const std::vector<Triplet>& triplets) {
-    return sequence_model_ ? sequence_batch_loss(sequence_model_, set_, triplets, o_.hinge_margin(), in_.device)
-                           : batch_loss(model_, set_, triplets, o_.loss, o_.hinge_margin(), in_.device, o_.velocities,
-                                        StepFrames{o_.frames_per_pass, &o_.augment, in_.seed, epoch_});
-  }
-
   void fill_state(const EpochPosition& p) {
     // Mining and the epoch order draw from RNGs keyed by (seed, epoch, query): no stream to save.
-    state_.rng_state = fmt::format("keyed by seed {}", in_.seed);
     state_.history_json = history_.dump();
     state_.negative_cache = miner_.export_cache();
     if (p.order.empty()) {
@@ -393,16 +350,7 @@ class TrainingRun {
     }
   }
 
-  // The model of either kind (SeqNet or transform) as a module.
-  torch::nn::Module& module() { return sequence_model_ ? static_cast<torch::nn::Module&>(*sequence_model_) : *model_; }
-
-  void save(const std::string& path) {
-    if (sequence_model_) {
-      save_checkpoint(path, sequence_model_, optimizer_.get(), state_);
-    } else {
-      save_checkpoint(path, model_, optimizer_.get(), state_);
-    }
-  }
+  void save(const std::string& path) { save_checkpoint(path, model_, optimizer_.get(), state_); }
 
   void interrupt(int64_t epoch, const EpochPosition& p) {
     if (writer()) {
@@ -420,9 +368,9 @@ class TrainingRun {
   TrainingSet set_;
   NegativeMiner miner_;
   DataParallel parallel_;
-  FrameEncoder model_{nullptr};                 // transform, cnn or image_model
-  SequenceDescriptor sequence_model_{nullptr};  // model.kind seqnet instead of model_
-  int64_t epoch_ = 0;                           // the epoch being trained (augmentation's key)
+  Model model_{nullptr};
+  std::unique_ptr<TrainingObjective> objective_;  // how model_ learns
+  int64_t epoch_ = 0;                             // the epoch being trained (augmentation's key)
   std::unique_ptr<torch::optim::Optimizer> optimizer_;
   CheckpointState state_;
   nlohmann::json history_ = nlohmann::json::array();
@@ -438,8 +386,8 @@ void final_report(const TrainerInputs& in, const Splits& splits, TrainingRun& ru
   const LoadedCheckpoint best = run.best_model();
   report->best_epoch = run.state().best_epoch;
   report->best_val_recall5 = splits.val ? run.state().best_score : -1.0;
-  if (splits.val) report->val = evaluate_trained(best.model, best.sequence_model, *splits.val, in);
-  if (splits.test) report->test = evaluate_trained(best.model, best.sequence_model, *splits.test, in);
+  if (splits.val) report->val = evaluate_trained(best.model, *splits.val, in);
+  if (splits.test) report->test = evaluate_trained(best.model, *splits.test, in);
   const std::optional<SplitData>& final_split = splits.test ? splits.test : splits.val;
   if (final_split) {
     EvalOptions single = in.eval;
@@ -451,18 +399,18 @@ void final_report(const TrainerInputs& in, const Splits& splits, TrainingRun& ru
 
 }  // namespace
 
-void require_trainable(const TransformOptions& model) {
+void require_trainable(const ModelOptions& model) {
   if (is_fixed_kind(model.kind)) {
     throw UserError("model.kind: " + choice_name(model.kind) + " has no parameters to train (evaluate it with "
                     "`seqmatchnet eval CONFIG --set model.kind=" + choice_name(model.kind) + "`)");
   }
 }
 
-void require_image_model_fits(const TransformOptions& model, const Dataset& data, int64_t seq_len) {
+void require_image_model_fits(const ModelOptions& model, const Dataset& data, int64_t seq_len) {
   if (!is_image_kind(model.kind)) return;
   const SplitData train = *select_split(data, SplitName::kTrain, /*whole_if_unset=*/true, seq_len);
-  make_image_encoder(model, pixels_of(train.reference, choice_name(model.kind)));
-  pixels_of(train.query, choice_name(model.kind));
+  make_model(model, train.reference, seq_len);
+  pixels_of(train.query, model.kind);
 }
 
 TrainReport train_model(const TrainerInputs& in) {

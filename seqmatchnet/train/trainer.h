@@ -26,7 +26,7 @@ namespace seqmatchnet {
 
 struct TrainerInputs {
   const Dataset* data = nullptr;  // splits and radii come from data->options (resolved)
-  TransformOptions model;
+  ModelOptions model;
   MatchOptions match;             // aggregation of mining and validation distances
   TrainOptions train;
   EvalOptions eval;
@@ -64,13 +64,13 @@ struct TrainReport {
 
 // UserError("model.kind: smoothing has no parameters to train ...") for the fixed kinds; train
 // checks it before setting up a run folder, train_model again.
-void require_trainable(const TransformOptions& model);
+void require_trainable(const ModelOptions& model);
 
 // For an image model: builds it once for the training split's pixels (UserError for no pixels,
 // a backbone that does not load or gives no [B, D], a freeze prefix that names nothing, frames
 // too small for the CNN), so that train refuses before it sets up a run folder. Nothing for
 // the other kinds.
-void require_image_model_fits(const TransformOptions& model, const Dataset& data, int64_t seq_len);
+void require_image_model_fits(const ModelOptions& model, const Dataset& data, int64_t seq_len);
 
 // Trains and evaluates. Throws UserError for data that cannot train (no query with a positive,
 // too few frames for seq_len, ...).

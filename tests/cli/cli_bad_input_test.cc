@@ -24,7 +24,7 @@
 #include "seqmatchnet/data/io/matrix_io.h"
 #include "seqmatchnet/data/io/npy.h"
 #include "seqmatchnet/model/transform.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "seqmatchnet/train/train_options.h"
 #include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
@@ -242,9 +242,11 @@ TEST_F(CliBadInputTest, UnknownCommandLineOption) {
 }
 
 TEST_F(CliBadInputTest, UnknownSubcommandAndBadSplitName) {
-  expect_user_error(run("frobnicate"), {"frobnicate"});
+  // The list is the registered commands': every one of them, the newest included.
+  expect_user_error(run("frobnicate"),
+                    {"frobnicate: unknown command (expected train, eval, match, export", "describe", "dataset", " or "});
   const RunResult r = eval_failing(synthetic_config(), "--split everything");
-  expect_user_error(r, {"--split", "everything"});
+  expect_user_error(r, {"--split: expected train, val or test, got 'everything'"});
 }
 
 TEST_F(CliBadInputTest, AChoiceOptionWithAnotherSpellingNamesTheAllowedOnes) {
@@ -489,11 +491,9 @@ TEST_F(CliBadInputTest, ExportWithAnEmptyFile) {
 TEST_F(CliBadInputTest, EvalCheckpointForOtherDimension) {
   write_files_dataset();
   CheckpointState state;
-  state.in_dim = 4;
-  state.out_dim = 4;
   state.seq_len = 5;
   state.optimizer = choice_name(OptimizerKind::kSgd);
-  save_checkpoint(path("dim4.pt"), make_transform(TransformOptions{}, 4), nullptr, state);
+  save_checkpoint(path("dim4.pt"), make_transform(ModelOptions{}, 4), nullptr, state);
   const RunResult r = eval_failing(files_config(), "--checkpoint '" + path("dim4.pt") + "'");
   expect_user_error(r, {"dim4.pt", "4-D", "8-D"});
 }

@@ -26,7 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {

@@ -16,7 +16,7 @@
 
 #include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/io/npy.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 
@@ -95,7 +95,7 @@ TEST_F(CliImageModel, TrainEvalExportAndDescribeAgree) {
   const nlohmann::json m = metrics("run");
   const double r1 = m["test"]["recall"]["1"].get<double>();
   const LoadedCheckpoint best = load_model(path("run/checkpoints/best.pt"), torch::kCPU);
-  EXPECT_EQ(best.state.model_kind, "cnn");
+  EXPECT_EQ(best.record.kind, ModelKind::kCnn);
 
   // eval of the checkpoint: the training run's own test recall.
   const test::RunResult evaluated = run("eval " + cfg + " --checkpoint run/checkpoints/best.pt --out ev");
@@ -111,7 +111,7 @@ TEST_F(CliImageModel, TrainEvalExportAndDescribeAgree) {
   const test::RunResult exported = run("export --checkpoint run/checkpoints/best.pt --out model.pt");
   ASSERT_EQ(exported.exit_code, 0) << exported.output;
   const torch::Tensor pixels = read_pixel_tensor(path("qry.npy"));
-  const torch::Tensor expected = FrameEncoder(best.model)->forward(pixels).detach();
+  const torch::Tensor expected = best.frame_encoder()->forward(pixels).detach();
   torch::jit::Module e = torch::jit::load(path("model.pt"));
   EXPECT_TRUE(torch::allclose(e.run_method("embed_pixels", pixels).toTensor(), expected, 1e-5, 1e-6));
   const test::RunResult info = run("info model.pt");
@@ -240,7 +240,7 @@ TEST_F(CliImageModel, ATorchScriptBackboneIsFineTunedWithItsFrozenLayersKept) {
   EXPECT_NE(trained.output.find("2 of 6 parameter tensors frozen"), std::string::npos) << trained.output;
   torch::jit::Module original = torch::jit::load(path("bn.pt"));
   const LoadedCheckpoint ft = load_checkpoint(path("ft/checkpoints/last.pt"));
-  EXPECT_EQ(ft.state.model_kind, "image_model");
+  EXPECT_EQ(ft.record.kind, ModelKind::kImageModel);
   const auto param = [&](const std::string& name) { return ft.model->named_parameters()[name]; };
   EXPECT_TRUE(torch::equal(param("backbone_conv1_weight"), original.attr("conv1").toModule().attr("weight").toTensor()));
   const torch::Tensor layer2 = original.attr("layer2").toModule().attr("0").toModule().attr("weight").toTensor();

@@ -1,4 +1,4 @@
-// `seqmatchnet match` as a user runs it, for what issue 11 added: the match confidence written
+// `seqmatchnet match` as a user runs it: the match confidence written
 // beside --top-k and --online output, and --velocities (a query driven faster than the map).
 
 #include <gtest/gtest.h>

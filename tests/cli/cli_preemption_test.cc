@@ -15,7 +15,7 @@
 #include <string>
 #include <thread>
 
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 

@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 
@@ -237,7 +237,7 @@ TEST_F(CliProvenance, InfoDescribesSequenceDescriptorExportsAndMatchRefusesThem)
 
   std::string bytes = test::read_file((root / "s3.pt").string());
   const std::string needle =
-      raw_bytes(load_checkpoint((root / "s3/checkpoints/best.pt").string()).sequence_model->conv()->weight);
+      raw_bytes(load_checkpoint((root / "s3/checkpoints/best.pt").string()).sequence_descriptor()->conv()->weight);
   const size_t at = bytes.find(needle);
   ASSERT_NE(at, std::string::npos);
   bytes[at + needle.size() / 2] ^= 0x5a;

@@ -23,7 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "seqmatchnet/common/folder_lock.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 #include "tests/support/tmpfs_mount.h"

@@ -13,7 +13,7 @@
 
 #include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/model/cnn_encoder.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "seqmatchnet/train/trainer.h"
 
 namespace seqmatchnet {
@@ -96,7 +96,7 @@ TEST_F(TrainImages, ACnnLearnsANightRouteThatRawPixelsAndAnUntrainedCnnCannotPla
               before.at(1), report.test->at(1));
   EXPECT_GE(report.test->at(1), report.raw_sequence_test->at(1) + 0.4);
   EXPECT_GE(report.test->at(1), before.at(1) + 0.3);
-  EXPECT_EQ(load_checkpoint((root / "run/checkpoints/best.pt").string()).state.model_kind, "cnn");
+  EXPECT_EQ(load_checkpoint((root / "run/checkpoints/best.pt").string()).record.kind, ModelKind::kCnn);
 }
 
 // A stop request before every run: one step each, augmented frames in micro-batches of 40; the

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <unistd.h>
 
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/train/trainer.h"
 

@@ -96,7 +96,7 @@ TEST_F(SequenceModelsOnTheRoute, SmoothingIsNearestNeighbourOfTheWindowMeans) {
 
 TEST_F(SequenceModelsOnTheRoute, S1AtIdentityIsRawSequenceMatching) {
   const EvalOptions o;
-  TransformOptions m;
+  ModelOptions m;
   m.kind = ModelKind::kSeqNet;
   SequenceDescriptor s1 = make_sequence_descriptor(m, 64, 1);
   const RecallReport r = evaluate_sequence_model(s1, *split_, o, kRadius, torch::kCPU);

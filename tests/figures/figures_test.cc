@@ -22,7 +22,7 @@
 #include "seqmatchnet/figures/distance_profile.h"
 #include "seqmatchnet/figures/matrix_figure.h"
 #include "seqmatchnet/figures/recall_curves.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "tests/support/cli_run.h"
 #include "tests/support/test_support.h"
 
@@ -247,10 +247,9 @@ class FiguresCommand : public test::TempFolderTest {
                "  radius: {eval: 4, train_positive: 4, train_negative: 20}\n"
                "eval: {seq_len: 5}\n");
     CheckpointState state;
-    state.in_dim = state.out_dim = 16;
     state.seq_len = 5;
     torch::manual_seed(1);
-    TransformOptions random;
+    ModelOptions random;
     random.init = TransformInit::kRandom;
     save_checkpoint(path("model.pt"), make_transform(random, 16), nullptr, state);
   }

@@ -23,7 +23,7 @@
 #include "seqmatchnet/model/image_encoders.h"
 #include "seqmatchnet/model/pixel_input.h"
 #include "seqmatchnet/train/augment.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "seqmatchnet/train/loss.h"
 #include "seqmatchnet/train/step_frames.h"
 #include "seqmatchnet/train/training_set.h"
@@ -89,7 +89,7 @@ TEST(CnnEncoder, EmbedsPixelsToUnitVectorsOfTheFlattenedMap) {
   torch::manual_seed(1);
   CnnEncoder cnn(CnnOptions{}, 32, 64, 0);
   EXPECT_EQ(cnn->out_dim(), 128 * 4 * 8);  // three 2x2 poolings of 64x32, 128 channels
-  EXPECT_EQ(cnn->input(), FrameInput::kPixels);
+  EXPECT_EQ(cnn->input(), ModelInput::kPixels);
   const torch::Tensor d = cnn->forward(random_pixels(3, 32, 64));
   ASSERT_EQ(d.sizes(), (torch::IntArrayRef{3, 4096}));
   EXPECT_TRUE(torch::allclose(d.norm(2, 1), torch::ones({3}), 1e-5, 1e-6));
@@ -158,9 +158,10 @@ class NormImpl : public FrameEncoderImpl {
     const torch::Tensor x = pixels_to_nchw(frames, 1, "norm") / 255.0;
     return l2_normalise(drop(norm(conv(x))).flatten(1));
   }
-  FrameInput input() const override { return FrameInput::kPixels; }
+  ModelInput input() const override { return ModelInput::kPixels; }
   int64_t out_dim() const override { return 0; }
-  std::string kind_name() const override { return "test"; }
+  ModelKind kind() const override { return ModelKind::kCnn; }
+  ModelRecord record() const override { return {}; }
   torch::nn::Conv2d conv{nullptr};
   torch::nn::BatchNorm2d norm{nullptr};
   torch::nn::Dropout drop{nullptr};
@@ -227,16 +228,16 @@ TEST_F(ImageCheckpoint, ACnnCheckpointRebuildsTheSameModel) {
     torch::manual_seed(6);
     CnnEncoder cnn(o, 8, 16, 7);
     CheckpointState state;
-    state.in_dim = 128;
-    state.out_dim = 7;
     state.seq_len = 3;
     save_checkpoint(path("cnn.pt"), cnn, nullptr, state);
-    const LoadedCheckpoint loaded = load_model(path("cnn.pt"), torch::kCPU);
-    EXPECT_EQ(loaded.state.model_kind, "cnn");
+    LoadedCheckpoint loaded = load_model(path("cnn.pt"), torch::kCPU);
+    EXPECT_EQ(loaded.record.kind, ModelKind::kCnn);
+    EXPECT_EQ(loaded.record.in_dim, 8 * 16 * 1);
+    EXPECT_EQ(loaded.record.out_dim, 7);
     EXPECT_TRUE(loaded.integrity.verified);
-    ASSERT_TRUE(is_image_encoder(loaded.model));
+    ASSERT_EQ(loaded.model->input(), ModelInput::kPixels);
     cnn->eval();
-    EXPECT_TRUE(torch::equal(FrameEncoder(loaded.model)->forward(frames), cnn->forward(frames))) << choice_name(pooling);
+    EXPECT_TRUE(torch::equal(loaded.model->forward(frames), cnn->forward(frames))) << choice_name(pooling);
     EXPECT_FALSE(loaded.transform());
   }
 }
@@ -304,17 +305,15 @@ TEST_F(Backbone, FreezesByPrefixTrainsTheRestAndReachesBatchNorm) {
   EXPECT_FALSE(b->backbone().is_training());
 
   // The checkpoint carries the backbone: it loads without the file, with the trained weights.
-  CheckpointState state;
-  state.in_dim = 8 * 16 * 3;
-  state.out_dim = 6;
-  save_checkpoint(path("ft.pt"), b, nullptr, state);
+  save_checkpoint(path("ft.pt"), b, nullptr, CheckpointState{});
   fs::remove(path("bn.pt"));
-  const LoadedCheckpoint loaded = load_model(path("ft.pt"), torch::kCPU);
-  EXPECT_EQ(loaded.state.model_kind, "image_model");
-  EXPECT_TRUE(torch::allclose(FrameEncoder(loaded.model)->forward(frames), b->forward(frames), 1e-5, 1e-6));
+  LoadedCheckpoint loaded = load_model(path("ft.pt"), torch::kCPU);
+  EXPECT_EQ(loaded.record.kind, ModelKind::kImageModel);
+  EXPECT_EQ(loaded.record.in_dim, 8 * 16 * 3);
+  EXPECT_TRUE(torch::allclose(loaded.model->forward(frames), b->forward(frames), 1e-5, 1e-6));
 
   // And its export runs the fine-tuned backbone.
-  export_image_torchscript(loaded.model, 3, path("ft_export.pt"));
+  export_image_torchscript(loaded.frame_encoder(), 3, path("ft_export.pt"));
   torch::jit::Module e = torch::jit::load(path("ft_export.pt"));
   EXPECT_TRUE(e.run_method("verify").toBool());
   EXPECT_TRUE(torch::allclose(e.run_method("embed_pixels", frames).toTensor(), b->forward(frames), 1e-5, 1e-6));

@@ -68,7 +68,7 @@ TEST(SequenceDescriptor, SeqNetNeedsWindowsAsLongAsItsKernel) {
 
 TEST(SequenceDescriptor, IdentityInitStartsAtAnAverageOfTheFramesAndS1AtTheRawFrames) {
   torch::manual_seed(3);
-  TransformOptions o;
+  ModelOptions o;
   o.kind = ModelKind::kSeqNet;
   o.kernel_size = 3;
   const torch::Tensor windows = torch::randn({4, 5, 6});
@@ -86,7 +86,7 @@ TEST(SequenceDescriptor, IdentityInitStartsAtAnAverageOfTheFramesAndS1AtTheRawFr
   SequenceDescriptor s1 = make_sequence_descriptor(o, 6, 1);
   EXPECT_TRUE(s1->describes_frames());
   const torch::Tensor frames = torch::randn({7, 6});
-  expect_rows(describe_frames(s1, frames, torch::kCPU), l2_normalise(frames));
+  expect_rows(embed_single_frames(s1, frames, torch::kCPU), l2_normalise(frames));
 }
 
 TEST(SequenceDescriptor, WindowsAreTheCentredOnesShiftedInward) {
@@ -96,7 +96,7 @@ TEST(SequenceDescriptor, WindowsAreTheCentredOnesShiftedInward) {
   const torch::Tensor frames = torch::randn({6, 4});
   const torch::Tensor bounds = torch::tensor({0, 4, 0, 4, 0, 4, 0, 4, 4, 6, 4, 6}, torch::kLong).view({6, 2});
   SequenceDescriptor m(ModelKind::kSmoothing, 4, 0, 1, 3);
-  const torch::Tensor out = describe_windows(m, frames, window_starts(bounds, 3), 3, torch::kCPU);
+  const torch::Tensor out = embed_windows(m, frames, window_starts(bounds, 3), 3, torch::kCPU);
   const torch::Tensor first = l2_normalise(frames.slice(0, 0, 3).mean(0));
   const torch::Tensor second = l2_normalise(frames.slice(0, 1, 4).mean(0));
   expect_rows(out.slice(0, 0, 4), torch::stack({first, first, second, second}));

@@ -13,7 +13,7 @@
 #include "seqmatchnet/reproduce/runner.h"
 #include "seqmatchnet/reproduce/suite.h"
 #include "seqmatchnet/reproduce/table.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {

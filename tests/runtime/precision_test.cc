@@ -14,7 +14,7 @@
 
 #include "seqmatchnet/match/frame_distance.h"
 #include "seqmatchnet/match/retriever.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "tests/support/cli_run.h"
 #include "tests/support/tensor_helpers.h"
 #include "tests/support/test_support.h"

@@ -157,7 +157,7 @@ TEST(Mining, RefreshEqualsEmbeddingEveryFrame) {
     NegativeMiner miner(set, o);
     const std::vector<int64_t> chunk = {2, 11, 30};
     torch::manual_seed(5);
-    TransformOptions random_init;
+    ModelOptions random_init;
     random_init.init = TransformInit::kRandom;
     SeqMatchTransform model = make_transform(random_init, 6);
     const torch::Tensor full = miner.mining_distances(chunk, embed_frames(model, ref.descriptors, torch::kCPU),

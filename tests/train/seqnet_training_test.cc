@@ -10,7 +10,7 @@
 #include <cstdio>
 
 #include "seqmatchnet/eval/evaluate_sequence.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "seqmatchnet/train/trainer.h"
 #include "tests/support/test_support.h"
 
@@ -78,10 +78,11 @@ TEST_F(SeqNetOnTheRoute, TrainedS5BeatsItsInitialisation) {
   EXPECT_EQ(report.test->retrieval["mode"], "descriptor");
   EXPECT_GE(report.test->at(1), before.at(1) + 0.15);
   LoadedCheckpoint best = load_checkpoint(path("s5/checkpoints/best.pt"));
-  ASSERT_TRUE(best.sequence_model);
-  EXPECT_FALSE(best.model);
-  EXPECT_EQ(best.state.model_kind, "seqnet");
-  EXPECT_EQ(best.sequence_model->conv()->weight.sizes(), (torch::IntArrayRef{32, 32, 3}));
+  ASSERT_TRUE(best.sequence_descriptor());
+  EXPECT_FALSE(best.frame_encoder());
+  EXPECT_EQ(best.record.kind, ModelKind::kSeqNet);
+  EXPECT_EQ(best.record.kernel_size, 3);
+  EXPECT_EQ(best.sequence_descriptor()->conv()->weight.sizes(), (torch::IntArrayRef{32, 32, 3}));
   const std::string message = test::error_of([&] { require_transform(best, "best.pt", "the figures"); });
   EXPECT_EQ(message, "best.pt: a seqnet checkpoint: the figures takes a model.kind transform one");
 }
@@ -106,9 +107,9 @@ TEST_F(SeqNetOnTheRoute, ResumeEqualsUninterruptedRun) {
   train_model(rest);
   LoadedCheckpoint a = load_checkpoint(path("full/checkpoints/last.pt"));
   LoadedCheckpoint b = load_checkpoint(path("resumed/checkpoints/last.pt"));
-  ASSERT_TRUE(a.sequence_model && b.sequence_model);
-  EXPECT_TRUE(torch::allclose(a.sequence_model->conv()->weight, b.sequence_model->conv()->weight, 1e-6, 1e-7));
-  EXPECT_TRUE(torch::allclose(a.sequence_model->conv()->bias, b.sequence_model->conv()->bias, 1e-6, 1e-7));
+  ASSERT_TRUE(a.sequence_descriptor() && b.sequence_descriptor());
+  EXPECT_TRUE(torch::allclose(a.sequence_descriptor()->conv()->weight, b.sequence_descriptor()->conv()->weight, 1e-6, 1e-7));
+  EXPECT_TRUE(torch::allclose(a.sequence_descriptor()->conv()->bias, b.sequence_descriptor()->conv()->bias, 1e-6, 1e-7));
 }
 
 TEST(SeqNetTraining, FixedKindsHaveNothingToTrain) {

@@ -492,10 +492,6 @@ void write_npy_as(const std::string& path, MatrixView<T> m, const char* descr) {
   write_npy_bytes(path, descr, std::to_string(m.rows) + ", " + std::to_string(m.cols), m.values, m.size() * sizeof(T));
 }
 
-}  // namespace
-
-namespace {
-
 const char kFloat32Kinds[] = "f";
 const char kFloat32Expected[] = "a float16/float32/float64 array";
 

@@ -2,7 +2,7 @@
 // Descriptor files straight into tensors and tensors straight into files, with no Matrix copy
 // in between: what `match` reads (two [N, D] descriptor files) and writes (an [N, M] distance
 // matrix) is hundreds of MB, and each extra copy of it costs a full pass plus first-touch page
-// faults (issue 9: 7.65 s for a job whose matrix product takes 3.16 s).
+// faults, which can take longer than the matrix product itself (docs/performance.md).
 
 #include <string>
 

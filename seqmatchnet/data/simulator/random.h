@@ -61,7 +61,7 @@ void fill_normal(Rng& rng, double stddev, float* out, int64_t n);
 void fill_normal(Rng& rng, double stddev, double* out, int64_t n);
 
 // out[0..n) = zero-mean uniform variates with standard deviation `stddev`, two per 64-bit draw:
-// ~10x cheaper than normals, for noise whose shape washes out when summed over many dimensions.
+// much cheaper than normals, for noise whose shape washes out when summed over many dimensions.
 void fill_uniform_noise(Rng& rng, double stddev, float* out, int64_t n);
 
 }  // namespace seqmatchnet::sim

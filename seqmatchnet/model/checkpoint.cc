@@ -1,6 +1,4 @@
-#include "seqmatchnet/train/checkpoint.h"
-
-#include "seqmatchnet/model/image_encoders.h"
+#include "seqmatchnet/model/checkpoint.h"
 
 #include <filesystem>
 #include <sstream>
@@ -12,7 +10,9 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/sha256.h"
 #include "seqmatchnet/common/zip_check.h"
-#include "seqmatchnet/train/archive_digest.h"
+#include "seqmatchnet/model/archive_digest.h"
+#include "seqmatchnet/model/model_factory.h"
+#include "seqmatchnet/runtime/error_line.h"
 
 namespace seqmatchnet {
 
@@ -47,19 +47,6 @@ torch::Tensor read(InputArchive& archive, const char* key) {
 std::string read_optional_string(InputArchive& archive, const char* key) {
   torch::Tensor t;
   return archive.try_read(key, t) ? tensor_string(t) : std::string();
-}
-
-// The first line of an error, shortened: LibTorch's messages go on with backtraces or
-// TorchScript source, which say nothing to a user holding a damaged file.
-std::string first_line_of(const std::string& what) {
-  std::string line = what.substr(0, what.find('\n'));
-  if (line.size() > 160) line = line.substr(0, 157) + "...";
-  return line;
-}
-
-std::string checkpoint_error_reason(const std::exception& e) {
-  if (const auto* c10 = dynamic_cast<const c10::Error*>(&e)) return first_line_of(c10->what_without_backtrace());
-  return first_line_of(e.what());
 }
 
 bool archive_has_key(InputArchive& archive, const std::string& key) {
@@ -111,7 +98,7 @@ CheckpointIntegrity open_checkpoint(const std::string& path, InputArchive& archi
   try {
     archive.load_from(path);
   } catch (const std::exception& e) {  // c10::Error, and torch::jit::ErrorReport for damaged code/
-    throw UserError(path + ": not a seqmatchnet checkpoint, or damaged (LibTorch cannot read it: " + checkpoint_error_reason(e) + ")");
+    throw UserError(path + ": not a seqmatchnet checkpoint, or damaged (LibTorch cannot read it: " + first_error_line(e) + ")");
   }
   CheckpointIntegrity integrity;
   try {
@@ -129,7 +116,7 @@ CheckpointIntegrity open_checkpoint(const std::string& path, InputArchive& archi
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {
-    throw UserError(path + ": damaged: " + checkpoint_error_reason(e));
+    throw UserError(path + ": damaged: " + first_error_line(e));
   }
   if (integrity.format_version < 1 || integrity.format_version > kFormatVersion) {
     throw UserError(path + ": checkpoint format " + std::to_string(integrity.format_version) +
@@ -163,18 +150,17 @@ void check_negative_cache(const std::string& path, const torch::Tensor& cache) {
   }
 }
 
-void write_state(OutputArchive& archive, const CheckpointState& state) {
+void write_state(OutputArchive& archive, const ModelRecord& model, const CheckpointState& state) {
   archive.write(kMagic, torch::tensor(kFormatVersion));
-  // Only other kinds than the transform write these: a transform's checkpoint stays as before.
-  if (state.model_kind != "transform") {
-    archive.write("model_kind", string_tensor(state.model_kind));
-    archive.write("kernel_size", torch::tensor(state.kernel_size));
+  // Only other kinds than the transform write these: a transform's checkpoint stays as it always was.
+  if (model.kind != ModelKind::kTransform) {
+    archive.write("model_kind", string_tensor(choice_name(model.kind)));
+    archive.write("kernel_size", torch::tensor(model.kernel_size));
   }
-  const torch::Tensor dims = torch::tensor({state.in_dim, state.out_dim, state.seq_len, state.epoch, state.best_epoch,
+  const torch::Tensor dims = torch::tensor({model.in_dim, model.out_dim, state.seq_len, state.epoch, state.best_epoch,
                                             state.stale_epochs});
   archive.write("dims", dims);
   archive.write("best_score", torch::tensor(state.best_score, torch::kFloat64));
-  archive.write("rng_state", string_tensor(state.rng_state));
   archive.write("history_json", string_tensor(state.history_json));
   archive.write("optimizer_name", string_tensor(state.optimizer));
   archive.write("negative_cache", state.negative_cache.defined() ? state.negative_cache : torch::empty({0}, torch::kInt64));
@@ -185,8 +171,8 @@ void write_state(OutputArchive& archive, const CheckpointState& state) {
   }
   archive.write("provenance_json", string_tensor(state.provenance_json));
   archive.write("results_json", string_tensor(state.results_json));
-  if (!state.image_config_json.empty()) archive.write("image_config_json", string_tensor(state.image_config_json));
-  if (!state.backbone_bytes.empty()) archive.write("backbone_torchscript", string_tensor(state.backbone_bytes));
+  if (!model.config_json.empty()) archive.write("image_config_json", string_tensor(model.config_json));
+  if (!model.backbone.empty()) archive.write("backbone_torchscript", string_tensor(model.backbone));
 }
 
 // Adds the checksum table of everything `archive` holds, then writes it to `path` atomically.
@@ -206,28 +192,31 @@ void save_with_checksums(const std::string& path, OutputArchive& archive) {
   write_stream_atomically(path, [&](std::ostream& out) { archive.save_to(out); });
 }
 
-CheckpointState read_state(const std::string& path, InputArchive& archive) {
+// The model's record and the training state; a file's "rng_state" (written until the trainer's
+// randomness became keyed by seed and epoch) is not read.
+std::pair<ModelRecord, CheckpointState> read_state(const std::string& path, InputArchive& archive) {
+  ModelRecord m;
   CheckpointState s;
   const std::string kind = read_optional_string(archive, "model_kind");
   if (!kind.empty()) {
-    if (kind != "seqnet" && kind != "cnn" && kind != "image_model") {
+    const std::optional<ModelKind> parsed = parse_choice<ModelKind>(kind);
+    if (!parsed || *parsed == ModelKind::kTransform || is_fixed_kind(*parsed)) {
       throw UserError(path + ": model_kind '" + kind + "' is not one this seqmatchnet reads (transform, seqnet, cnn, image_model)");
     }
-    s.model_kind = kind;
-    s.kernel_size = read(archive, "kernel_size").item<int64_t>();
-    if (s.kernel_size <= 0) throw UserError(path + ": damaged: impossible kernel_size");
+    m.kind = *parsed;
+    m.kernel_size = read(archive, "kernel_size").item<int64_t>();
+    if (m.kernel_size <= 0) throw UserError(path + ": damaged: impossible kernel_size");
   }
   const torch::Tensor dims = read(archive, "dims").to(torch::kInt64);
   if (dims.numel() != 6) throw UserError(path + ": damaged: dims holds " + std::to_string(dims.numel()) + " values, expected 6");
-  s.in_dim = dims[0].item<int64_t>();
-  s.out_dim = dims[1].item<int64_t>();
+  m.in_dim = dims[0].item<int64_t>();
+  m.out_dim = dims[1].item<int64_t>();
   s.seq_len = dims[2].item<int64_t>();
   s.epoch = dims[3].item<int64_t>();
   s.best_epoch = dims[4].item<int64_t>();
   s.stale_epochs = dims[5].item<int64_t>();
-  if (s.in_dim <= 0 || s.out_dim <= 0 || s.seq_len <= 0) throw UserError(path + ": damaged: impossible dimensions in dims");
+  if (m.in_dim <= 0 || m.out_dim <= 0 || s.seq_len <= 0) throw UserError(path + ": damaged: impossible dimensions in dims");
   s.best_score = read(archive, "best_score").item<double>();
-  s.rng_state = tensor_string(read(archive, "rng_state"));
   s.history_json = tensor_string(read(archive, "history_json"));
   s.optimizer = tensor_string(read(archive, "optimizer_name"));
   s.negative_cache = read(archive, "negative_cache");
@@ -235,32 +224,20 @@ CheckpointState read_state(const std::string& path, InputArchive& archive) {
   s.provenance_json = read_optional_string(archive, "provenance_json");
   s.results_json = read_optional_string(archive, "results_json");
   s.epoch_position_json = read_optional_string(archive, "epoch_position_json");
-  s.image_config_json = read_optional_string(archive, "image_config_json");
-  s.backbone_bytes = read_optional_string(archive, "backbone_torchscript");
+  m.config_json = read_optional_string(archive, "image_config_json");
+  m.backbone = read_optional_string(archive, "backbone_torchscript");
   if (s.mid_epoch()) {
     s.epoch_order = read(archive, "epoch_order");
     s.chunk_triplets = read(archive, "chunk_triplets");
   }
-  return s;
+  return {m, s};
 }
 
-SequenceDescriptor read_sequence_model(const std::string& path, InputArchive& archive, const CheckpointState& s) {
-  SequenceDescriptor model(ModelKind::kSeqNet, s.in_dim, s.out_dim, s.kernel_size, s.seq_len);
-  InputArchive model_archive;
-  archive.read("model", model_archive);
-  model->load(model_archive);
-  if (model->conv()->weight.sizes() != torch::IntArrayRef{s.out_dim, s.in_dim, s.kernel_size} ||
-      model->conv()->bias.sizes() != torch::IntArrayRef{s.out_dim}) {
-    throw UserError(path + ": damaged: the stored weight's shape disagrees with dims");
-  }
-  return model;
-}
-
-// An image model: rebuilt from its record, then its parameters and buffers loaded, each of the
-// shape the rebuilt module has (Module::load would take any shape).
-FrameEncoder read_image_model(const std::string& path, InputArchive& archive, const CheckpointState& s) {
-  if (s.image_config_json.empty()) throw UserError(path + ": damaged: a " + s.model_kind + " checkpoint without image_config_json");
-  FrameEncoder model = rebuild_image_encoder({s.model_kind, s.image_config_json, s.backbone_bytes}, path);
+// The model `record` describes, rebuilt, then its parameters and buffers loaded, each of the
+// shape the rebuilt module has: Module::load would take any shape, and a stored weight of
+// another shape than the record says is damage, not a model.
+Model read_model(const std::string& path, InputArchive& archive, const ModelRecord& record, int64_t seq_len) {
+  Model model = rebuild_model(record, seq_len, path);
   std::vector<std::vector<int64_t>> shapes;
   for (const torch::Tensor& t : model->parameters()) shapes.push_back(t.sizes().vec());
   for (const torch::Tensor& t : model->buffers()) shapes.push_back(t.sizes().vec());
@@ -269,69 +246,29 @@ FrameEncoder read_image_model(const std::string& path, InputArchive& archive, co
   model->load(model_archive);
   size_t i = 0;
   for (const torch::Tensor& t : model->parameters()) {
-    if (t.sizes().vec() != shapes[i++]) throw UserError(path + ": damaged: a stored weight's shape disagrees with the model");
+    if (t.sizes().vec() != shapes[i++]) throw UserError(path + ": damaged: a stored weight's shape disagrees with dims");
   }
   for (const torch::Tensor& t : model->buffers()) {
-    if (t.sizes().vec() != shapes[i++]) throw UserError(path + ": damaged: a stored buffer's shape disagrees with the model");
-  }
-  return model;
-}
-
-SeqMatchTransform read_model(const std::string& path, InputArchive& archive, const CheckpointState& s) {
-  SeqMatchTransform model(s.in_dim, s.out_dim);
-  InputArchive model_archive;
-  archive.read("model", model_archive);
-  model->load(model_archive);
-  // Module::load replaces parameters whatever their shape: a weight of another shape than
-  // dims says is damage, not a model.
-  if (model->linear()->weight.sizes() != torch::IntArrayRef{s.out_dim, s.in_dim} ||
-      model->linear()->bias.sizes() != torch::IntArrayRef{s.out_dim}) {
-    throw UserError(path + ": damaged: the stored weight's shape disagrees with dims");
+    if (t.sizes().vec() != shapes[i++]) throw UserError(path + ": damaged: a stored buffer's shape disagrees with dims");
   }
   return model;
 }
 
 }  // namespace
 
-namespace {
-
-void save_module_checkpoint(const std::string& path, const torch::nn::Module& model, torch::optim::Optimizer* optimizer,
-                            const CheckpointState& state) {
+void save_checkpoint(const std::string& path, const Model& model, torch::optim::Optimizer* optimizer,
+                     const CheckpointState& state) {
   OutputArchive archive;
   OutputArchive model_archive;
-  model.save(model_archive);
+  model->save(model_archive);
   archive.write("model", model_archive);
   if (optimizer) {
     OutputArchive optimizer_archive;
     optimizer->save(optimizer_archive);
     archive.write("optimizer", optimizer_archive);
   }
-  write_state(archive, state);
+  write_state(archive, model->record(), state);
   save_with_checksums(path, archive);
-}
-
-}  // namespace
-
-void save_checkpoint(const std::string& path, FrameEncoder model, torch::optim::Optimizer* optimizer,
-                     const CheckpointState& state) {
-  if (!is_image_encoder(model)) {
-    save_module_checkpoint(path, *model, optimizer, state);
-    return;
-  }
-  CheckpointState s = state;
-  const ImageEncoderRecord record = record_image_encoder(model);
-  s.model_kind = record.kind;
-  s.image_config_json = record.config_json;
-  s.backbone_bytes = record.backbone;
-  save_module_checkpoint(path, *model, optimizer, s);
-}
-
-void save_checkpoint(const std::string& path, SequenceDescriptor model, torch::optim::Optimizer* optimizer,
-                     const CheckpointState& state) {
-  CheckpointState s = state;
-  s.model_kind = "seqnet";
-  s.kernel_size = model->kernel_size();
-  save_module_checkpoint(path, *model, optimizer, s);
 }
 
 LoadedCheckpoint load_checkpoint(const std::string& path) {
@@ -339,39 +276,30 @@ LoadedCheckpoint load_checkpoint(const std::string& path) {
   LoadedCheckpoint out;
   out.integrity = open_checkpoint(path, archive);
   try {
-    out.state = read_state(path, archive);
-    if (out.state.model_kind == "seqnet") {
-      out.sequence_model = read_sequence_model(path, archive, out.state);
-    } else if (out.state.model_kind == "cnn" || out.state.model_kind == "image_model") {
-      out.model = read_image_model(path, archive, out.state);
-    } else {
-      out.model = read_model(path, archive, out.state);
-    }
+    std::tie(out.record, out.state) = read_state(path, archive);
+    out.model = read_model(path, archive, out.record, out.state.seq_len);
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {
-    throw UserError(path + ": damaged or incomplete checkpoint: " + checkpoint_error_reason(e));
+    throw UserError(path + ": damaged or incomplete checkpoint: " + first_error_line(e));
   }
   return out;
 }
 
 LoadedCheckpoint load_model(const std::string& path, const torch::Device& device) {
   LoadedCheckpoint loaded = load_checkpoint(path);
-  torch::nn::Module& m = loaded.model ? static_cast<torch::nn::Module&>(*loaded.model) : *loaded.sequence_model;
-  m.to(device);
-  m.eval();
+  loaded.model->to(device);
+  loaded.model->eval();
   return loaded;
 }
 
 SeqMatchTransform require_transform(const LoadedCheckpoint& loaded, const std::string& path, const std::string& use) {
   SeqMatchTransform transform = loaded.transform();
-  if (!transform) throw UserError(path + ": a " + loaded.state.model_kind + " checkpoint: " + use + " takes a model.kind transform one");
+  if (!transform) {
+    throw UserError(path + ": a " + choice_name(loaded.record.kind) + " checkpoint: " + use +
+                    " takes a model.kind transform one");
+  }
   return transform;
-}
-
-FrameEncoder require_frame_model(const LoadedCheckpoint& loaded, const std::string& path, const std::string& use) {
-  if (!loaded.model) throw UserError(path + ": a " + loaded.state.model_kind + " checkpoint: " + use + " takes a per-frame model (transform, cnn or image_model)");
-  return loaded.model;
 }
 
 void load_optimizer_state(const std::string& path, torch::optim::Optimizer& optimizer) {
@@ -382,7 +310,7 @@ void load_optimizer_state(const std::string& path, torch::optim::Optimizer& opti
     archive.read("optimizer", optimizer_archive);
     optimizer.load(optimizer_archive);
   } catch (const std::exception& e) {
-    throw UserError(path + ": checkpoint holds no usable optimiser state (cannot resume from it: " + checkpoint_error_reason(e) + ")");
+    throw UserError(path + ": checkpoint holds no usable optimiser state (cannot resume from it: " + first_error_line(e) + ")");
   }
 }
 
@@ -393,7 +321,7 @@ void record_checkpoint_results(const std::string& path, const std::string& resul
   try {
     copy_archive(archive, updated, {kMagic, "results_json", kChecksums, kChecksumsDigest});
   } catch (const std::exception& e) {
-    throw UserError(path + ": damaged or incomplete checkpoint: " + checkpoint_error_reason(e));
+    throw UserError(path + ": damaged or incomplete checkpoint: " + first_error_line(e));
   }
   updated.write(kMagic, torch::tensor(kFormatVersion));
   updated.write("results_json", string_tensor(results_json));

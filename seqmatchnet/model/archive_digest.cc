@@ -1,4 +1,4 @@
-#include "seqmatchnet/train/archive_digest.h"
+#include "seqmatchnet/model/archive_digest.h"
 
 #include <torch/csrc/jit/serialization/pickle.h>
 

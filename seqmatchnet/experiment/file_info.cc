@@ -1,4 +1,4 @@
-#include "seqmatchnet/experiment/describe.h"
+#include "seqmatchnet/experiment/file_info.h"
 
 #include <sys/stat.h>
 #include <torch/script.h>
@@ -16,7 +16,7 @@
 #include "seqmatchnet/model/export.h"
 #include "seqmatchnet/provenance/file_hasher.h"
 #include "seqmatchnet/provenance/run_provenance.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 
 namespace seqmatchnet {
 
@@ -73,7 +73,7 @@ json describe_checkpoint(const std::string& path) {
   j["format"] = c.integrity.format_version;
   j["checksum"] = c.integrity.verified ? "verified" : "none";
   j["checksum_entries"] = c.integrity.entries;
-  j["model"] = {{"kind", s.model_kind},       {"in_dim", s.in_dim},         {"out_dim", s.out_dim},
+  j["model"] = {{"kind", choice_name(c.record.kind)}, {"in_dim", c.record.in_dim}, {"out_dim", c.record.out_dim},
                 {"seq_len", s.seq_len},
                 {"epoch", s.epoch},           {"best_epoch", s.best_epoch}, {"optimizer", s.optimizer},
                 {"best_val_recall_5", s.best_score}};
@@ -90,13 +90,13 @@ json describe_export(const std::string& path) {
   const json training = provenance.contains("training") ? provenance["training"].value("run", json::object()) : json::object();
   json j = file_identity(path, "export");
   j["checksum"] = md.verified ? "verified" : "none";
-  j["model"] = {{"kind", summary.kind}, {"in_dim", md.in_dim}, {"out_dim", md.out_dim}, {"seq_len", md.seq_len},
+  j["model"] = {{"kind", choice_name(summary.kind)}, {"in_dim", md.in_dim}, {"out_dim", md.out_dim}, {"seq_len", md.seq_len},
                 {"best_epoch", md.provenance.best_epoch}};
   if (summary.kernel_size > 0) j["model"]["kernel_size"] = summary.kernel_size;
   j["seqmatchnet_version"] = md.seqmatchnet_version;
   j["git_commit"] = md.git_commit;
   j["checkpoint"] = provenance.contains("training") ? provenance["training"].value("checkpoint", json::object()) : json::object();
-  const bool fixed = summary.kind == "smoothing" || summary.kind == "delta";
+  const bool fixed = is_fixed_kind(summary.kind);
   j["trained_on"] = fixed ? "none: a fixed descriptor, nothing is trained"
                           : trained_on_line(training.empty() ? std::string() : training.dump());
   j["training"] = training;
@@ -327,7 +327,7 @@ std::string format_run_folder(const json& d) {
 
 }  // namespace
 
-json describe(const std::string& path) {
+json file_info(const std::string& path) {
   if (fs::is_directory(path)) return describe_run_folder(path);
   if (!fs::is_regular_file(path)) throw UserError(path + ": not found");
   require_sound_zip(path, "a seqmatchnet checkpoint or export");  // before LibTorch parses it
@@ -344,7 +344,7 @@ json describe(const std::string& path) {
   throw UserError(path + ": not a seqmatchnet checkpoint or export (a LibTorch file of another program)");
 }
 
-std::string format_description(const json& d) {
+std::string format_file_info(const json& d) {
   return d["kind"] == "run folder" ? format_run_folder(d) : format_model_file(d);
 }
 

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "seqmatchnet/model/export.h"
-#include "seqmatchnet/train/checkpoint.h"
+#include "seqmatchnet/model/checkpoint.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -39,15 +39,12 @@ class CheckpointTest : public test::TempFolderTest {
     const torch::Tensor loss = model->forward(torch::randn({4, 12})).pow(3).sum();
     loss.backward();
     optimizer->step();  // momentum buffers exist now
-    state.in_dim = 12;
-    state.out_dim = 7;
     state.seq_len = 3;
     state.epoch = 4;
     state.best_epoch = 3;
     state.best_score = 0.5;
     state.optimizer = "sgd";
     state.history_json = R"([{"epoch": 4, "val": {"1": 0.25, "5": 0.5}}])";
-    state.rng_state = "1 2 3";
     state.negative_cache = torch::tensor(std::vector<int64_t>{3, 2, 10, 11, 5, 1, 12});
     state.provenance_json = R"({"data": {"source": "synthetic"}, "config_yaml": "name: t\n"})";
     file = path("ckpt.pt");
@@ -118,8 +115,8 @@ TEST_F(CheckpointTest, FlippedByteInAnyStoredTensorIsCaught) {
     EXPECT_TRUE(test::contains(message, damaged + ": damaged: checksum mismatch in " + name));
   }
   // Metadata stored as text is covered too.
-  const std::string damaged = flipped(bytes.find("1 2 3") + 2);
-  EXPECT_TRUE(test::contains(test::error_of([&] { load_checkpoint(damaged); }), "checksum mismatch in rng_state"));
+  const std::string damaged = flipped(bytes.find(R"("val": {"1": 0.25)") + 3);
+  EXPECT_TRUE(test::contains(test::error_of([&] { load_checkpoint(damaged); }), "checksum mismatch in history_json"));
 }
 
 // Every byte of the file, flipped in turn: either a one-line UserError, or (bytes the loader

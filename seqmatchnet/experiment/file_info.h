@@ -2,7 +2,7 @@
 // `seqmatchnet info`: what a checkpoint, a TorchScript export or a run folder is, what trained
 // it, how good it was and whether its checksums hold.
 //
-// describe() returns a JSON object (what `info --json` prints):
+// file_info() returns a JSON object (what `info --json` prints):
 //   kind        "checkpoint" | "export" | "run folder"
 //   file        the path given; bytes and sha256 of a file
 //   checksum    "verified" | "none" (a file written before checksums) | "damaged: <what>"
@@ -25,9 +25,9 @@
 
 namespace seqmatchnet {
 
-nlohmann::json describe(const std::string& path);
+nlohmann::json file_info(const std::string& path);
 
-// A few readable lines of describe()'s object, each ending in '\n'.
-std::string format_description(const nlohmann::json& description);
+// A few readable lines of file_info()'s object, each ending in '\n'.
+std::string format_file_info(const nlohmann::json& info);
 
 }  // namespace seqmatchnet
