@@ -100,13 +100,15 @@ double distance(const RouteFrame& a, const RouteFrame& b) {
   return std::hypot(a.easting - b.easting, a.northing - b.northing);
 }
 
-// Step 2.
+// Step 2. A fix's position is a rounding of where the receiver was (decimal degrees in the log,
+// then the projection), so frames that lie exactly M metres apart come out as 19.99999 m for
+// M = 20 as often as 20.00001 m: without the tolerance, half of them would be dropped.
 std::vector<RouteFrame> keep_every(std::vector<RouteFrame> frames, double metres, int64_t* dropped) {
   if (metres <= 0 || frames.empty()) return frames;
   std::vector<RouteFrame> kept;
   kept.push_back(std::move(frames.front()));
   for (size_t i = 1; i < frames.size(); ++i) {
-    if (distance(frames[i], kept.back()) >= metres) {
+    if (distance(frames[i], kept.back()) >= metres - kGpsRoundingMetres) {
       kept.push_back(std::move(frames[i]));
     } else {
       ++*dropped;

@@ -17,8 +17,8 @@
 //      fixes around the frame's time; frames before the first or after the last fix are dropped
 //      (dropped_outside_track).
 //   2. every_metres: the first frame kept, then a frame only when it is at least every_metres
-//      (Euclidean, in metres) from the last frame kept (dropped_spacing); the authors'
-//      "subsampled-2m" Oxford files were made this way with 2 m.
+//      (Euclidean, in metres, less kGpsRoundingMetres) from the last frame kept
+//      (dropped_spacing); the authors' "subsampled-2m" Oxford files were made this way with 2 m.
 //   3. sequences: a new one starts where the time to the previous kept frame exceeds gap_seconds
 //      or the distance to it exceeds jump_metres (a GPS dropout, a break in the log).
 
@@ -31,6 +31,10 @@
 #include "seqmatchnet/data/route/gps_track.h"
 
 namespace seqmatchnet {
+
+// What a position's rounding may take off a distance (the log's decimal degrees, the projection):
+// a frame every_metres less this from the last one kept counts as every_metres away.
+constexpr double kGpsRoundingMetres = 0.001;
 
 struct RouteOptions {
   double every_metres = 0;  // keep a frame only this far from the last one kept; 0 = keep every frame

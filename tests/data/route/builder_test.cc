@@ -9,6 +9,10 @@
 #include <string>
 #include <vector>
 
+#include <GeographicLib/UTMUPS.hpp>
+#include <fmt/format.h>
+
+#include "seqmatchnet/data/route/utm.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -148,6 +152,39 @@ TEST(RouteBuilder, EveryMetresKeepsFramesAtLeastThatFarFromTheLastKept) {
   for (const RouteFrame& f : route.frames) kept.push_back(f.file);
   EXPECT_EQ(kept, (std::vector<std::string>{"img/0.jpg", "img/3.jpg", "img/6.jpg", "img/9.jpg", "img/11.jpg"}));
   EXPECT_EQ(route.dropped_spacing, 7);
+}
+
+TEST(RouteBuilder, EveryMetresKeepsEverySecondFixOfATrackLoggedAtHalfThatSpacing) {
+  // 300 fixes exactly 10 m apart going north (2 Hz, 20 m/s), logged as a receiver logs them: decimal
+  // degrees to 9 places, projected back to UTM. Rounding puts some kept pairs a hair under 20 m.
+  GpsTrack track;
+  track.source = "drive.csv";
+  track.has_times = true;
+  std::vector<double> times;
+  for (int i = 0; i < 300; ++i) {
+    double lat = 0, lon = 0;
+    GeographicLib::UTMUPS::Reverse(32, true, 600000.0, 7000000.0 + 10.0 * i, lat, lon);
+    const UtmPosition p = to_utm(std::stod(fmt::format("{:.9f}", lat)), std::stod(fmt::format("{:.9f}", lon)), 32);
+    GpsFix fix;
+    fix.t = 0.5 * i;
+    fix.easting = p.easting;
+    fix.northing = p.northing;
+    track.fixes.push_back(fix);
+    times.push_back(fix.t);
+  }
+  int under = 0;
+  for (int i = 2; i < 300; i += 2) {
+    const GpsFix& a = track.fixes[static_cast<size_t>(i - 2)];
+    const GpsFix& b = track.fixes[static_cast<size_t>(i)];
+    under += std::hypot(b.easting - a.easting, b.northing - a.northing) < 20.0 ? 1 : 0;
+  }
+  ASSERT_GT(under, 0) << "no pair of fixes 20 m apart came out shorter: the case is not exercised";
+  RouteOptions o;
+  o.every_metres = 20;
+  const BuiltRoute route = build_route(frames_at(times), track, o);
+  ASSERT_EQ(route.frames.size(), 150u);
+  for (size_t k = 0; k < route.frames.size(); ++k) EXPECT_EQ(route.frames[k].file, "img/" + std::to_string(2 * k) + ".jpg");
+  EXPECT_EQ(route.dropped_spacing, 150);
 }
 
 TEST(RouteBuilder, SequencesBreakAtTimeGapsAndJumps) {
