@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 #include <opencv2/imgcodecs.hpp>
@@ -117,6 +118,24 @@ TEST_F(CliDatasetBag, BadInputIsOneLineAndWritesNothing) {
                           {"mine/frames/: is not an earlier bag's frames"});
   EXPECT_EQ(test::read_file(path("mine/frames/000000.png")), "the user's own image");
   EXPECT_FALSE(fs::exists(path("mine/traversal.yaml")));
+}
+
+TEST_F(CliDatasetBag, ADamagedRecordIsOurOneLineAndNothingFromRosItself) {
+  write_drive_bag("drive.bag", 5, -1, 1.0);
+  // The first field length of the bag's header record (after "#ROSBAG V2.0\n" and the record's
+  // own length): far beyond the record, which ROS's header parser reports on its console.
+  std::string bytes = test::read_file(path("drive.bag"));
+  ASSERT_GT(bytes.size(), 21u);
+  for (size_t i = 17; i < 21; ++i) bytes[i] = '\x7f';
+  write_file("damaged.bag", bytes);
+  const test::RunResult r =
+      run("dataset --bag damaged.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out route/x");
+  test::expect_user_error(r, {"damaged.bag: cannot read as a ROS 1 bag: ", "invalid TCPROS header"});
+  std::istringstream lines(r.output);
+  int count = 0;
+  for (std::string line; std::getline(lines, line);) count += line.empty() ? 0 : 1;
+  EXPECT_EQ(count, 1) << "expected our one line and nothing else:\n" << r.output;
+  EXPECT_FALSE(fs::exists(path("route/x")));
 }
 
 }  // namespace cli_dataset_bag_test

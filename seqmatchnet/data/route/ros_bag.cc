@@ -2,6 +2,7 @@
 // sensor_msgs message headers; raw images are encoded with OpenCV's imgcodecs.
 #include "seqmatchnet/data/route/ros_bag.h"
 
+#include <console_bridge/console.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/CompressedImage.h>
@@ -20,6 +21,7 @@
 #include <map>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/error.h"
@@ -60,6 +62,32 @@ std::string raw_encoding_names() {
   return out;
 }
 
+// ROS's own console (console_bridge, which rosbag_storage and cpp_common log through) taken over
+// while a bag is open: a damaged record would otherwise print "Error: Received an invalid TCPROS
+// header ... at line 89 in ./cpp_common/src/header.cpp" before our one line. Its errors are kept
+// to complete that line (rosbag's exception alone says only "Error parsing header"); the rest
+// goes to the debug log.
+class RosConsoleCapture : public console_bridge::OutputHandler {
+ public:
+  RosConsoleCapture() { console_bridge::useOutputHandler(this); }
+  ~RosConsoleCapture() override { console_bridge::restorePreviousOutputHandler(); }
+  RosConsoleCapture(const RosConsoleCapture&) = delete;
+  RosConsoleCapture& operator=(const RosConsoleCapture&) = delete;
+
+  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/, int /*line*/) override {
+    spdlog::debug("rosbag: {}", text);
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) last_error_ = text;
+  }
+  // "<what> (<the console's last error>)", or `what` when it said nothing more.
+  std::string with_last_error(const std::string& what) const {
+    if (last_error_.empty() || what.find(last_error_) != std::string::npos) return what;
+    return what + " (" + last_error_ + ")";
+  }
+
+ private:
+  std::string last_error_;
+};
+
 // Opens the bag for reading, wording rosbag's exceptions with the file.
 class OpenBag {
  public:
@@ -70,7 +98,7 @@ class OpenBag {
     try {
       bag_.open(path, rosbag::bagmode::Read);
     } catch (const rosbag::BagException& e) {
-      throw UserError(path + ": cannot read as a ROS 1 bag: " + e.what());
+      throw UserError(path + ": cannot read as a ROS 1 bag: " + console_.with_last_error(e.what()));
     }
   }
   rosbag::Bag& bag() { return bag_; }
@@ -104,14 +132,15 @@ class OpenBag {
       int64_t index = 0;
       for (const rosbag::MessageInstance& m : view) visit(index++, m);
     } catch (const rosbag::BagException& e) {
-      throw UserError(path_ + ": cannot read topic '" + topic + "': " + e.what());
+      throw UserError(path_ + ": cannot read topic '" + topic + "': " + console_.with_last_error(e.what()));
     } catch (const ros::Exception& e) {  // a message whose bytes do not deserialise
-      throw UserError(path_ + ": cannot read topic '" + topic + "': " + e.what());
+      throw UserError(path_ + ": cannot read topic '" + topic + "': " + console_.with_last_error(e.what()));
     }
   }
 
  private:
   std::string path_;
+  RosConsoleCapture console_;  // before bag_: it outlives the bag's close, which may log too
   rosbag::Bag bag_;
 };
 
