@@ -7,10 +7,21 @@
 
 namespace seqmatchnet {
 
+namespace {
+
+// A threshold for JSON: null when there is none (NaN would be written as null anyway, but by
+// accident of the library).
+nlohmann::json threshold_json(double t) { return std::isnan(t) ? nlohmann::json() : nlohmann::json(t); }
+
+}  // namespace
+
 nlohmann::json PrecisionRecall::to_json() const {
   return {{"auc", auc},
           {"recall_at_100p", recall_at_100p},
           {"max_f1", max_f1},
+          {"threshold_at_100p", threshold_json(threshold_at_100p)},
+          {"threshold_at_max_f1", threshold_json(threshold_at_max_f1)},
+          {"mean_margin", mean_margin},
           {"curve", {{"precision", precision}, {"recall", recall}, {"threshold", threshold}}}};
 }
 
@@ -60,6 +71,14 @@ PrecisionRecall precision_recall(const torch::Tensor& confidence, const torch::T
   std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return c[a] < c[b]; });
 
   PrecisionRecall out;
+  int64_t with_confidence = 0;
+  double margins = 0;
+  for (int64_t j = 0; j < m; ++j) {
+    if (!std::isfinite(c[j])) continue;
+    ++with_confidence;
+    margins += hit[j] ? 1.0 - c[j] : -(1.0 - c[j]);
+  }
+  if (with_confidence > 0) out.mean_margin = margins / static_cast<double>(with_confidence);
   if (with_true_match <= 0) return out;
   const double positives = static_cast<double>(with_true_match);
   std::vector<double> precision, recall, threshold;
@@ -77,8 +96,14 @@ PrecisionRecall precision_recall(const torch::Tensor& confidence, const torch::T
     // Average precision: the precision at this threshold for each correct match it adds.
     out.auc += p * static_cast<double>(new_true) / positives;
     if (true_accepted < accepted) perfect = false;
-    if (perfect) out.recall_at_100p = r;
-    if (p + r > 0) out.max_f1 = std::max(out.max_f1, 2 * p * r / (p + r));
+    if (perfect) {
+      out.recall_at_100p = r;
+      out.threshold_at_100p = t;
+    }
+    if (p + r > 0 && 2 * p * r / (p + r) > out.max_f1) {
+      out.max_f1 = 2 * p * r / (p + r);
+      out.threshold_at_max_f1 = t;
+    }
     precision.push_back(p);
     recall.push_back(r);
     threshold.push_back(t);

@@ -19,6 +19,7 @@
 // true match).
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -30,11 +31,24 @@ struct PrecisionRecall {
   double auc = 0;             // area under the precision-recall curve (average precision)
   double recall_at_100p = 0;  // the largest recall at which every accepted match is correct
   double max_f1 = 0;          // the best F1 = 2 P R / (P + R) over thresholds
+  // The confidence thresholds that reach them: accepting the matches of confidence <= the
+  // threshold gives recall_at_100p (NaN when even the surest match is wrong) and max_f1 (NaN
+  // when no match is right). On the scale of the radius they were computed with, so a robot
+  // that uses one with `match` or `localize` must use that radius too.
+  double threshold_at_100p = std::numeric_limits<double>::quiet_NaN();
+  double threshold_at_max_f1 = std::numeric_limits<double>::quiet_NaN();
+  // The mean signed margin over the queries with a confidence: 1 - confidence (how far, as a
+  // share of the rival's distance, the best match stands ahead of the nearest rival place) for a
+  // correct best match, its negative for a wrong one. It keeps resolving where the AUC is 1
+  // (every match right and ordered before every wrong one): the trainer's tie-break between
+  // epochs (train/best_epoch.h).
+  double mean_margin = 0;
   // The curve, one point per distinct threshold (at most kMaxCurvePoints, evenly thinned).
   std::vector<double> precision, recall, threshold;
 
   static constexpr size_t kMaxCurvePoints = 200;
-  // {"auc", "recall_at_100p", "max_f1", "curve": {"precision": [...], "recall": [...], "threshold": [...]}}
+  // {"auc", "recall_at_100p", "max_f1", "threshold_at_100p", "threshold_at_max_f1" (null for
+  // NaN), "mean_margin", "curve": {"precision": [...], "recall": [...], "threshold": [...]}}
   nlohmann::json to_json() const;
 };
 

@@ -136,7 +136,8 @@ size_t unmatched_thresholds(const std::vector<double>& a, const std::vector<doub
 }
 
 // The train metrics `a` (one process) and `b` (two workers): raw baselines to the bit; the
-// trained model's val and test reports too but for the precision-recall thresholds, within 1e-6.
+// trained model's val and test reports too but for what is read off match confidences (the
+// curve's thresholds, the thresholds of recall_at_100p and max_f1, the mean margin), within 1e-6.
 // The workers sum the gradient in another order than one process does, so the weights agree to
 // rounding, not to the bit; with `flips` > 0, up to that many queries may then land on the other
 // side of a tie (a recall differs by at most flips / queries, as many confidences lack a partner).
@@ -150,6 +151,14 @@ void expect_same_reports(const nlohmann::json& a, const nlohmann::json& b, int f
     EXPECT_LE(unmatched_thresholds(ta, tb), static_cast<size_t>(flips)) << split;
     ra["precision_recall"]["curve"].erase("threshold");
     rb["precision_recall"]["curve"].erase("threshold");
+    for (const char* key : {"threshold_at_100p", "threshold_at_max_f1", "mean_margin"}) {
+      const nlohmann::json& va = ra["precision_recall"][key];
+      const nlohmann::json& vb = rb["precision_recall"][key];
+      ASSERT_EQ(va.is_null(), vb.is_null()) << split << " " << key;
+      if (!va.is_null()) EXPECT_NEAR(va.get<double>(), vb.get<double>(), 1e-6) << split << " " << key;
+      ra["precision_recall"].erase(key);
+      rb["precision_recall"].erase(key);
+    }
     if (flips == 0) {
       EXPECT_EQ(ra, rb) << split;
       continue;

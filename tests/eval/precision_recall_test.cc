@@ -29,6 +29,38 @@ TEST(PrecisionRecall, HandMadeCurveHasTheKnownAreaAndPoints) {
   const nlohmann::json j = pr.to_json();
   EXPECT_EQ(j["curve"]["precision"].size(), 4u);
   EXPECT_DOUBLE_EQ(j["recall_at_100p"].get<double>(), 0.25);
+  // The thresholds that reach them: confidence <= 0.1 accepts the one sure right match, <= 0.9
+  // all four (F1 0.75; at 0.4, P = 2/3 and R = 1/2 give 4/7).
+  EXPECT_DOUBLE_EQ(pr.threshold_at_100p, 0.1);
+  EXPECT_DOUBLE_EQ(pr.threshold_at_max_f1, 0.9);
+  EXPECT_DOUBLE_EQ(j["threshold_at_100p"].get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(j["threshold_at_max_f1"].get<double>(), 0.9);
+  // Signed margins 0.6, 0.9, 0.1 (right) and -0.8 (wrong, at 0.2).
+  EXPECT_NEAR(pr.mean_margin, (0.6 + 0.9 + 0.1 - 0.8) / 4, 1e-12);
+  EXPECT_NEAR(j["mean_margin"].get<double>(), 0.2, 1e-12);
+}
+
+TEST(PrecisionRecall, TheMarginTellsApartRankingsThatAreBothPerfect) {
+  // Every match right and ordered: AUC 1 both times, the margin says which stands further ahead.
+  const PrecisionRecall near = precision_recall(doubles({0.7, 0.8, 0.9}), bools({1, 1, 1}), 3);
+  const PrecisionRecall far = precision_recall(doubles({0.1, 0.2, 0.3}), bools({1, 1, 1}), 3);
+  EXPECT_DOUBLE_EQ(near.auc, 1.0);
+  EXPECT_DOUBLE_EQ(far.auc, 1.0);
+  EXPECT_NEAR(near.mean_margin, 0.2, 1e-12);
+  EXPECT_NEAR(far.mean_margin, 0.8, 1e-12);
+  EXPECT_DOUBLE_EQ(far.threshold_at_100p, 0.3);
+  // Queries without a confidence (no window) count in neither.
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_NEAR(precision_recall(doubles({0.1, inf}), bools({1, 0}), 1).mean_margin, 0.9, 1e-12);
+}
+
+TEST(PrecisionRecall, NoErrorFreeThresholdIsNullInJson) {
+  // The surest match is wrong: no threshold accepts only right ones.
+  const PrecisionRecall pr = precision_recall(doubles({0.1, 0.5}), bools({0, 1}), 1);
+  EXPECT_DOUBLE_EQ(pr.recall_at_100p, 0.0);
+  EXPECT_TRUE(std::isnan(pr.threshold_at_100p));
+  EXPECT_TRUE(pr.to_json()["threshold_at_100p"].is_null());
+  EXPECT_DOUBLE_EQ(pr.threshold_at_max_f1, 0.5);  // both accepted: P = 1/2, R = 1, F1 = 2/3
 }
 
 TEST(PrecisionRecall, PerfectRankingHasAreaOneAndQueriesWithoutTrueMatchOnlyCostPrecision) {
