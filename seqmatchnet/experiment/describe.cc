@@ -76,7 +76,7 @@ json describe_checkpoint(const std::string& path) {
   j["model"] = {{"kind", s.model_kind},       {"in_dim", s.in_dim},         {"out_dim", s.out_dim},
                 {"seq_len", s.seq_len},
                 {"epoch", s.epoch},           {"best_epoch", s.best_epoch}, {"optimizer", s.optimizer},
-                {"best_val_recall_5", s.best_score}};
+                {"best_val_pr_auc", s.best_score}};
   j["trained_on"] = trained_on_line(s.provenance_json);
   j["training"] = parse_or_empty(s.provenance_json);
   j["results"] = checkpoint_results(s);

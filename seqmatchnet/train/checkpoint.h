@@ -34,9 +34,9 @@ struct CheckpointState {
   int64_t out_dim = 0;           // output dimension
   int64_t seq_len = 1;           // training sequence length (the export's default L)
   int64_t epoch = 0;             // epochs completed
-  double best_score = -1.0;      // best validation Recall@5 so far (-1: none yet)
+  double best_score = -1.0;      // the best epoch's val PR-AUC (train/best_epoch.h; -1: no val)
   int64_t best_epoch = -1;       // epoch (1-based) of best_score
-  int64_t stale_epochs = 0;      // epochs since best_score improved (early stopping)
+  int64_t stale_epochs = 0;      // epochs since the best epoch (early stopping)
   std::string rng_state;         // the trainer's std::mt19937_64, serialised
   std::string history_json;      // per-epoch history so far (JSON array)
   std::string optimizer;         // sgd | adam: which optimiser state is stored

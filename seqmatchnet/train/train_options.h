@@ -61,7 +61,7 @@ struct TrainOptions {
   double weight_decay = 0.001;       // L2 penalty (both optimisers)
   int64_t lr_step = 5;               // the rate is multiplied by lr_gamma every lr_step epochs
   double lr_gamma = 0.5;
-  int64_t patience = 0;              // stop after this many epochs without a better val R@5; 0 = never
+  int64_t patience = 0;              // stop after this many epochs without a new best (train/best_epoch.h); 0 = never
   // Reference frames per query frame of the sequence distances that mine negatives and enter
   // the loss (seqmatch metric only): the minimum over these slopes, as eval.velocities
   // (match/velocity.h). [1.0] = Eq. 4, the paper's training.

@@ -15,6 +15,7 @@
 #include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/model/image_encoders.h"
+#include "seqmatchnet/train/best_epoch.h"
 #include "seqmatchnet/train/checkpoint.h"
 #include "seqmatchnet/train/data_parallel.h"
 #include "seqmatchnet/train/loss.h"
@@ -29,7 +30,16 @@ namespace seqmatchnet {
 nlohmann::json TrainReport::to_json() const {
   nlohmann::json j;
   j["history"] = history;
-  j["best"] = {{"epoch", best_epoch}, {"val_recall_5", best_val_recall5}};
+  j["best"] = {{"epoch", best_epoch}};
+  if (best_score) {
+    j["best"]["metric"] = kBestEpochMetric;
+    j["best"]["score"] = best_score->pr_auc;
+    j["best"]["mean_margin"] = best_score->mean_margin;
+    j["best"]["rule"] = kBestEpochRule;
+  } else {
+    j["best"]["metric"] = "last_epoch";
+    j["best"]["rule"] = "no val split: the last epoch";
+  }
   if (val) j["val"] = val->to_json();
   if (test) j["test"] = test->to_json();
   nlohmann::json baseline = nlohmann::json::object();
@@ -187,6 +197,8 @@ class TrainingRun {
   }
 
   int64_t first_epoch() const { return state_.epoch + 1; }
+  // The best epoch's validation score; nullopt without a val split.
+  const std::optional<EpochScore>& best_score() const { return best_score_; }
   const std::string& best_path() const { return best_path_; }
   const CheckpointState& state() const { return state_; }
   nlohmann::json& history() { return history_; }
@@ -295,12 +307,14 @@ class TrainingRun {
                                      std::chrono::steady_clock::time_point start) {
     nlohmann::json entry = {{"epoch", epoch}, {"loss", mean_loss(p)}, {"lr", learning_rate(epoch)},
                             {"triplets", p.mined},   {"skipped", p.skipped}};
-    double score = static_cast<double>(epoch);  // without val, the newest epoch is the best
+    std::optional<EpochScore> score;  // without val, every epoch is the new best
     if (recall) {
       const RecallReport& v = *recall;
       entry["val"] = v.to_json()["recall"];
-      score = v.at(5);
-      spdlog::info("epoch {}: loss {:.4f}, val {}", epoch, mean_loss(p), v.summary());
+      score = epoch_score(epoch, v);
+      entry["val_score"] = score->to_json();
+      spdlog::info("epoch {}: loss {:.4f}, val {}, PR-AUC {:.4f}, mean margin {:.4f}", epoch, mean_loss(p), v.summary(),
+                   score->pr_auc, score->mean_margin);
     } else {
       spdlog::info("epoch {}: loss {:.4f} ({} triplets, {} queries skipped)", epoch, mean_loss(p), p.mined, p.skipped);
     }
@@ -310,8 +324,9 @@ class TrainingRun {
     history_.push_back(entry);
 
     state_.epoch = epoch;
-    if (score > state_.best_score) {
-      state_.best_score = score;
+    if (!score || is_new_best(*score, best_score_)) {
+      best_score_ = score;
+      state_.best_score = score ? score->pr_auc : -1.0;
       state_.best_epoch = epoch;
       state_.stale_epochs = 0;
     } else {
@@ -322,7 +337,7 @@ class TrainingRun {
     if (state_.best_epoch == epoch) save(best_path_);
     save(last_path_);
     if (o_.patience > 0 && state_.stale_epochs >= o_.patience) {
-      spdlog::info("early stopping: no better val Recall@5 for {} epochs", o_.patience);
+      spdlog::info("early stopping: no better val score ({}) for {} epochs", kBestEpochRule, o_.patience);
       return EpochOutcome::kPatience;
     }
     // A stop request that arrived during validation: last.pt is at the boundary.
@@ -336,6 +351,14 @@ class TrainingRun {
     state_ = loaded.state;
     if (!is_image_encoder(model_)) require_input_dim(last_path_, state_.in_dim, "the data", data_dim);
     history_ = nlohmann::json::parse(state_.history_json);
+    for (const nlohmann::json& entry : history_) {
+      if (entry.value("epoch", int64_t{-1}) == state_.best_epoch) best_score_ = EpochScore::from_history_entry(entry);
+    }
+    if (!best_score_ && state_.best_score >= 0) {  // validated, but by a build that kept no scores in the history
+      spdlog::warn("{}: its history has no val scores (an older build wrote it): the next epoch validated becomes "
+                   "best.pt",
+                   last_path_);
+    }
     if (state_.negative_cache.defined()) miner_.import_cache(state_.negative_cache);
     if (state_.mid_epoch()) {
       const EpochPosition p = EpochPosition::load(state_);
@@ -425,6 +448,7 @@ class TrainingRun {
   int64_t epoch_ = 0;                           // the epoch being trained (augmentation's key)
   std::unique_ptr<torch::optim::Optimizer> optimizer_;
   CheckpointState state_;
+  std::optional<EpochScore> best_score_;  // state_.best_epoch's (best_epoch.h)
   nlohmann::json history_ = nlohmann::json::array();
   std::string last_path_, best_path_;
   double seconds_ = 0;
@@ -437,7 +461,7 @@ void final_report(const TrainerInputs& in, const Splits& splits, TrainingRun& ru
   const double radius = in.data->options.radius.eval;
   const LoadedCheckpoint best = run.best_model();
   report->best_epoch = run.state().best_epoch;
-  report->best_val_recall5 = splits.val ? run.state().best_score : -1.0;
+  if (splits.val) report->best_score = run.best_score();
   if (splits.val) report->val = evaluate_trained(best.model, best.sequence_model, *splits.val, in);
   if (splits.test) report->test = evaluate_trained(best.model, best.sequence_model, *splits.test, in);
   const std::optional<SplitData>& final_split = splits.test ? splits.test : splits.val;

@@ -5,7 +5,8 @@
 //   2. one epoch         per chunk of cache_refresh queries, mine at the refresh, then SGD/Adam
 //                        steps on the triplet loss; a stop request (SIGTERM) ends it after the
 //                        current step with the position saved in last.pt;
-//   3. validate and checkpoint   val Recall@5 picks best.pt; last.pt every epoch; patience;
+//   3. validate and checkpoint   the val score picks best.pt (best_epoch.h); last.pt every
+//                        epoch; patience;
 //   4. final report      best.pt on val and test, and the raw baselines.
 
 #include <optional>
@@ -20,6 +21,7 @@
 #include "seqmatchnet/eval/evaluate.h"
 #include "seqmatchnet/match/match_options.h"
 #include "seqmatchnet/model/transform.h"
+#include "seqmatchnet/train/best_epoch.h"
 #include "seqmatchnet/train/train_options.h"
 
 namespace seqmatchnet {
@@ -45,7 +47,7 @@ struct TrainerInputs {
 struct TrainReport {
   nlohmann::json history = nlohmann::json::array();  // per epoch: loss, lr, triplets, val recall
   int64_t best_epoch = -1;                           // 1-based; the last epoch when there is no val
-  double best_val_recall5 = -1;
+  std::optional<EpochScore> best_score;              // the best epoch's val score; none without val
   std::optional<RecallReport> val;   // best checkpoint on the val split
   std::optional<RecallReport> test;  // best checkpoint on the test split
   std::optional<RecallReport> raw_single_test;    // raw descriptors, L = 1, on the test split

@@ -210,7 +210,11 @@ TEST_F(CliDistributed, TwoWorkersTrainAsOneProcessEpochByEpochAndResumeWithAnoth
   // the curve's precision and recall, but for the curve's thresholds (match confidences): the
   // weights differ in the float summation order of the gradients, well within 1e-6.
   expect_same_reports(a, b);
-  EXPECT_EQ(a["best"], b["best"]);
+  nlohmann::json best_a = a["best"], best_b = b["best"];
+  EXPECT_NEAR(best_a["mean_margin"].get<double>(), best_b["mean_margin"].get<double>(), 1e-6);
+  best_a.erase("mean_margin");
+  best_b.erase("mean_margin");
+  EXPECT_EQ(best_a, best_b);
   // Rank 0 alone logs into the run folder: one "training on" line per command, two commands.
   const std::string run_log = test::read_file((dir() / "two/log.txt").string());
   size_t starts = 0;
