@@ -4,7 +4,9 @@
 //
 // With --top-k or --online, <out>_confidence holds each query frame's match confidence
 // (eval/precision_recall.h: best distance / best distance outside --radius of the best match,
-// lower = more certain), read off the first kConfidenceRanks ranks whatever K is.
+// lower = more certain), read off the first kConfidenceRanks ranks whatever K is. The radius
+// is the model's run config's data.radius.eval when --radius is not given, so that the
+// confidence is on the scale of that run's precision-recall and thresholds.
 
 #include <algorithm>
 #include <filesystem>
@@ -21,6 +23,7 @@
 #include "seqmatchnet/data/io/tensor_io.h"
 #include "seqmatchnet/eval/precision_recall.h"
 #include "seqmatchnet/experiment/image_sources.h"
+#include "seqmatchnet/experiment/model_provenance.h"
 #include "seqmatchnet/match/retriever.h"
 #include "seqmatchnet/model/export.h"
 #include "seqmatchnet/runtime/device.h"
@@ -41,7 +44,8 @@ struct MatchArgs {
   std::string aggregation = choice_name(Aggregation::kShiftedDiagonal);
   std::vector<double> velocities = {1.0};
   std::string reference_positions;  // "" = frame index
-  double radius = 10;               // data.radius.eval's default
+  bool radius_given = false;
+  double radius = 0;                // --radius; 0 = not given: the model's run's, else kDefaultRadius
   std::string out;
   std::string device = "cpu";
   int64_t threads = 0;
@@ -67,6 +71,9 @@ std::string descriptors_of_images(const std::string& images, const std::string& 
 // would rarely reach a rival.
 constexpr int64_t kConfidenceRanks = 100;
 
+// The confidence's radius without --radius and without a model that records one: data.radius.eval's default.
+constexpr double kDefaultRadius = RadiusOptions{}.eval;
+
 // FILE.npy -> FILE<suffix>.npy, e.g. FILE_distances.npy (also for .h5 and file.h5:/dataset).
 std::string suffixed_path(const std::string& out, const std::string& suffix) {
   const auto colon = out.find(':');
@@ -81,6 +88,7 @@ std::string suffixed_path(const std::string& out, const std::string& suffix) {
 struct EmbeddedPair {
   EmbeddedTraversal reference, query;
   int64_t seq_len = 5;
+  std::optional<double> model_radius;  // data.radius.eval of the model's training run, when recorded
 };
 
 EmbeddedPair embed_pair(const MatchArgs& a, Traversal& reference, Traversal& query, const torch::Device& device) {
@@ -90,6 +98,7 @@ EmbeddedPair embed_pair(const MatchArgs& a, Traversal& reference, Traversal& que
     const TorchScriptTransform model(a.model);
     require_input_dim(a.model, model.in_dim(), a.reference, reference.dim());
     out.seq_len = model.seq_len();
+    out.model_radius = config_eval_radius(model.metadata().provenance.training_config);
     ref = model.embed(reference.descriptors).to(device);
     qry = model.embed(query.descriptors).to(device);
   } else {
@@ -98,6 +107,7 @@ EmbeddedPair embed_pair(const MatchArgs& a, Traversal& reference, Traversal& que
       const LoadedCheckpoint loaded = load_model(a.checkpoint, device);
       model = require_transform(loaded, a.checkpoint, "seqmatchnet match");
       out.seq_len = loaded.state.seq_len;
+      out.model_radius = checkpoint_eval_radius(loaded.state);
       require_input_dim(a.checkpoint, model->in_dim(), a.reference, reference.dim());
     }
     if (!model && device.is_cpu()) {
@@ -143,7 +153,9 @@ int run_match(const MatchArgs& given) {
   const ProductPrecisionScope precision_scope(precision);
   spdlog::info("products in {} (--precision {}; this CPU's bf16 instructions: {})", precision_description(precision, device),
                choice_name(a.precision), cpu_bf16_features().flags());
-  if (!(a.radius > 0)) throw UserError("--radius: expected a localisation radius > 0, got " + std::to_string(a.radius));
+  if (a.radius_given && !(a.radius > 0)) {
+    throw UserError("--radius: expected a localisation radius > 0, got " + std::to_string(a.radius));
+  }
   // -v: where the time goes (issue 9 compares the whole run with one matrix product).
   auto phase_start = std::chrono::steady_clock::now();
   const auto phase_done = [&phase_start](const char* what) {
@@ -182,6 +194,17 @@ int run_match(const MatchArgs& given) {
     spdlog::info("wrote the [{}, {}] sequence distance matrix to {}", distances.size(0), distances.size(1), a.out);
     return 0;
   }
+  const double radius = a.radius_given ? a.radius : embedded.model_radius.value_or(kDefaultRadius);
+  if (!a.radius_given) {
+    spdlog::info("match confidence at radius {}: {}", radius,
+                 embedded.model_radius ? "the model's training run's data.radius.eval (--radius overrides it)"
+                                       : "the default (no model that records its run's radius; --radius sets it)");
+  }
+  if (a.radius_given && embedded.model_radius && *embedded.model_radius != radius) {
+    spdlog::warn("--radius {} is not the model's training run's data.radius.eval ({}): the confidence thresholds of "
+                 "that run's metrics.json do not hold at this radius",
+                 radius, *embedded.model_radius);
+  }
   const std::unique_ptr<Retriever> retriever = make_retriever(options);
   const int64_t k = a.top_k > 0 ? a.top_k : 1;
   const Retrieval ranked = retriever->retrieve(embedded.reference, embedded.query, std::max(k, kConfidenceRanks));
@@ -194,14 +217,14 @@ int run_match(const MatchArgs& given) {
   }
   spdlog::info("retrieval: {}", used.dump());
   const torch::Tensor confidence =
-      match_confidence(ranked.indices, ranked.distances, reference.positions, a.radius).to(torch::kFloat32);
+      match_confidence(ranked.indices, ranked.distances, reference.positions, radius).to(torch::kFloat32);
   const int64_t kept = std::min(k, ranked.indices.size(1));
   write_matrix(a.out, to_int64_matrix(ranked.indices.slice(1, 0, kept).contiguous()));
   write_matrix(suffixed_path(a.out, "_distances"), to_float_matrix(ranked.distances.slice(1, 0, kept).contiguous()));
   write_matrix(suffixed_path(a.out, "_confidence"), to_float_matrix(confidence.unsqueeze(1).contiguous()));
   spdlog::info("wrote the {} best reference frames per query frame [{}, {}] to {}, their distances to {} and the "
                "match confidence (best / best outside radius {}, lower = more certain) to {}",
-               kept, ranked.indices.size(0), kept, a.out, suffixed_path(a.out, "_distances"), a.radius,
+               kept, ranked.indices.size(0), kept, a.out, suffixed_path(a.out, "_distances"), radius,
                suffixed_path(a.out, "_confidence"));
   return 0;
 }
@@ -245,8 +268,10 @@ void add_match_command(CLI::App& root, Action* selected) {
       ->delimiter(',');
   cmd->add_option("--reference-positions", a->reference_positions,
                   "Optional [N_ref, 1..3] reference positions for the match confidence (default: frame index)");
-  cmd->add_option("--radius", a->radius,
-                  "Localisation radius of the match confidence, in position units (default 10)");
+  CLI::Option* radius = cmd->add_option(
+      "--radius", a->radius,
+      "Localisation radius of the match confidence, in position units (default: the --checkpoint's or --model's "
+      "training run's data.radius.eval, else 10)");
   cmd->add_option("--out", a->out, "Output: [N_ref, N_query] float32 .npy or file.h5:/dataset")->required();
   cmd->add_option("--device", a->device, "cpu or cuda");
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);
@@ -255,7 +280,10 @@ void add_match_command(CLI::App& root, Action* selected) {
                     "avx512_bf16 or amx_bf16; the rounded descriptors' distances, float32 through oneDNN on "
                     "AVX-512 CPUs, rounded to bf16 elsewhere) or auto (the default: bf16 where the CPU has "
                     "them, fp32 elsewhere); also --image-model's (through LibTorch's autocast)");
-  cmd->callback([a, selected] { *selected = [a] { return run_match(*a); }; });
+  cmd->callback([a, selected, radius] {
+    a->radius_given = radius->count() > 0;
+    *selected = [a] { return run_match(*a); };
+  });
 }
 
 }  // namespace seqmatchnet::cli

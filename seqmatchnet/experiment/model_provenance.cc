@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include <yaml-cpp/yaml.h>
+
 #include "seqmatchnet/common/sha256.h"
 #include "seqmatchnet/provenance/run_provenance.h"
 
@@ -64,6 +66,21 @@ ExportProvenance export_provenance(const LoadedCheckpoint& checkpoint, const std
   text["results"] = results;
   p.provenance_json = text.dump();
   return p;
+}
+
+std::optional<double> config_eval_radius(const std::string& config_yaml) {
+  if (config_yaml.empty()) return std::nullopt;
+  try {
+    const YAML::Node radius = YAML::Load(config_yaml)["data"]["radius"]["eval"];
+    if (!radius || !radius.IsScalar()) return std::nullopt;
+    return radius.as<double>();
+  } catch (const YAML::Exception&) {
+    return std::nullopt;  // not a config this build wrote: nothing known
+  }
+}
+
+std::optional<double> checkpoint_eval_radius(const CheckpointState& state) {
+  return config_eval_radius(parse_object(state.provenance_json).value("config_yaml", ""));
 }
 
 nlohmann::json model_origin_json(const std::string& checkpoint_path, const std::string& training_provenance,

@@ -2,6 +2,7 @@
 // A model's provenance as it travels: from the train run into its checkpoint, from the
 // checkpoint into an export, and back out into the reports of eval and figures.
 
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -25,6 +26,17 @@ void record_training_results(const std::string& run_dir, const TrainReport& repo
 // recall of its epoch in the history), and a provenance text naming the checkpoint file and
 // its SHA-256.
 ExportProvenance export_provenance(const LoadedCheckpoint& checkpoint, const std::string& checkpoint_path);
+
+// The localisation radius (data.radius.eval, in position units) of a resolved training config:
+// the YAML a checkpoint's provenance or an export's training_config holds. It is also the
+// scale of the match confidence (eval/precision_recall.h), so a threshold read off the run's
+// metrics.json holds for `match` only at this radius. nullopt when the text is empty or names
+// no radius.
+std::optional<double> config_eval_radius(const std::string& config_yaml);
+
+// The radius a checkpoint was evaluated with: config_eval_radius of its provenance's config;
+// nullopt when the checkpoint records none (format 1, written before provenance).
+std::optional<double> checkpoint_eval_radius(const CheckpointState& state);
 
 // What an eval-like run reports about its model, for metrics.json's "model":
 //   {"checkpoint": path, "trained_on": one line, "training_data": {file: sha256},

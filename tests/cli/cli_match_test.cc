@@ -105,5 +105,69 @@ TEST_F(CliMatch, WritesTheConfidenceOfTopKAndOnlineMatchesAndMatchesAtSeveralVel
   EXPECT_FALSE(fs::exists(dir / "bad.npy"));
 }
 
+// A checkpoint's (or its export's) training run evaluated at radius 3: without --radius, match's
+// confidence is at 3 and says so; a --radius that differs is used, with a warning.
+TEST_F(CliMatch, TakesTheConfidenceRadiusFromTheModelsRunConfig) {
+  std::string log;
+  {
+    std::ofstream cfg(dir / "train.yaml");
+    cfg << "data:\n  synthetic: {seed: 5, reference_frames: 300, dim: 16, positions: frames}\n"
+           "  splits:\n    train: {reference: [0, 200], query: [0, 200]}\n"
+           "    val: {reference: [210, 290], query: [210, 290]}\n"
+           "  radius: {eval: 3, train_positive: 3, train_negative: 10}\n"
+           "train: {epochs: 1, optimizer: adam, lr: 0.001, weight_decay: 0}\n";
+  }
+  ASSERT_EQ(run("train train.yaml --out run", &log), 0) << log;
+  ASSERT_EQ(run("synth train.yaml --out route", &log), 0) << log;
+  // The run's metrics give the thresholds a robot carries over, on this radius's scale.
+  std::ifstream metrics_file(dir / "run/metrics.json");
+  const std::string metrics((std::istreambuf_iterator<char>(metrics_file)), std::istreambuf_iterator<char>());
+  for (const char* key :
+       {"\"threshold_at_100p\"", "\"threshold_at_max_f1\"", "\"mean_margin\"", "\"metric\": \"val_pr_auc\""}) {
+    EXPECT_NE(metrics.find(key), std::string::npos) << key << " missing from metrics.json";
+  }
+  const std::string inputs = "match --reference route/reference_descriptors.npy --query route/query_descriptors.npy "
+                             "--checkpoint run/checkpoints/best.pt --top-k 100 ";
+  ASSERT_EQ(run(inputs + "--out top.npy", &log), 0) << log;
+  EXPECT_NE(log.find("match confidence at radius 3: the model's training run's data.radius.eval"), std::string::npos)
+      << log;
+  const Matrix<int64_t> idx = read_npy_int64((dir / "top.npy").string());
+  const Matrix<float> dist = read_descriptor_matrix((dir / "top_distances.npy").string());
+  const Matrix<float> conf = read_descriptor_matrix((dir / "top_confidence.npy").string());
+  int64_t differs_from_default = 0;
+  for (int64_t j = 0; j < idx.rows; ++j) {
+    ASSERT_NEAR(conf(j, 0), expected_confidence(idx, dist, j, 3), 1e-6) << "query " << j;
+    differs_from_default += std::abs(conf(j, 0) - expected_confidence(idx, dist, j, 10)) > 1e-6 ? 1 : 0;
+  }
+  EXPECT_GT(differs_from_default, 0) << "radius 3 and the default 10 give the same confidences: the case is not exercised";
+
+  ASSERT_EQ(run("export --checkpoint run/checkpoints/best.pt --out model.pt", &log), 0) << log;
+  ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy --model model.pt "
+                "--top-k 100 --out exported.npy",
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("match confidence at radius 3"), std::string::npos) << log;
+  const Matrix<int64_t> exported_idx = read_npy_int64((dir / "exported.npy").string());
+  const Matrix<float> exported_dist = read_descriptor_matrix((dir / "exported_distances.npy").string());
+  const Matrix<float> exported_conf = read_descriptor_matrix((dir / "exported_confidence.npy").string());
+  for (int64_t j = 0; j < exported_idx.rows; ++j) {
+    ASSERT_NEAR(exported_conf(j, 0), expected_confidence(exported_idx, exported_dist, j, 3), 1e-6) << "query " << j;
+  }
+
+  ASSERT_EQ(run(inputs + "--radius 10 --out wide.npy", &log), 0) << log;
+  EXPECT_NE(log.find("--radius 10 is not the model's training run's data.radius.eval (3)"), std::string::npos) << log;
+  const Matrix<float> wide = read_descriptor_matrix((dir / "wide_confidence.npy").string());
+  for (int64_t j = 0; j < idx.rows; ++j) ASSERT_NEAR(wide(j, 0), expected_confidence(idx, dist, j, 10), 1e-6) << j;
+
+  // Raw descriptors record no radius: the default, said so.
+  ASSERT_EQ(run("match --reference route/reference_descriptors.npy --query route/query_descriptors.npy --top-k 5 "
+                "--out raw.npy",
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("match confidence at radius 10: the default"), std::string::npos) << log;
+}
+
 }  // namespace cli_match_test
 }  // namespace seqmatchnet
