@@ -11,6 +11,7 @@
 // train and eval take as it is, or the authors' .db struct with its name and bound lists.
 
 #include <filesystem>
+#include <functional>
 #include <iostream>
 
 #include <fmt/format.h>
@@ -26,6 +27,7 @@
 #include "seqmatchnet/data/route/ros_bag.h"
 #include "seqmatchnet/data/route/route_text.h"
 #include "seqmatchnet/data/route/traversal_folder.h"
+#include "seqmatchnet/data/route/video_log.h"
 
 namespace seqmatchnet::cli {
 
@@ -44,34 +46,24 @@ struct DatasetArgs {
 };
 
 // The frames of the source as route candidates: images by their listed name (the CSV's image
-// column matches the file name), video frames with their time on the track's clock.
-std::vector<RouteFrame> candidate_frames(const DatasetArgs& a) {
-  const ImageSource source = open_image_source(a.images);
+// column matches the file name), video frames with their time on the track's clock and the
+// file in the folder's frames/ that each becomes when kept (video_log.h).
+std::vector<RouteFrame> candidate_frames(const DatasetArgs& a, bool video) {
+  if (video) {
+    double start = 0;
+    if (!a.start_time.empty() && !parse_number(a.start_time, &start)) start = parse_iso8601(a.start_time, "--start-time");
+    return video_candidates(a.images, traversal_frames_folder(a.out), start);
+  }
   std::vector<RouteFrame> out;
-  if (source.kind != ImageSourceKind::kVideo) {
-    for (const FrameRef& f : source.frames) out.push_back({f.file, fs::path(f.file).filename().string()});
-    return out;
-  }
-  double start = 0;
-  if (!a.start_time.empty() && !parse_number(a.start_time, &start)) start = parse_iso8601(a.start_time, "--start-time");
-  VideoFrames video(a.images);
-  DecodedFrame frame;
-  while (video.next(frame)) {
-    RouteFrame r;
-    r.name = frame.ref.name;
-    r.t = start + frame.ref.seconds;
-    out.push_back(r);
-  }
+  for (const FrameRef& f : open_image_source(a.images).frames) out.push_back({f.file, fs::path(f.file).filename().string()});
   return out;
 }
 
-GpsTrack read_track(const DatasetArgs& a, const std::vector<RouteFrame>& frames) {
+GpsTrack read_track(const DatasetArgs& a, const std::vector<RouteFrame>& frames, bool video) {
   if (a.positions.empty()) {
+    if (video) throw UserError(a.images + ": a video's frames carry no EXIF: give --positions (a CSV or GPX track)");
     std::vector<std::string> files;
-    for (const RouteFrame& f : frames) {
-      if (f.file.empty()) throw UserError(a.images + ": a video's frames carry no EXIF: give --positions (a CSV or GPX track)");
-      files.push_back(f.file);
-    }
+    for (const RouteFrame& f : frames) files.push_back(f.file);
     return read_exif_track(files, a.utm_zone);
   }
   const std::string ext = fs::path(a.positions).extension().string();
@@ -95,13 +87,16 @@ void print_built(const DatasetArgs& a, const BuiltRoute& route, const GpsTrack& 
 int run_build(const DatasetArgs& a) {
   if (a.out.empty()) throw UserError("--out: expected the traversal folder to write");
   a.route.check("--route");
-  const std::vector<RouteFrame> frames = candidate_frames(a);
-  const GpsTrack track = read_track(a, frames);
+  const bool video = open_image_source(a.images).kind == ImageSourceKind::kVideo;
+  const std::vector<RouteFrame> frames = candidate_frames(a, video);
+  const GpsTrack track = read_track(a, frames, video);
   const BuiltRoute route = build_route(frames, track, a.route);
   std::vector<std::string> sources;
   if (!a.positions.empty()) sources.push_back(a.positions);
   if (fs::is_regular_file(a.images)) sources.push_back(a.images);  // a list or a video
-  write_traversal_folder(a.out, traversal_name(a), route, track, sources, a.route);
+  std::function<void()> write_frames;  // a video's kept frames become files in frames/
+  if (video) write_frames = [&] { write_video_frames(a.images, route.frames); };
+  write_traversal_folder(a.out, traversal_name(a), route, track, sources, a.route, write_frames);
   print_built(a, route, track, frames);
   return 0;
 }

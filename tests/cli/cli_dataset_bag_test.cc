@@ -115,7 +115,7 @@ TEST_F(CliDatasetBag, BadInputIsOneLineAndWritesNothing) {
   fs::create_directories(path("mine/frames"));
   write_file("mine/frames/000000.png", "the user's own image");
   test::expect_user_error(run("dataset --bag drive.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out mine"),
-                          {"mine/frames/: is not an earlier bag's frames"});
+                          {"mine/frames/: is not an earlier bag's or video's frames"});
   EXPECT_EQ(test::read_file(path("mine/frames/000000.png")), "the user's own image");
   EXPECT_FALSE(fs::exists(path("mine/traversal.yaml")));
 }

@@ -54,8 +54,9 @@ struct RouteOptions {
 
 // One camera frame: a candidate before matching, a kept frame after.
 struct RouteFrame {
-  std::string file;  // the image file ("" for a video frame)
+  std::string file;  // the image file ("" for a video frame that has none yet)
   std::string name;  // what identifies it: the image's path as listed, or "video.mp4#120"
+  int64_t video_frame = -1;  // a video's frame: its number in the video (0-based); -1 otherwise
   double t = std::numeric_limits<double>::quiet_NaN();  // seconds on the track's clock; NaN if unknown
   double easting = 0, northing = 0;                     // metres; set by build_route
 };

@@ -27,15 +27,16 @@ const char* kPositions = "positions.npy";
 const char* kTimestamps = "timestamps.npy";
 const char* kSeqBounds = "seq_bounds.npy";
 const char* kYaml = "traversal.yaml";
-const char* kFrames = "frames";  // a folder: the images of a log that holds them inside it (a ROS bag)
+const char* kFrames = "frames";  // a folder: the images of a log that holds them inside it (a ROS bag, a video)
 
 // "out/" for messages: a folder reads as one.
 std::string folder_text(const std::string& dir) { return !dir.empty() && dir.back() == '/' ? dir : dir + "/"; }
 
 std::string in_folder(const std::string& dir, const char* file) { return (fs::path(dir) / file).string(); }
 
-// Whether `frames_dir` is an earlier bag's frames: traversal.yaml says frames/ was written by
-// the route builder (frames_folder: written), and it holds only numbered .png / .jpg files.
+// Whether `frames_dir` is an earlier bag's or video's frames: traversal.yaml says frames/ was
+// written by the route builder (frames_folder: written), and it holds only numbered .png / .jpg
+// files.
 bool holds_only_bag_frames(const std::string& dir, const std::string& frames_dir) {
   try {
     const YAML::Node old = YAML::LoadFile(in_folder(dir, kYaml));
@@ -54,8 +55,9 @@ bool holds_only_bag_frames(const std::string& dir, const std::string& frames_dir
 }
 
 // Refuses a folder that holds anything a traversal folder does not; creates a missing one. With
-// `replaces_frames` (a bag's frames are to be written), an existing frames/ must be an earlier
-// bag's, which is replaced: a folder of the user's own images there is refused, never removed.
+// `replaces_frames` (a log's frames are to be written), an existing frames/ must be an earlier
+// bag's or video's, which is replaced: a folder of the user's own images there is refused, never
+// removed.
 void prepare_folder(const std::string& dir, bool replaces_frames) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
@@ -79,7 +81,8 @@ void prepare_folder(const std::string& dir, bool replaces_frames) {
   if (ec) throw UserError(folder_text(dir) + ": cannot list the folder: " + ec.message());
   const std::string frames = in_folder(dir, kFrames);
   if (replaces_frames && fs::exists(frames, ec) && !holds_only_bag_frames(dir, frames)) {
-    throw UserError(folder_text(frames) + ": is not an earlier bag's frames (expected only 000000.png-style files, "
+    throw UserError(folder_text(frames) +
+                    ": is not an earlier bag's or video's frames (expected only 000000.png-style files, "
                     "and traversal.yaml's frames_folder: written); give another --out, or remove it if a write was "
                     "cut short");
   }

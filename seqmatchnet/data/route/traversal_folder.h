@@ -4,13 +4,14 @@
 //
 //   DIR/images.txt       one image path per frame; relative to DIR when the image lies under
 //                        DIR's parent folder (so that DIR and its images move together), else
-//                        absolute; a video frame, which has no file, is its name ("v.mp4#120")
+//                        absolute
 //   DIR/positions.npy    [N, 2] float64: easting, northing in metres
 //   DIR/timestamps.npy   [N, 1] float64: seconds; only when every frame's time is known
 //   DIR/seq_bounds.npy   [N, 2] int64: per frame, its sequence's [start, end)
 //   DIR/frames/          the frames' images, when the log held them inside it (a ROS bag,
-//                        ros_bag.h); images.txt then lists frames/000012.png and the like, and
-//                        traversal.yaml has frames_folder: written
+//                        ros_bag.h) or as a video (video_log.h); images.txt then lists
+//                        frames/000012.png and the like, and traversal.yaml has
+//                        frames_folder: written
 //   DIR/traversal.yaml   what the rest means: name, projection (UTM | none), zone, hemisphere
 //                        (north | south | none), frames, sequences, how frames were matched, the
 //                        track and its source files with their SHA-256, the route options and
@@ -39,9 +40,10 @@ namespace seqmatchnet {
 // traversal_frames_folder(dir) (the route's frames name files there): it runs after the folder
 // was checked and its old traversal.yaml and frames/ removed, before the other files, so that a
 // write cut short leaves a folder that reads as incomplete; traversal.yaml then says
-// `frames_folder: written`. An existing frames/ is replaced only when it is an earlier bag's (that
-// key, and only numbered .png / .jpg files), and refused otherwise ("out/frames/: is not an
-// earlier bag's frames ..."): a folder of the user's own images there is never removed.
+// `frames_folder: written`. An existing frames/ is replaced only when it is an earlier bag's or
+// video's (that key, and only numbered .png / .jpg files), and refused otherwise ("out/frames/:
+// is not an earlier bag's or video's frames ..."): a folder of the user's own images there is
+// never removed.
 // UserError:
 //   "out/: holds 'notes.txt', which is not part of a traversal folder (expected a new folder or
 //    one that holds only images.txt, positions.npy, timestamps.npy, seq_bounds.npy, traversal.yaml, frames/)"
