@@ -2,19 +2,22 @@
 //                     [--every-metres M] [--gap-seconds S] [--jump-metres J] [--name NAME]
 //                     [--utm-zone Z] [--start-time T]
 // seqmatchnet dataset --bag FILE.bag --image-topic T --gps-topic G --out DIR [the route options above]
-// seqmatchnet dataset --config-stub FILE.yaml --reference DIR --query DIR
+// seqmatchnet dataset --config-stub FILE.yaml --reference DIR --query DIR [--splits 70,10,20|none]
 // seqmatchnet dataset --release-db OUT.db --reference DIR --query DIR [--split train|val|test]
 //                     [--name DATASET] [--eval-radius 25] [--positive-radius 10]
 //
 // A camera log to a traversal folder (data/route/): the frames kept, their UTM positions and
-// sequence bounds (a ROS bag's frames written into the folder, as it holds them inside it); then, from two traversal folders of one route, an experiment file that
-// train and eval take as it is, or the authors' .db struct with its name and bound lists.
+// sequence bounds (a ROS bag's or a video's frames written into the folder as image files); then,
+// from two traversal folders of one route, an experiment file with train, val and test splits
+// that train and eval take as it is, or the authors' .db struct with its name and bound lists.
 
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <optional>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "apps/commands.h"
@@ -25,6 +28,7 @@
 #include "seqmatchnet/data/release/db_writer.h"
 #include "seqmatchnet/data/route/route_builder.h"
 #include "seqmatchnet/data/route/ros_bag.h"
+#include "seqmatchnet/data/route/route_splits.h"
 #include "seqmatchnet/data/route/route_text.h"
 #include "seqmatchnet/data/route/traversal_folder.h"
 #include "seqmatchnet/data/route/video_log.h"
@@ -42,6 +46,7 @@ struct DatasetArgs {
   RouteOptions route;
   int utm_zone = 0;
   std::string config_stub, release_db, reference, query, split = "test";
+  std::string splits = "70,10,20";  // --config-stub: train, val, test percentages of the route, or "none"
   double eval_radius = 25, positive_radius = 10;
 };
 
@@ -129,10 +134,40 @@ TraversalFolder folder_option(const std::string& dir, const char* option) {
   return read_traversal_folder(dir);
 }
 
+// The stub's L (train.seq_len, eval.seq_len): every split must hold a window of it.
+constexpr int64_t kStubSeqLen = 5;
+
+// "[b0, e0, b1, e1]" for YAML.
+std::string ranges_yaml(const std::vector<int64_t>& ranges) {
+  return "[" + fmt::format("{}", fmt::join(ranges, ", ")) + "]";
+}
+
+// data.splits of the stub, with a comment that says how they were cut; "" without splits.
+std::string splits_yaml(const std::optional<RouteSplits>& s, const std::string& reference_dir) {
+  if (!s) {
+    return "  # No splits (--splits none): train, validation and test all use every frame, and best.pt is\n"
+           "  # the last epoch. Set data.splits to hold frames out.\n";
+  }
+  std::string out = fmt::format(
+      "  # Cut by distance along {} ({:.0f} m; dataset --splits): frame ranges [begin, end) of\n"
+      "  # each traversal, a gap of {:g} m (the positive radius) before val and before test; a query\n"
+      "  # frame is in the split of its nearest reference frame, and in none where another split's\n"
+      "  # frames are within that gap of it. Change them here as you like.\n"
+      "  splits:\n",
+      reference_dir, s->route_metres, s->gap_metres);
+  const std::pair<const char*, const RouteSplit*> parts[] = {{"train", &s->train}, {"val", &s->val}, {"test", &s->test}};
+  for (const auto& [name, split] : parts) {
+    if (split->reference.empty()) continue;
+    out += fmt::format("    {}: {{reference: {}, query: {}}}  # {:.0f}-{:.0f} m\n", name, ranges_yaml(split->reference),
+                       ranges_yaml(split->query), split->from_metres, split->to_metres);
+  }
+  return out;
+}
+
 // An experiment on the two folders that train and eval take as it is: images described by
-// patchnorm, every frame trained and tested (set data.splits to hold some out), the authors'
-// radii in metres.
-std::string config_stub_text(const DatasetArgs& a, const TraversalFolder& r, const TraversalFolder& q) {
+// patchnorm, the splits `splits` says, the authors' radii in metres.
+std::string config_stub_text(const DatasetArgs& a, const TraversalFolder& r, const TraversalFolder& q,
+                             const std::optional<RouteSplits>& splits) {
   make_db_struct(r, q, "train", "stub", a.eval_radius, a.positive_radius);  // the same checks: one zone
   const auto rel = [&](const std::string& dir) {
     return fs::path(dir).lexically_normal().string();
@@ -140,8 +175,7 @@ std::string config_stub_text(const DatasetArgs& a, const TraversalFolder& r, con
   return fmt::format(
       "# Written by `seqmatchnet dataset --config-stub`: {} (reference) against {} (query).\n"
       "# Paths are as given to the command (relative to where it ran). Radii in metres, as the\n"
-      "# authors' (10 m training positives, 25 m localisation); splits: set data.splits to hold\n"
-      "# frames out for a test.\n"
+      "# authors' (10 m training positives, 25 m localisation).\n"
       "name: {}\n"
       "data:\n"
       "  source: files\n"
@@ -149,15 +183,38 @@ std::string config_stub_text(const DatasetArgs& a, const TraversalFolder& r, con
       "  query: {{traversal: {}}}\n"
       "  describe: {{method: patchnorm, size: [64, 32]}}\n"
       "  radius: {{eval: {}, train_positive: {}, train_negative: {}}}\n"
-      "train: {{seq_len: 5, epochs: 5, optimizer: adam, lr: 0.0001, weight_decay: 0}}\n"
-      "eval: {{seq_len: 5}}\n",
+      "{}"
+      "train: {{seq_len: {}, epochs: 5, optimizer: adam, lr: 0.0001, weight_decay: 0}}\n"
+      "eval: {{seq_len: {}}}\n",
       rel(r.dir), rel(q.dir), r.name + "-" + q.name, rel(r.dir), rel(q.dir), a.eval_radius, a.positive_radius,
-      a.eval_radius);
+      a.eval_radius, splits_yaml(splits, rel(r.dir)), kStubSeqLen, kStubSeqLen);
 }
 
 int run_config_stub(const DatasetArgs& a) {
   const TraversalFolder r = folder_option(a.reference, "--reference"), q = folder_option(a.query, "--query");
-  write_text_file(a.config_stub, config_stub_text(a, r, q));
+  std::optional<RouteSplits> splits;
+  if (a.splits != "none") {
+    splits = split_by_distance(read_traversal_positions(r), read_traversal_positions(q),
+                               parse_split_shares(a.splits, "--splits"), a.positive_radius, kStubSeqLen,
+                               fs::path(r.dir).lexically_normal().string() + "/",
+                               fs::path(q.dir).lexically_normal().string() + "/");
+  }
+  write_text_file(a.config_stub, config_stub_text(a, r, q, splits));
+  if (splits) {
+    std::cout << fmt::format("splits by distance along {} ({:.0f} m, gaps of {:g} m), reference + query frames:", r.dir,
+                             splits->route_metres, splits->gap_metres);
+    const std::pair<const char*, const RouteSplit*> parts[] = {{"train", &splits->train}, {"val", &splits->val},
+                                                               {"test", &splits->test}};
+    for (const auto& [name, split] : parts) {
+      if (!split->reference.empty()) {
+        std::cout << fmt::format(" {} {} + {} ({:.0f}-{:.0f} m)", name, split->reference_frames, split->query_frames,
+                                 split->from_metres, split->to_metres);
+      }
+    }
+    std::cout << "\n";
+  } else {
+    std::cout << "no splits (--splits none): every frame trains, validates and tests\n";
+  }
   std::cout << fmt::format("wrote {}: `seqmatchnet train {}`\n", a.config_stub, a.config_stub);
   return 0;
 }
@@ -222,6 +279,9 @@ void add_dataset_command(CLI::App& root, Action* selected) {
   cmd->add_option("--reference", a->reference, "Traversal folder: the map (database)");
   cmd->add_option("--query", a->query, "Traversal folder: the drive to localise");
   cmd->add_option("--split", a->split, "--release-db: whichSet, train | val | test (default test)");
+  cmd->add_option("--splits", a->splits,
+                  "--config-stub: train, val and test as percentages of the route's length (default 70,10,20; a gap "
+                  "of --positive-radius before val and test), or none (every frame in every split)");
   cmd->add_option("--eval-radius", a->eval_radius, "Metres: a match within this localises (posDistThr; default 25)");
   cmd->add_option("--positive-radius", a->positive_radius, "Metres: training positives (nonTrivPosDistSqThr = r^2; default 10)");
   cmd->callback([a, selected] { *selected = [a] { return run_dataset(*a); }; });

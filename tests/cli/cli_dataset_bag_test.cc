@@ -85,7 +85,7 @@ TEST_F(CliDatasetBag, TwoBagsBecomeTraversalFoldersWithTheirFramesAndTrain) {
   ASSERT_EQ(run("dataset --bag summer.bag" + topics + " --out route/summer").exit_code, 0);
 
   // The folders train as they are.
-  ASSERT_EQ(run("dataset --config-stub route.yaml --reference route/summer --query route/winter").exit_code, 0);
+  ASSERT_EQ(run("dataset --config-stub route.yaml --reference route/summer --query route/winter --splits none").exit_code, 0);
   const test::RunResult trained =
       run("train route.yaml --set train.epochs=1 --set train.seq_len=3 --set eval.seq_len=3 "
           "--set 'data.describe.size=[32, 16]' --set data.describe.cache=cache --out run");

@@ -11,7 +11,9 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "seqmatchnet/data/io/npy.h"
 #include "seqmatchnet/data/release/db_struct.h"
@@ -79,9 +81,16 @@ TEST_F(CliDataset, FramesAndATrackBecomeATraversalFolderAStubAndADb) {
   ASSERT_EQ(sparse.exit_code, 0) << sparse.output;
   EXPECT_NE(sparse.output.find("14 frames in 1 sequences (26 of 40 dropped)"), std::string::npos) << sparse.output;
 
-  // An experiment file that train takes as it is (radii in metres).
-  const test::RunResult stub = run("dataset --config-stub route.yaml --reference route/summer --query route/winter");
+  // An experiment file that train takes as it is (radii in metres). A 195 m drive is too short for
+  // the default splits by distance (test CliDataset.AVideoAndAFolderBecomeAStubWithDisjointSplitsThatTrains).
+  test::expect_user_error(run("dataset --config-stub route.yaml --reference route/summer --query route/winter"),
+                          {"route/summer/: the val split (10 % of the 195 m route, less the 10 m gap) holds no 5 "
+                           "consecutive frames (at most 2)"});
+  EXPECT_FALSE(fs::exists(path("route.yaml")));
+  const test::RunResult stub =
+      run("dataset --config-stub route.yaml --reference route/summer --query route/winter --splits none");
   ASSERT_EQ(stub.exit_code, 0) << stub.output;
+  EXPECT_NE(stub.output.find("no splits (--splits none)"), std::string::npos) << stub.output;
   const std::string yaml = test::read_file(path("route.yaml"));
   EXPECT_NE(yaml.find("reference: {traversal: route/summer}"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("radius: {eval: 25, train_positive: 10, train_negative: 25}"), std::string::npos) << yaml;
@@ -106,6 +115,78 @@ TEST_F(CliDataset, FramesAndATrackBecomeATraversalFolderAStubAndADb) {
   EXPECT_NEAR(d.utm_db(3, 0), positions(3, 0), 1e-9);
   EXPECT_TRUE(fs::exists(path("release/imageNamesFiles/route_query_imageNames.txt")));
   EXPECT_TRUE(fs::exists(path("release/seqBoundsFiles/route_query_seqBounds.txt")));
+}
+
+// A dash-cam drive (an MJPG video at 4 fps, 2.5 m a frame, with a GPS log of 2 Hz fixes and the
+// video's start on the log's clock) and a folder of frames of the same 747 m become two traversal
+// folders, the video's frames written out; the stub of the two has disjoint train, val and test
+// splits cut by distance, and trains as it is.
+TEST_F(CliDataset, AVideoAndAFolderBecomeAStubWithDisjointSplitsThatTrains) {
+  // Frame k of the route, 5 k metres north of the start: 64 x 32 grey, a texture shifted by k.
+  const auto frame = [](int k) {
+    cv::Mat im(32, 64, CV_8UC1);
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 64; ++x) im.at<uint8_t>(y, x) = static_cast<uint8_t>(((x * 7 + y * 13 + k * 11) % 200) + 20);
+    return im;
+  };
+  const auto lat_of = [](int k) { return fmt::format("{:.9f}", 63.43 + k * 5.0 / 111194.9); };
+  fs::create_directories(path("summer"));
+  {
+    std::ofstream csv(path("summer.csv"));
+    csv << "image,lat,lon,t\n";
+    for (int k = 0; k < 150; ++k) {
+      cv::imwrite(path("summer/" + std::to_string(k) + ".png"), frame(k));
+      csv << k << ".png," << lat_of(k) << ",10.40," << k << "\n";
+    }
+  }
+  {
+    cv::VideoWriter video(path("drive.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 4.0, cv::Size(64, 32), false);
+    ASSERT_TRUE(video.isOpened());
+    for (int f = 0; f < 300; ++f) video.write(frame(f / 2));  // the route's frame k twice, at 5 k and 5 k + 2.5 m
+    std::ofstream gps(path("drive.csv"));
+    gps << "lat,lon,t\n";
+    for (int k = 0; k < 150; ++k) gps << lat_of(k) << ",10.40," << fmt::format("{:.1f}", 1000 + 0.5 * k) << "\n";
+  }
+  ASSERT_EQ(run("dataset --images summer --positions summer.csv --out route/summer").exit_code, 0);
+  // Every 5 m: frames 0, 2, 4, ... (on the fixes, 5.01 m apart; the frames between lie half way);
+  // the last frame, at 1074.75 s, is after the last fix.
+  const test::RunResult w =
+      run("dataset --images drive.avi --positions drive.csv --start-time 1000 --every-metres 5 --out route/winter");
+  ASSERT_EQ(w.exit_code, 0) << w.output;
+  EXPECT_NE(w.output.find("route/winter: 150 frames in 1 sequences (150 of 300 dropped)"), std::string::npos) << w.output;
+  const TraversalFolder winter = read_traversal_folder(path("route/winter"));
+  const std::vector<std::string> images = read_traversal_images(winter);
+  ASSERT_EQ(images.size(), 150u);
+  EXPECT_EQ(images[0], "frames/000000.png");
+  EXPECT_EQ(images[7], "frames/000014.png");
+  EXPECT_EQ(std::distance(fs::directory_iterator(path("route/winter/frames")), fs::directory_iterator{}), 150);
+  EXPECT_NE(test::read_file(path("route/winter/traversal.yaml")).find("frames_folder: written"), std::string::npos);
+  // The decoded frame as it is (OpenCV's FFmpeg reader gives the grey video as BGR).
+  const cv::Mat seventh = cv::imread(path("route/winter/frames/000014.png"), cv::IMREAD_GRAYSCALE);
+  ASSERT_EQ(seventh.size(), cv::Size(64, 32));
+  EXPECT_LT(cv::norm(seventh, frame(7), cv::NORM_L1) / (64 * 32), 8.0) << "not the video's frame 14 (route frame 7)";
+  // Written again, the folder's own frames are replaced.
+  ASSERT_EQ(run("dataset --images drive.avi --positions drive.csv --start-time 1000 --every-metres 5 --out route/winter")
+                .exit_code,
+            0);
+
+  // 747 m: train below 523 m, val from 533 m (after the 10 m gap) below 597 m, test from 607 m.
+  const test::RunResult stub = run("dataset --config-stub route.yaml --reference route/summer --query route/winter");
+  ASSERT_EQ(stub.exit_code, 0) << stub.output;
+  EXPECT_NE(stub.output.find("train 105 + 105 (0-523 m) val 13 + 13 (523-597 m) test 28 + 28 (597-747 m)"),
+            std::string::npos)
+      << stub.output;
+  const std::string yaml = test::read_file(path("route.yaml"));
+  EXPECT_NE(yaml.find("train: {reference: [0, 105], query: [0, 105]}"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("val: {reference: [107, 120], query: [107, 120]}"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("test: {reference: [122, 150], query: [122, 150]}"), std::string::npos) << yaml;
+  const test::RunResult trained = run("train route.yaml --set train.epochs=1 --set train.seq_len=3 --set eval.seq_len=3 "
+                                      "--set data.describe.cache=cache --out run");
+  ASSERT_EQ(trained.exit_code, 0) << trained.output;
+  const std::string metrics = test::read_file(path("run/metrics.json"));
+  for (const char* part : {"\"val\"", "\"test\"", "\"metric\": \"val_pr_auc\""}) {
+    EXPECT_NE(metrics.find(part), std::string::npos) << part << " not in " << metrics.substr(0, 400);
+  }
 }
 
 TEST_F(CliDataset, BadInputIsOneLineAndWritesNothing) {
