@@ -1,4 +1,4 @@
-// seqmatchnet describe --images DIR|LIST.txt|VIDEO --out FILE [--method patchnorm|model] [--model M.pt]
+// seqmatchnet describe --images DIR|LIST.txt|VIDEO | --pixels FILE.npy --out FILE [--method patchnorm|model] [--model M.pt]
 //                      [--size WxH] [--patch P] [--mean R G B] [--std R G B] [--batch B]
 //                      [--every-nth K] [--precision fp32|bf16|auto] [--device D] [--threads N]
 //
@@ -24,6 +24,7 @@ namespace {
 
 struct DescribeArgs {
   std::string images;
+  std::string pixels;  // instead of images: a uint8 .npy stack of frames
   std::string out;
   std::string size;
   std::string device = "cpu";
@@ -49,7 +50,12 @@ int run_describe(DescribeArgs a) {
   check_output(a.out);
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
-  const ImageDescriptors d = describe_images(a.images, a.options, device, a.threads);
+  if (a.images.empty() == a.pixels.empty()) {
+    throw UserError("--images / --pixels: expected one of them (images: a folder, a .txt list or a video; pixels: a "
+                    "uint8 .npy [N, H, W] or [N, H, W, 3])");
+  }
+  const ImageDescriptors d = a.pixels.empty() ? describe_images(a.images, a.options, device, a.threads)
+                                              : describe_pixels(a.pixels, a.options, device);
   write_image_descriptors(a.out, d);
   std::cout << fmt::format("{} images -> {} [{}, {}] float32{}, names in {}{} ({:.1f} s, {:.1f} images/s)\n",
                            d.frames.size(), a.out, d.descriptors.size(0), d.descriptors.size(1),
@@ -70,8 +76,10 @@ void add_describe_command(CLI::App& root, Action* selected) {
                   "descriptor or any TorchScript image model");
   cmd->add_option("--images", a->images,
                   "A folder (its image files in natural name order: frame2.png before frame10.png), a .txt list (one "
-                  "path per line, relative to the list's folder) or a video file")
-      ->required();
+                  "path per line, relative to the list's folder) or a video file");
+  cmd->add_option("--pixels", a->pixels,
+                  "Instead of --images: the frames as a uint8 .npy [N, H, W] (grey) or [N, H, W, 3] (RGB), as "
+                  "data.*.pixels takes them (e.g. data/nordland-64x32/summer_pixels.npy)");
   cmd->add_option("--out", a->out, "Descriptor file: .npy or file.h5:/dataset (names go to <out>_names.txt)")->required();
   add_choice_option(cmd, "--method", a->options.method, "patchnorm (built in) or model (--model)");
   cmd->add_option("--model", a->options.model,

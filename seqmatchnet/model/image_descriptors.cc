@@ -10,7 +10,10 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "seqmatchnet/common/atomic_file.h"
+#include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/progress.h"
 #include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/data/io/hdf5_file.h"
@@ -89,6 +92,59 @@ ImageDescriptors describe_images(const std::string& images, const DescribeOption
                static_cast<double>(out.frames.size()) / std::max(out.seconds, 1e-9), out.descriptors.size(0),
                out.descriptors.size(1),
                o.method == DescribeMethod::kModel ? o.model + " (" + choice_name(out.precision) + ")" : std::string("patchnorm"));
+  return out;
+}
+
+ImageDescriptors describe_pixels(const std::string& pixels, const DescribeOptions& o, const torch::Device& device) {
+  o.check("describe");
+  const auto start = std::chrono::steady_clock::now();
+  const ImageStack stack = read_npy_image_stack(pixels);
+  ImageDescriptors out;
+  out.kind = ImageSourceKind::kList;  // rows of one file: names, no video times
+  std::optional<ImageModel> model;
+  if (o.method == DescribeMethod::kModel) {
+    out.precision = resolve_precision(o.precision, device);
+    model.emplace(o.model, device, out.precision);
+  }
+  const FramePipeline::RowFunction row = row_function(o);
+  const int h = static_cast<int>(stack.height), w = static_cast<int>(stack.width);
+  const int64_t frame_bytes = stack.height * stack.width * stack.channels;
+  const int64_t batch = o.method == DescribeMethod::kModel ? o.batch : 256;
+  std::vector<int64_t> kept;
+  for (int64_t i = 0; i < stack.frames; i += o.every_nth) kept.push_back(i);
+  std::vector<torch::Tensor> parts;
+  Progress progress("describe " + pixels, static_cast<int64_t>(kept.size()), "images");
+  for (size_t first = 0; first < kept.size(); first += static_cast<size_t>(batch)) {
+    const size_t n = std::min(kept.size() - first, static_cast<size_t>(batch));
+    std::vector<std::vector<float>> rows(n);
+    at::parallel_for(0, static_cast<int64_t>(n), 1, [&](int64_t b, int64_t e) {
+      for (int64_t r = b; r < e; ++r) {
+        const int64_t i = kept[first + static_cast<size_t>(r)];
+        const cv::Mat frame(h, w, stack.channels == 3 ? CV_8UC3 : CV_8UC1,
+                            const_cast<uint8_t*>(stack.pixels.data() + i * frame_bytes));
+        cv::Mat image = frame;
+        if (stack.channels == 3) cv::cvtColor(frame, image, cv::COLOR_RGB2BGR);  // the row functions take OpenCV's BGR
+        rows[static_cast<size_t>(r)] = row(image);
+      }
+    });
+    const auto row_size = static_cast<int64_t>(rows.front().size());
+    torch::Tensor values = torch::empty({static_cast<int64_t>(n), row_size}, torch::kFloat32);
+    for (size_t r = 0; r < n; ++r) std::copy(rows[r].begin(), rows[r].end(), values[static_cast<int64_t>(r)].data_ptr<float>());
+    if (model) {
+      const int64_t width = o.size.empty() ? w : o.size[0], height = o.size.empty() ? h : o.size[1];
+      values = model->describe(values.view({static_cast<int64_t>(n), 3, height, width}), pixels);
+    }
+    parts.push_back(values);
+    for (size_t r = 0; r < n; ++r) {
+      const int64_t i = kept[first + r];
+      out.frames.push_back(FrameRef{pixels + "#" + std::to_string(i), "", -1});
+    }
+    progress.advance(static_cast<int64_t>(n));
+  }
+  if (parts.empty()) throw UserError(pixels + ": holds no frames");
+  out.descriptors = torch::cat(parts, 0).contiguous();
+  out.seconds = seconds_since(start);
+  progress.finish();
   return out;
 }
 

@@ -37,6 +37,13 @@ struct ImageDescriptors {
 ImageDescriptors describe_images(const std::string& images, const DescribeOptions& options, const torch::Device& device,
                                  int64_t threads);
 
+// Describes the frames of a uint8 pixel stack (a `.npy` [N, H, W] grey or [N, H, W, 3] RGB, as
+// data.*.pixels takes; data/io/npy.h) exactly as describe_images would the same frames as image
+// files: patchnorm at options.size (its default 64 x 32: the stack's own frames when they have
+// that size), or the model. every_nth keeps every n-th frame; names are "<file>#<row>". One
+// UserError naming the file for a stack of another dtype or shape.
+ImageDescriptors describe_pixels(const std::string& pixels, const DescribeOptions& options, const torch::Device& device);
+
 // The decoding threads describe_images uses for `threads` (0 = every core): all of them for
 // patchnorm (decoding is the whole work), a quarter (at least one) beside a model.
 int decoding_threads(DescribeMethod method, int64_t threads);
