@@ -23,35 +23,65 @@ cv::Mat resized(const cv::Mat& image, int width, int height) {
   return out;
 }
 
+// NumPy's pairwise sum of float32 values (np.sum of a contiguous float32 array, from 0): eight
+// running sums over blocks of up to 128, the halves of a longer run summed apart. The published
+// Nordland descriptors were computed so, in float32 throughout; a sum in double, or in another
+// order, differs from them in the last bit of a value in about one frame in four.
+float pairwise_sum(const float* a, size_t n) {
+  if (n < 8) {
+    float sum = 0;
+    for (size_t i = 0; i < n; ++i) sum += a[i];
+    return sum;
+  }
+  if (n <= 128) {
+    float r[8];
+    for (size_t j = 0; j < 8; ++j) r[j] = a[j];
+    size_t i = 8;
+    for (; i < n - n % 8; i += 8) {
+      for (size_t j = 0; j < 8; ++j) r[j] += a[i + j];
+    }
+    float sum = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+    for (; i < n; ++i) sum += a[i];
+    return sum;
+  }
+  size_t half = n / 2;
+  half -= half % 8;
+  return pairwise_sum(a, half) + pairwise_sum(a + half, n - half);
+}
+
 }  // namespace
 
 std::vector<float> patchnorm_descriptor(const cv::Mat& image, const PatchNormGeometry& g) {
   cv::Mat grey = image;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   const cv::Mat pixels = resized(as_float(grey, image.depth() == CV_16U ? 1.0 / 257.0 : 1.0), g.width, g.height);
-  const int p = g.patch, n = p * p;
+  const int p = g.patch;
+  const auto n = static_cast<size_t>(p * p);
+  const float count = static_cast<float>(n);
   std::vector<float> out;
   out.reserve(static_cast<size_t>(g.width) * g.height);
-  std::vector<double> v(static_cast<size_t>(n));
+  std::vector<float> v(n), squares(n);
+  // As NumPy computes (x - x.mean()) / (x.std() + 0.001) of a float32 patch, and v / sqrt((v * v).sum()).
   for (int py = 0; py < g.height / p; ++py) {
     for (int px = 0; px < g.width / p; ++px) {
-      double sum = 0;
       for (int y = 0; y < p; ++y) {
         const float* row = pixels.ptr<float>(py * p + y) + px * p;
-        for (int x = 0; x < p; ++x) sum += (v[static_cast<size_t>(y * p + x)] = row[x]);
+        for (int x = 0; x < p; ++x) v[static_cast<size_t>(y * p + x)] = row[x];
       }
-      const double mean = sum / n;
-      double squares = 0;
-      for (double x : v) squares += (x - mean) * (x - mean);
-      const double scale = 1.0 / (std::sqrt(squares / n) + 0.001);
-      for (double x : v) out.push_back(static_cast<float>((x - mean) * scale));
+      const float mean = pairwise_sum(v.data(), n) / count;
+      for (size_t i = 0; i < n; ++i) {
+        v[i] -= mean;
+        squares[i] = v[i] * v[i];
+      }
+      const float divisor = std::sqrt(pairwise_sum(squares.data(), n) / count) + 0.001F;
+      for (float x : v) out.push_back(x / divisor);
     }
   }
-  double norm = 0;
-  for (float x : out) norm += static_cast<double>(x) * x;
+  squares.resize(out.size());
+  for (size_t i = 0; i < out.size(); ++i) squares[i] = out[i] * out[i];
+  const float norm = std::sqrt(pairwise_sum(squares.data(), squares.size()));
   if (norm > 0) {
-    const double inv = 1.0 / std::sqrt(norm);
-    for (float& x : out) x = static_cast<float>(x * inv);
+    for (float& x : out) x /= norm;
   }
   return out;
 }

@@ -16,7 +16,9 @@ namespace seqmatchnet {
 // resized to width x height (area interpolation) unless it already has that size, split into
 // patch x patch patches in row-major patch order, each patch's pixels (row-major inside it)
 // mapped to (x - mean) / (std + 0.001) with the population std, and the whole vector L2
-// normalised (an image without any contrast gives zeros). width * height values.
+// normalised (an image without any contrast gives zeros). width * height values. Computed in
+// float32 with NumPy's order of summation, so that the descriptors are the published ones bit
+// for bit, not only to rounding.
 struct PatchNormGeometry {
   int width = 64;
   int height = 32;
