@@ -1,8 +1,8 @@
-# The image model trained end to end on the shared Nordland thumbnails: the built-in CNN reads the
-# 64x32 grey pixels themselves (summer reference, winter query), with the splits, radii, L and
-# epochs of configs/nordland-64x32.yaml (the linear transform on patch-normalised descriptors),
-# so the two compare directly. The raw baselines are the pixels' patchnorm descriptors, which
-# equal the shared *_patchnorm.npy. Run from the repository root:
+# The image model trained end to end on the Nordland thumbnails of data/nordland-64x32: the
+# built-in CNN reads the 64x32 grey pixels themselves (summer reference, winter query), with the
+# splits, radii, L and epochs of configs/nordland-64x32.yaml (the linear transform on
+# patch-normalised descriptors), so the two compare directly. The raw baselines are the pixels'
+# patchnorm descriptors, as in that config. Run from the repository root:
 #   ./build/apps/seqmatchnet train configs/nordland-64x32-cnn.yaml
 name: nordland-64x32-cnn
 seed: 123
@@ -10,11 +10,11 @@ seed: 123
 data:
   source: files
   reference:
-    pixels: ../shared/data/nordland-64x32/summer_pixels.npy
-    positions: ../shared/data/nordland-64x32/summer_positions.npy
+    pixels: data/nordland-64x32/summer_pixels.npy
+    positions: data/nordland-64x32/summer_positions.npy
   query:
-    pixels: ../shared/data/nordland-64x32/winter_pixels.npy
-    positions: ../shared/data/nordland-64x32/winter_positions.npy
+    pixels: data/nordland-64x32/winter_pixels.npy
+    positions: data/nordland-64x32/winter_positions.npy
   splits:
     # Frames 0..16 are one frame repeated; training starts at 20.
     train: {reference: [20, 1500], query: [20, 1500]}

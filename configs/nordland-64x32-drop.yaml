@@ -1,20 +1,20 @@
 # Nordland with a faster, uneven query: 30% of the winter frames of each split dropped at random
 # (data.query_frame_drop), so the query runs ~1.4x faster than the summer map with gaps of 1-4+
 # frames; for velocity-tolerant matching (README "Velocity-tolerant matching").
-# Real data: the Nordland thumbnails in ../shared/data/nordland-64x32 (summer reference, winter
-# query, 2048-D patch-normalised descriptors; position = frame index). Run from the repository
-# root: ./build/apps/seqmatchnet train configs/nordland-64x32-drop.yaml
+# Real data: the Nordland thumbnails in data/nordland-64x32 (summer reference, winter query,
+# 2048-D patch-normalised descriptors derived from the pixels; position = frame index). Run from
+# the repository root: ./build/apps/seqmatchnet train configs/nordland-64x32-drop.yaml
 name: nordland-64x32-drop
 seed: 123
 
 data:
   source: files
   reference:
-    descriptors: ../shared/data/nordland-64x32/summer_patchnorm.npy
-    positions: ../shared/data/nordland-64x32/summer_positions.npy
+    pixels: data/nordland-64x32/summer_pixels.npy
+    positions: data/nordland-64x32/summer_positions.npy
   query:
-    descriptors: ../shared/data/nordland-64x32/winter_patchnorm.npy
-    positions: ../shared/data/nordland-64x32/winter_positions.npy
+    pixels: data/nordland-64x32/winter_pixels.npy
+    positions: data/nordland-64x32/winter_positions.npy
   splits:
     # Frames 0..16 are one frame repeated; training starts at 20.
     train: {reference: [20, 1500], query: [20, 1500]}

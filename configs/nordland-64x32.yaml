@@ -1,17 +1,18 @@
-# Real data: the Nordland thumbnails in ../shared/data/nordland-64x32 (summer reference, winter
-# query, 2048-D patch-normalised descriptors; position = frame index). Run from the repository
-# root: ./build/apps/seqmatchnet train configs/nordland-64x32.yaml
+# Real data: the Nordland thumbnails in data/nordland-64x32 (summer reference, winter query;
+# position = frame index), as 2048-D patch-normalised descriptors that the loader derives from the
+# pixels (data.describe.patch 8). Run from the repository root:
+#   ./build/apps/seqmatchnet train configs/nordland-64x32.yaml
 name: nordland-64x32
 seed: 123
 
 data:
   source: files
   reference:
-    descriptors: ../shared/data/nordland-64x32/summer_patchnorm.npy
-    positions: ../shared/data/nordland-64x32/summer_positions.npy
+    pixels: data/nordland-64x32/summer_pixels.npy
+    positions: data/nordland-64x32/summer_positions.npy
   query:
-    descriptors: ../shared/data/nordland-64x32/winter_patchnorm.npy
-    positions: ../shared/data/nordland-64x32/winter_positions.npy
+    pixels: data/nordland-64x32/winter_pixels.npy
+    positions: data/nordland-64x32/winter_positions.npy
   splits:
     # Frames 0..16 are one frame repeated; training starts at 20.
     train: {reference: [20, 1500], query: [20, 1500]}

@@ -1,8 +1,8 @@
 # The Nordland thumbnails as a user holds them: folders of images (written from
-# ../shared/data/nordland-64x32 by scripts/nordland-to-png.py into runs/nordland-images/), summer
-# reference, winter query, described by the built-in patch-normalised descriptor (the same
-# numbers as the shared *_patchnorm.npy) and cached in runs/descriptor-cache. docs/images.md walks
-# through it: scripts/nordland-to-png.py, then
+# data/nordland-64x32 by scripts/nordland-to-png.py into runs/nordland-images/), summer reference,
+# winter query, described by the built-in patch-normalised descriptor (the same numbers as
+# configs/nordland-64x32.yaml derives from the pixels) and cached in runs/descriptor-cache.
+# docs/images.md walks through it: scripts/nordland-to-png.py, then
 #   ./build/apps/seqmatchnet train configs/nordland-images.yaml
 name: nordland-images
 seed: 123

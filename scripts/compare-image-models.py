@@ -5,8 +5,8 @@ Usage (from the repository root, after scripts/build.sh):
   scripts/compare-image-models.py [--seeds 123,7] [--out runs/compare-image-models]
                                   [--set KEY=VALUE ...] [CONFIG ...]
 
-CONFIG defaults to configs/nordland-64x32.yaml (the linear transform on the shared patch-normalised
-descriptors) and configs/nordland-64x32-cnn.yaml (the CNN on the shared pixels), which share their
+CONFIG defaults to configs/nordland-64x32.yaml (the linear transform on the patch-normalised
+descriptors of data/nordland-64x32) and configs/nordland-64x32-cnn.yaml (the CNN on its pixels), which share their
 splits, radii, L and epochs. Every config is trained once per seed (`train CONFIG --set seed=S`,
 plus the --set overrides for all of them); the table has test Recall@1/5/20 and PR-AUC at the
 evaluation radius, the mean seconds per epoch, and the process's peak resident memory, with the

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
-"""Writes a synthetic GPS track for each season of the shared Nordland frames, as a camera log has.
+"""Writes a synthetic GPS track for each season of the Nordland frames (data/nordland-64x32), as a camera log has.
 
-No real GPS log ships with ../shared/data/nordland-64x32 (its "position" is the frame index), so
+No real GPS log ships with data/nordland-64x32 (its "position" is the frame index), so
 this makes one that is true to the data: frame i of summer and frame i of winter are the same
 place, so both tracks put frame i at the same point of one made-up railway line, 10 m apart,
 starting near Trondheim (63.43 N, 10.40 E) and bending north-east; each fix gets GPS noise

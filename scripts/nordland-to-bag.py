@@ -1,8 +1,8 @@
 #!/usr/bin/python3
-"""Writes one season of the shared Nordland frames as a ROS 1 bag, the way a robot records a drive.
+"""Writes one season of the Nordland frames (data/nordland-64x32) as a ROS 1 bag, the way a robot records a drive.
 
 A robot's drive comes as a bag: a camera topic and a GPS topic. This writes OUT/<season>.bag with
-the season's frames (../shared/data/nordland-64x32/<season>_pixels.npy, uint8 [1800, 32, 64]) as
+the season's frames (data/nordland-64x32/<season>_pixels.npy, uint8 [1800, 32, 64]) as
 sensor_msgs/Image (mono8) on /camera/image_raw, and the positions of the synthetic GPS track
 scripts/nordland-gps-track.py writes (OUT/<season>.csv: image,lat,lon,t; run it first) as
 sensor_msgs/NavSatFix on /gps/fix. Each message is stamped in its header and recorded at that
@@ -12,7 +12,7 @@ as receivers report.
 
 Needs Debian's python3-numpy, python3-rosbag and python3-sensor-msgs (scripts/install-deps.sh).
 
-Usage: scripts/nordland-to-bag.py [--season winter] [--data ../shared/data/nordland-64x32]
+Usage: scripts/nordland-to-bag.py [--season winter] [--data data/nordland-64x32]
                                   [--out runs/nordland-images]
 """
 import argparse
@@ -31,12 +31,12 @@ def seconds_of(iso: str) -> float:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--season", default="winter", choices=["summer", "winter"])
-    parser.add_argument("--data", default="../shared/data/nordland-64x32")
+    parser.add_argument("--data", default="data/nordland-64x32")
     parser.add_argument("--out", default="runs/nordland-images")
     a = parser.parse_args()
     pixels_file = os.path.join(a.data, f"{a.season}_pixels.npy")
     track_file = os.path.join(a.out, f"{a.season}.csv")
-    for needed, what in ((pixels_file, "the shared Nordland frames"), (track_file, "run scripts/nordland-gps-track.py first")):
+    for needed, what in ((pixels_file, "the Nordland frames of data/nordland-64x32"), (track_file, "run scripts/nordland-gps-track.py first")):
         if not os.path.exists(needed):
             print(f"scripts/nordland-to-bag.py: {needed}: not found ({what})", file=sys.stderr)
             return 2

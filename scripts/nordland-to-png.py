@@ -1,13 +1,13 @@
 #!/usr/bin/python3
 """Writes the shared Nordland thumbnails as image folders, the way a camera log would hold them.
 
-../shared/data/nordland-64x32 ships its frames as pixel arrays ({summer,winter}_pixels.npy,
+data/nordland-64x32 ships its frames as pixel arrays ({summer,winter}_pixels.npy,
 uint8 [1800, 32, 64]); a user holds folders of images. This writes OUT/summer/ and OUT/winter/
 (frame index as the file name: 0.png ... 1799.png, 8-bit grey PNG) and OUT/positions.npy (the
 frame index, float64 [1800, 1], the same for both seasons), so that the images tour in
 docs/images.md runs on real frames. Needs Debian's python3-numpy only (PNG is written with zlib).
 
-Usage: scripts/nordland-to-png.py [--data ../shared/data/nordland-64x32] [--out runs/nordland-images]
+Usage: scripts/nordland-to-png.py [--data data/nordland-64x32] [--out runs/nordland-images]
 """
 import argparse
 import os
@@ -32,7 +32,7 @@ def png_bytes(grey: np.ndarray) -> bytes:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", default="../shared/data/nordland-64x32")
+    parser.add_argument("--data", default="data/nordland-64x32")
     parser.add_argument("--out", default="runs/nordland-images")
     args = parser.parse_args()
     for season in ("summer", "winter"):

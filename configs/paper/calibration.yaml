@@ -6,7 +6,6 @@
 # the authors' descriptors under --release-root (Brisbane has none there, so it is left out of
 # release mode as in the other suites).
 title: "Calibration: raw NetVLAD, no training (Recall@1/5/20)"
-release_root: ../shared/data/seqnet-release
 base: {}
 datasets:
   oxford:         {label: Oxford, release: oxford-v1.0, stand_ins: [oxford-sim]}

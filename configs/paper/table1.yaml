@@ -2,7 +2,6 @@
 # and ranks the mined negatives. Retrieval at test time is sequence matching with L = 5 in every
 # cell; each dataset is trained and tested on its own train/test split.
 title: "Table 1: loss type x mining type (Recall@1/5/20, L = 5)"
-release_root: ../shared/data/seqnet-release
 base:
   eval: {seq_len: 5}
 datasets:

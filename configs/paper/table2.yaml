@@ -1,7 +1,6 @@
 # Table 2 of the paper: cross-city generalisation. Each row trains SeqMatchNet (SeqMatch loss and
 # mining) on one city and every column tests it on another city's test split, L = 5.
 title: "Table 2: cross-city, train on the row's city, test on the column's (Recall@1/5/20, L = 5)"
-release_root: ../shared/data/seqnet-release
 base:
   eval: {seq_len: 5}
 datasets:

@@ -4,7 +4,6 @@
 # row's SeqNet shortlists 20 windows, the row's model re-ranks them); the graph-based matchers
 # are listed below with the reason.
 title: "Table 3: comparison with other approaches, trained on the other city (Recall@1/5/20)"
-release_root: ../shared/data/seqnet-release
 base:
   eval: {seq_len: 5}
 datasets:

@@ -1,7 +1,6 @@
 # Table 4 of the paper: effect of the sequence length L, tested on each city with a model
 # trained on the other city. The trained model uses the same L in training as in the test.
 title: "Table 4: effect of sequence length L, trained on the other city (Recall@1/5/20)"
-release_root: ../shared/data/seqnet-release
 base: {}
 datasets:
   oxford:   {label: Oxford, release: oxford-v1.0, stand_ins: [oxford-sim]}

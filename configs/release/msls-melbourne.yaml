@@ -1,6 +1,6 @@
 # The authors' data release: Mapillary Street-Level Sequences, Melbourne, database reference and
 # query traversals, NetVLAD 4096-D descriptors. Needs
-# ../shared/data/seqnet-release/descData/netvlad-pytorch/msls_melbourne_{database,query}.npy
+# seqnet-release/descData/netvlad-pytorch/msls_melbourne_{database,query}.npy
 # (published with https://github.com/oravus/SeqMatchNet).
 # A city is one split: train = val = test = every frame (the release trains on one city and
 # tests on another: evaluate a checkpoint with a config for another city, e.g. msls-austin).
@@ -13,7 +13,7 @@ seed: 123
 data:
   source: seqnet-release
   seqnet_release:
-    root: ../shared/data/seqnet-release
+    root: seqnet-release   # where you unpacked the release (descData/, structFiles/); or --set data.seqnet_release.root=DIR
     dataset: msls-melbourne
     descriptors: netvlad-pytorch
     eval_radius: 0         # 0 = the paper's: 20 m
@@ -23,7 +23,8 @@ model:
   init: random             # the release starts from a random fully connected layer
 
 # The release's training defaults: SGD lr 0.001, momentum 0.9, weight decay 0.001, halved every
-# 5 epochs, 16 queries per batch, margin 0.1, best checkpoint by validation Recall@5.
+# 5 epochs, 16 queries per batch, margin 0.1 (the release picks its best checkpoint by validation
+# Recall@5; ours by val PR-AUC, docs/experiments.md#which-epoch-is-bestpt).
 train:
   seq_len: 5
   loss: seqmatch

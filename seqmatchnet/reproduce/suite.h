@@ -3,7 +3,7 @@
 // and an evaluation, with the published numbers beside it. Files live in configs/paper/.
 //
 //   title: "Table 1: ..."
-//   release_root: ../shared/data/seqnet-release   # where the authors' release is unpacked
+//   release_root: seqnet-release   # where the authors' release is unpacked (default; --release-root)
 //   base: {train: {epochs: 5}, eval: {seq_len: 5}}  # experiment keys every cell starts from
 //   datasets:                                       # what a column's `test` and a row's `train` name
 //     nordland: {label: Nordland, release: nordland-sw, stand_ins: [nordland-64x32, nordland-sim]}
@@ -64,7 +64,7 @@ struct Suite {
   std::string file;
   std::string name;  // file stem: table1, ...
   std::string title;
-  std::string release_root = "../shared/data/seqnet-release";
+  std::string release_root = "seqnet-release";  // relative to where reproduce runs
   std::vector<std::string> base;  // assignments
   std::map<std::string, SuiteDataset> datasets;
   std::vector<SuiteColumn> columns;

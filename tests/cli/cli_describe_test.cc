@@ -1,5 +1,5 @@
-// `seqmatchnet describe` as a user runs it: a folder of the shared Nordland frames (written as
-// PNG files) gives the shared patch-normalised descriptors; a TorchScript image model made by
+// `seqmatchnet describe` as a user runs it: a folder of the Nordland frames of data/ (written as
+// PNG files) gives their patch-normalised descriptors; a TorchScript image model made by
 // the test gives its own forward pass of the same pixels; a video gives its frames with their
 // times; every bad input is one line, exit 2, and nothing written.
 
@@ -180,9 +180,7 @@ TEST_F(CliDescribe, BadInputIsOneLineAndWritesNothing) {
 // metrics of train from the descriptor files `describe` writes of the same images; eval of the
 // run's config.yaml and match with --reference-images / --query-images use the cache.
 TEST_F(CliDescribe, TrainFromImagesEqualsTrainFromTheDescriptorsDescribeWrote) {
-  const fs::path nordland = fs::path(SEQMATCHNET_SOURCE_DIR) / ".." / "shared" / "data" / "nordland-64x32";
-  if (!fs::exists(nordland / "summer_pixels.npy"))
-    GTEST_SKIP() << nordland.string() << " is absent (the shared Nordland frames beside the checkout)";
+  const fs::path nordland = fs::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
   const int n = 400;
   for (const std::string season : {"summer", "winter"}) {
     const std::string raw = test::read_file((nordland / (season + "_pixels.npy")).string());

@@ -1,5 +1,5 @@
-// End to end on real data: the Nordland thumbnails in ../shared/data/nordland-64x32 (summer
-// reference, winter query, patch-normalised 2048-D descriptors). Skipped when absent.
+// End to end on real data: the Nordland thumbnails of data/nordland-64x32 (summer reference,
+// winter query, patch-normalised 2048-D descriptors derived from the pixels).
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
@@ -17,10 +17,6 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(Nordland, TrainedBeatsRawDescriptorsAtL5) {
-  const fs::path shared = fs::path(SEQMATCHNET_SOURCE_DIR) / "../shared/data/nordland-64x32";
-  if (!fs::exists(shared / "summer_patchnorm.npy")) {
-    GTEST_SKIP() << "the shared Nordland data is not beside the checkout (" << shared << ")";
-  }
   const fs::path run = fs::temp_directory_path() / ("seqmatchnet_nordland_" + std::to_string(::getpid()));
   const fs::path cwd = fs::current_path();
   fs::current_path(SEQMATCHNET_SOURCE_DIR);  // the config's paths are relative to the repository

@@ -136,16 +136,15 @@ TEST_F(TrainImages, InterruptedAfterEveryStepAndResumedEqualsUninterrupted) {
   for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::allclose(pa[i], pb[i], 1e-6, 1e-7)) << i;
 }
 
-// Real data (skips without ../shared): a small CNN, one epoch on 600 training queries of the
-// shared Nordland pixels, beats the raw patch-normalised descriptors at L = 5 by 0.05 Recall@1
-// on the test frames 1500..1800 (the raw ones give 0.780).
-TEST_F(TrainImages, OnTheSharedNordlandPixelsACnnBeatsTheRawDescriptors) {
-  const std::string shared = SEQMATCHNET_SOURCE_DIR "/../shared/data/nordland-64x32";
-  if (!fs::exists(shared + "/summer_pixels.npy")) GTEST_SKIP() << shared << " not found (the shared Nordland frames)";
+// Real data: a small CNN, one epoch on 600 training queries of the Nordland pixels of
+// data/nordland-64x32, beats the raw patch-normalised descriptors at L = 5 by 0.05 Recall@1 on
+// the test frames 1500..1800 (the raw ones give 0.780).
+TEST_F(TrainImages, OnTheNordlandPixelsACnnBeatsTheRawDescriptors) {
+  const std::string frames = SEQMATCHNET_SOURCE_DIR "/data/nordland-64x32";
   DataOptions d;
   d.source = DataSource::kFiles;
-  d.reference = {"", shared + "/summer_positions.npy", "", "", shared + "/summer_pixels.npy"};
-  d.query = {"", shared + "/winter_positions.npy", "", "", shared + "/winter_pixels.npy"};
+  d.reference = {"", frames + "/summer_positions.npy", "", "", frames + "/summer_pixels.npy"};
+  d.query = {"", frames + "/winter_positions.npy", "", "", frames + "/winter_pixels.npy"};
   d.splits.train = {{20, 620}, {20, 620}};
   d.splits.test = {{1500, 1800}, {1500, 1800}};
   d.radius.eval = 2;
@@ -162,7 +161,7 @@ TEST_F(TrainImages, OnTheSharedNordlandPixelsACnnBeatsTheRawDescriptors) {
   const TrainReport report = train_model(in);
   ASSERT_TRUE(report.test && report.raw_sequence_test);
   std::printf("Nordland: raw L=5 R@1 %.3f, CNN %.3f\n", report.raw_sequence_test->at(1), report.test->at(1));
-  EXPECT_NEAR(report.raw_sequence_test->at(1), 0.780, 0.002);  // the pixels' patchnorm is the shared one
+  EXPECT_NEAR(report.raw_sequence_test->at(1), 0.780, 0.002);  // the pixels' patchnorm is the published one
   EXPECT_GE(report.test->at(1), report.raw_sequence_test->at(1) + 0.05);
 }
 

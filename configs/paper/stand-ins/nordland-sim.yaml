@@ -1,5 +1,5 @@
 # Simulated stand-in for Nordland (summer reference, winter query): one long route localised in
-# frames (1-D positions), a seasonal change. Used when ../shared/data/nordland-64x32 is absent.
+# frames (1-D positions), a seasonal change. Used when data/nordland-64x32 is absent.
 description: "simulated stand-in for Nordland: 1-D positions in frames, seasonal change, radius 10 frames"
 experiment:
   data:

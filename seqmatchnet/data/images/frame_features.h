@@ -11,7 +11,7 @@
 
 namespace seqmatchnet {
 
-// The classic SeqSLAM descriptor, exactly as ../shared/data/nordland-64x32's *_patchnorm.npy:
+// The classic SeqSLAM descriptor, exactly as the Nordland frames' published *_patchnorm.npy:
 // grey (OpenCV's BGR -> grey for colour), on the 0..255 scale (16-bit images divided by 257),
 // resized to width x height (area interpolation) unless it already has that size, split into
 // patch x patch patches in row-major patch order, each patch's pixels (row-major inside it)

@@ -1,7 +1,7 @@
 // Images in: natural file-name order, folders, lists and videos as frame sources, decoding of
-// grey / colour / 16-bit images, the patch-normalised descriptor (equal to the shared Nordland
-// descriptors when computed from their pixels written as PNG files), the model input layout, and
-// the decoding pipeline's order and errors.
+// grey / colour / 16-bit images, the patch-normalised descriptor (the Nordland pixels written as
+// PNG files describe as the pixels do, and as the published descriptors where they lie beside
+// the checkout), the model input layout, and the decoding pipeline's order and errors.
 
 #include <gtest/gtest.h>
 
@@ -29,9 +29,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kNordland = fs::path(SEQMATCHNET_SOURCE_DIR) / ".." / "shared" / "data" / "nordland-64x32";
+const fs::path kNordland = fs::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
+// The descriptors the frames were published with, where a developer has them beside the checkout.
+const fs::path kPublished = fs::path(SEQMATCHNET_SOURCE_DIR) / ".." / "shared" / "data" / "nordland-64x32";
 
-// The pixels of a uint8 .npy array [N, H, W] (NumPy format 1.0 / 2.0), for the shared frames.
+// The pixels of a uint8 .npy array [N, H, W] (NumPy format 1.0 / 2.0), for the Nordland frames.
 std::vector<uint8_t> read_uint8_npy(const fs::path& path, std::vector<int64_t>* shape) {
   std::ifstream in(path, std::ios::binary);
   std::string magic(8, '\0');
@@ -180,13 +182,17 @@ TEST_F(Images, PatchNormOfAHandMadeImageIsThePatchwiseStandardisedVector) {
   for (float v : patchnorm_descriptor(cv::Mat(2, 4, CV_8UC1, cv::Scalar(9)), {4, 2, 2})) EXPECT_EQ(v, 0.0f);
 }
 
-TEST_F(Images, PatchNormOfNordlandPixelsWrittenAsPngEqualsTheSharedDescriptors) {
-  if (!fs::exists(kNordland / "summer_pixels.npy"))
-    GTEST_SKIP() << kNordland.string() << " is absent (the shared Nordland frames beside the checkout)";
+// The Nordland frames written as PNG files, as a user's camera log holds them, describe as the
+// pixels themselves do (the descriptors the frames were published with, bit for bit:
+// tests/data/nordland_frames_test.cc), and within 1e-5 of the published files where they lie
+// beside the checkout.
+TEST_F(Images, PatchNormOfNordlandPixelsWrittenAsPngEqualsThePixelsOwn) {
   std::vector<int64_t> shape;
   const std::vector<uint8_t> pixels = read_uint8_npy(kNordland / "summer_pixels.npy", &shape);
   ASSERT_EQ(shape, (std::vector<int64_t>{1800, 32, 64}));
-  const Matrix<float> shared = read_descriptor_matrix((kNordland / "summer_patchnorm.npy").string());
+  const bool published = fs::exists(kPublished / "summer_patchnorm.npy");
+  const Matrix<float> shared = published ? read_descriptor_matrix((kPublished / "summer_patchnorm.npy").string())
+                                         : Matrix<float>();
   const int64_t frames = 300;  // every 6th of the 1800, across the whole stretch
   for (int64_t k = 0; k < frames; ++k) {
     const int64_t i = k * 6;
@@ -207,12 +213,17 @@ TEST_F(Images, PatchNormOfNordlandPixelsWrittenAsPngEqualsTheSharedDescriptors) 
     for (size_t f = 0; f < batch.frames.size(); ++f, ++row) {
       const int64_t i = std::stoll(batch.frames[f].name);
       ASSERT_EQ(i, row * 6) << "natural order of 0.png, 6.png, 12.png, ...";
-      for (int64_t c = 0; c < 2048; ++c)
-        worst = std::max(worst, std::abs(static_cast<double>(batch.values[f * 2048 + c]) - shared(i, c)));
+      const cv::Mat frame(32, 64, CV_8UC1, const_cast<uint8_t*>(pixels.data() + i * 32 * 64));
+      const std::vector<float> own = patchnorm_descriptor(frame, {64, 32, 8});
+      for (int64_t c = 0; c < 2048; ++c) {
+        ASSERT_EQ(batch.values[f * 2048 + c], own[static_cast<size_t>(c)]) << "frame " << i << ", value " << c;
+        if (published) worst = std::max(worst, std::abs(static_cast<double>(batch.values[f * 2048 + c]) - shared(i, c)));
+      }
     }
   }
   EXPECT_EQ(row, frames);
   EXPECT_LE(worst, 1e-5);
+  if (!published) GTEST_SKIP() << "compared with the pixels' own only: " << kPublished.string() << " is absent";
 }
 
 TEST_F(Images, ModelInputIsRgbInZeroOneNormalisedChannelMajor) {

@@ -185,7 +185,7 @@ TEST(ReleaseConfigs, ExampleConfigsLoad) {
         load_experiment(std::string(SEQMATCHNET_SOURCE_DIR) + "/configs/release/" + name + ".yaml", {});
     EXPECT_EQ(o.data.source, DataSource::kSeqnetRelease);
     EXPECT_EQ(o.data.seqnet_release.dataset, name);
-    EXPECT_EQ(o.data.seqnet_release.root, "../shared/data/seqnet-release");
+    EXPECT_EQ(o.data.seqnet_release.root, "seqnet-release");
     EXPECT_EQ(o.train.optimizer, OptimizerKind::kSgd);
     EXPECT_DOUBLE_EQ(o.train.lr, 0.001);
   }
