@@ -16,8 +16,10 @@ data:
     pixels: data/nordland-64x32/winter_pixels.npy
     positions: data/nordland-64x32/winter_positions.npy
   splits:
-    # Frames 0..16 are one frame repeated; training starts at 20.
-    train: {reference: [20, 1500], query: [20, 1500]}
+    # Frames 0..16 are one frame repeated; training starts at 20. Val picks best.pt
+    # (docs/experiments.md); 10 frames (train_negative) between the splits.
+    train: {reference: [20, 1300], query: [20, 1300]}
+    val:   {reference: [1310, 1490], query: [1310, 1490]}
     test:  {reference: [1500, 1800], query: [1500, 1800]}
   radius:
     eval: 2              # frames

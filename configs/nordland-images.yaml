@@ -20,8 +20,10 @@ data:
     size: [64, 32]
     patch: 8
   splits:
-    # Frames 0..16 are one frame repeated; training starts at 20.
-    train: {reference: [20, 1500], query: [20, 1500]}
+    # Those of configs/nordland-64x32.yaml: frames 0..16 are one frame repeated, training starts
+    # at 20; val picks best.pt.
+    train: {reference: [20, 1300], query: [20, 1300]}
+    val:   {reference: [1310, 1490], query: [1310, 1490]}
     test:  {reference: [1500, 1800], query: [1500, 1800]}
   radius:
     eval: 2              # frames
