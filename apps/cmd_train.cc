@@ -113,7 +113,9 @@ int run_train(const TrainArgs& args) {
 
 void add_train_command(CLI::App& root, Action* selected) {
   auto args = std::make_shared<TrainArgs>();
-  CLI::App* cmd = root.add_subcommand("train", "Train a transform from a YAML experiment file, then evaluate it");
+  CLI::App* cmd = root.add_subcommand("train",
+                                       "Train a model (the transform, the built-in CNN or a TorchScript backbone) from "
+                                       "a YAML experiment file, then evaluate it");
   cmd->add_option("config", args->config, "Experiment YAML file")->required();
   cmd->add_option("--set", args->overrides, "Override a config key: --set train.lr=0.01 (repeatable)")
       ->allow_extra_args(false);  // one key=value per --set: never swallow the CONFIG that follows

@@ -33,8 +33,8 @@ int main(int argc, char** argv) {
   using namespace seqmatchnet;
   keep_freed_memory_for_reuse();
   set_command_line(argc, argv);  // for every run folder's provenance.json
-  CLI::App app{"seqmatchnet: sequence-matching-aware descriptor transforms for visual place recognition "
-               "(SeqMatchNet, Garg et al., CoRL 2021)"};
+  CLI::App app{"seqmatchnet: visual place recognition by sequence matching, with models (descriptor transforms, "
+               "CNNs, TorchScript backbones) trained for it (SeqMatchNet, Garg et al., CoRL 2021)"};
   app.require_subcommand(1);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "More log output");
