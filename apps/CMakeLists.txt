@@ -9,3 +9,7 @@ set_target_properties(seqmatchnet_engine PROPERTIES UNITY_BUILD ON UNITY_BUILD_B
 
 add_executable(seqmatchnet launcher/launcher.cc)
 add_dependencies(seqmatchnet seqmatchnet_engine)
+
+# `cmake --install build --prefix DIR`: both programs into DIR/bin, side by side, as the launcher
+# expects its engine (the libraries are Debian's, found as at build time).
+install(TARGETS seqmatchnet seqmatchnet_engine RUNTIME DESTINATION bin)

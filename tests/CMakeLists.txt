@@ -59,11 +59,22 @@ add_test(NAME Demo.RunsTwiceInARow
 set_tests_properties(Demo.RunsTwiceInARow PROPERTIES ENVIRONMENT "SEQMATCHNET_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 900
                      RUN_SERIAL TRUE)
 
+# `cmake --install` gives a `seqmatchnet` that runs from anywhere (the README's set-up): both
+# programs installed into a temporary prefix, the launcher started from there finds its engine.
+add_test(NAME Install.InstalledProgramRunsFromItsPrefix
+         COMMAND bash -c "set -e; p=$(mktemp -d); trap 'rm -rf $p' EXIT; cmake --install ${CMAKE_BINARY_DIR} --prefix $p > /dev/null; cd /; $p/bin/seqmatchnet --version | grep -q '^seqmatchnet '")
+
 # The README's tour runs as written (tests/readme/run_tour.sh): its ```sh blocks in order, from
-# the repository root. It needs the shared Nordland frames beside the checkout (../shared/data)
-# and skips (exit 77) without them; it builds (scripts/demo.sh) and trains, so it runs alone.
+# the repository root, on the Nordland frames of data/ (nothing beside the checkout). It builds
+# (scripts/demo.sh) and trains, so it runs alone; so do image-models.md's commands, which train
+# the CNN one epoch.
 add_test(NAME Readme.TourRunsAsWritten COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh ${PROJECT_SOURCE_DIR})
-set_tests_properties(Readme.TourRunsAsWritten PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1200 RUN_SERIAL TRUE)
+set_tests_properties(Readme.TourRunsAsWritten PROPERTIES TIMEOUT 1200 RUN_SERIAL TRUE)
+add_test(NAME Docs.ImageModelsCommandsRunAsWritten
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh ${PROJECT_SOURCE_DIR} docs/image-models.md)
+set_tests_properties(Docs.ImageModelsCommandsRunAsWritten PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 add_test(NAME Readme.TourExtractorFindsPlantedCommands COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --self-test)
+add_test(NAME Docs.BuildingListsTheInstalledPackages
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/check-packages.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME Readme.RelativeLinksPointAtFiles
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --check-links ${PROJECT_SOURCE_DIR})

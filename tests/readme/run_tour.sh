@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Runs the README's tour as written: the ```sh blocks between the lines <!-- tour:begin --> and
-# <!-- tour:end --> of REPO_ROOT/README.md, in order, as one bash script from REPO_ROOT with
-# `set -euo pipefail` (so variables set in one block hold in the next, as in a reader's shell),
-# printing each command before it runs and failing on the first command that fails.
+# <!-- tour:end --> of REPO_ROOT/README.md (or of another page of the guide), in order, as one
+# bash script from REPO_ROOT with `set -euo pipefail` (so variables set in one block hold in the
+# next, as in a reader's shell), printing each command before it runs and failing on the first
+# command that fails. It needs nothing beside the repository: the real frames it uses are in
+# REPO_ROOT/data.
 #
-#   tests/readme/run_tour.sh REPO_ROOT       run the tour; exit 77 (ctest's SKIP) without the
-#                                            shared Nordland frames in REPO_ROOT/../shared/data
+#   tests/readme/run_tour.sh REPO_ROOT [PAGE]  run the tour of PAGE (a markdown file relative to
+#                                            REPO_ROOT; default README.md)
 #   tests/readme/run_tour.sh --self-test     the extractor finds exactly the commands planted in
 #                                            a small markdown, in order, and a failing planted
 #                                            command fails the run
@@ -134,15 +136,16 @@ check_links() {
 case "${1:-}" in
   --self-test) self_test ;;
   --check-links) check_links "$(cd "${2:?usage: run_tour.sh --check-links REPO_ROOT}" && pwd)" ;;
-  "" | -*) echo "usage: run_tour.sh REPO_ROOT | --self-test | --check-links REPO_ROOT" >&2; exit 2 ;;
+  "" | -*) echo "usage: run_tour.sh REPO_ROOT [PAGE] | --self-test | --check-links REPO_ROOT" >&2; exit 2 ;;
   *)
     root="$(cd "$1" && pwd)"
-    if [ ! -d "$root/../shared/data/nordland-64x32" ]; then
-      echo "the README tour needs the shared Nordland frames in $(dirname "$root")/shared/data/nordland-64x32 (absent): skipped"
-      exit 77
+    page="${2:-README.md}"
+    if [ ! -f "$root/$page" ]; then
+      echo "run_tour.sh: $root/$page: no such page" >&2
+      exit 2
     fi
     start=$(date +%s)
-    run_tour "$root/README.md" "$root"
-    echo "README tour ran as written in $(($(date +%s) - start)) s"
+    run_tour "$root/$page" "$root"
+    echo "the tour of $page ran as written in $(($(date +%s) - start)) s"
     ;;
 esac
