@@ -181,7 +181,9 @@ std::string trained_on_line(const std::string& training_provenance) {
   std::vector<std::string> parts;
   for (const auto& f : p.value("inputs", nlohmann::json::array())) {
     const std::string role = f.value("role", "");
-    if (role.rfind("data.", 0) != 0 || role.find("descriptors") == std::string::npos) continue;
+    // The frames themselves: descriptor files, or the pixels that descriptors (and image models) come from.
+    const bool frames = role.find("descriptors") != std::string::npos || role.find("pixels") != std::string::npos;
+    if (role.rfind("data.", 0) != 0 || !frames) continue;
     parts.push_back(fmt::format("{} (sha256 {})", std::filesystem::path(f.value("path", "")).filename().string(),
                                 f.value("sha256", "").substr(0, 12)));
   }

@@ -69,7 +69,8 @@ std::string training_provenance_json(const nlohmann::json& run_provenance, const
 std::map<std::string, std::string> data_hashes(const nlohmann::json& provenance);
 
 // One line saying which data trained a model, from its training provenance (JSON text):
-// "synthetic route (seed 7, 200 reference frames)", "files ref.npy (sha256 1a2b3c4d), ...",
+// "synthetic route (seed 7, 200 reference frames)", "files ref.npy (sha256 1a2b3c4d), ..." (the
+// descriptor or pixel files),
 // "seqnet-release nordland-sw (netvlad-pytorch): 4 files"; "unknown (checkpoint without
 // provenance)" when the text is empty.
 std::string trained_on_line(const std::string& training_provenance);
