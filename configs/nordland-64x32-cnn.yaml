@@ -1,8 +1,8 @@
-# The image model trained end to end on the shared Nordland thumbnails: the built-in CNN reads the
-# 64x32 grey pixels themselves (summer reference, winter query), with the splits, radii, L and
-# epochs of configs/nordland-64x32.yaml (the linear transform on patch-normalised descriptors),
-# so the two compare directly. The raw baselines are the pixels' patchnorm descriptors, which
-# equal the shared *_patchnorm.npy. Run from the repository root:
+# The image model trained end to end on the Nordland thumbnails of data/nordland-64x32: the
+# built-in CNN reads the 64x32 grey pixels themselves (summer reference, winter query), with the
+# splits, radii, L and epochs of configs/nordland-64x32.yaml (the linear transform on
+# patch-normalised descriptors), so the two compare directly. The raw baselines are the pixels'
+# patchnorm descriptors, as in that config. Run from the repository root:
 #   ./build/apps/seqmatchnet train configs/nordland-64x32-cnn.yaml
 name: nordland-64x32-cnn
 seed: 123
@@ -10,14 +10,16 @@ seed: 123
 data:
   source: files
   reference:
-    pixels: ../shared/data/nordland-64x32/summer_pixels.npy
-    positions: ../shared/data/nordland-64x32/summer_positions.npy
+    pixels: data/nordland-64x32/summer_pixels.npy
+    positions: data/nordland-64x32/summer_positions.npy
   query:
-    pixels: ../shared/data/nordland-64x32/winter_pixels.npy
-    positions: ../shared/data/nordland-64x32/winter_positions.npy
+    pixels: data/nordland-64x32/winter_pixels.npy
+    positions: data/nordland-64x32/winter_positions.npy
   splits:
-    # Frames 0..16 are one frame repeated; training starts at 20.
-    train: {reference: [20, 1500], query: [20, 1500]}
+    # Frames 0..16 are one frame repeated; training starts at 20. Val picks best.pt
+    # (docs/experiments.md); 10 frames (train_negative) between the splits.
+    train: {reference: [20, 1300], query: [20, 1300]}
+    val:   {reference: [1310, 1490], query: [1310, 1490]}
     test:  {reference: [1500, 1800], query: [1500, 1800]}
   radius:
     eval: 2              # frames

@@ -1,8 +1,8 @@
 # The Nordland thumbnails as a user holds them: folders of images (written from
-# ../shared/data/nordland-64x32 by scripts/nordland-to-png.py into runs/nordland-images/), summer
-# reference, winter query, described by the built-in patch-normalised descriptor (the same
-# numbers as the shared *_patchnorm.npy) and cached in runs/descriptor-cache. docs/images.md walks
-# through it: scripts/nordland-to-png.py, then
+# data/nordland-64x32 by scripts/nordland-to-png.py into runs/nordland-images/), summer reference,
+# winter query, described by the built-in patch-normalised descriptor (the same numbers as
+# configs/nordland-64x32.yaml derives from the pixels) and cached in runs/descriptor-cache.
+# docs/images.md walks through it: scripts/nordland-to-png.py, then
 #   ./build/apps/seqmatchnet train configs/nordland-images.yaml
 name: nordland-images
 seed: 123
@@ -20,8 +20,10 @@ data:
     size: [64, 32]
     patch: 8
   splits:
-    # Frames 0..16 are one frame repeated; training starts at 20.
-    train: {reference: [20, 1500], query: [20, 1500]}
+    # Those of configs/nordland-64x32.yaml: frames 0..16 are one frame repeated, training starts
+    # at 20; val picks best.pt.
+    train: {reference: [20, 1300], query: [20, 1300]}
+    val:   {reference: [1310, 1490], query: [1310, 1490]}
     test:  {reference: [1500, 1800], query: [1500, 1800]}
   radius:
     eval: 2              # frames
