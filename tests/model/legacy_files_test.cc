@@ -42,17 +42,53 @@ class FixtureCopyTest : public test::TempFolderTest {
 
 class LegacyFiles : public FixtureCopyTest, public ::testing::WithParamInterface<std::string> {};
 
+// The curve's thresholds are distances, and the distances moved by up to a few 1e-7 when patch
+// normalisation was made bit-exact to the published Nordland descriptors (float32 pairwise sums
+// as NumPy takes them, where 0.1.0 summed in double); every ranking, and so every recall and
+// precision, stayed exactly as it was.
+constexpr double kThresholdTolerance = 1e-5;
+
+// Every key 0.1.0 wrote into precision_recall is still there with the same value (thresholds to
+// kThresholdTolerance); keys added since (mean_margin, the thresholds at the operating points)
+// are new information and are not compared.
+void expect_same_precision_recall(const json& now, const json& then, const std::string& kind) {
+  for (const auto& [key, value] : then.items()) {
+    ASSERT_TRUE(now.contains(key)) << kind << ": precision_recall." << key << " is gone";
+    if (key != "curve") {
+      EXPECT_EQ(now.at(key), value) << kind << ": precision_recall." << key;
+      continue;
+    }
+    EXPECT_EQ(now.at("curve").at("recall"), value.at("recall")) << kind;
+    EXPECT_EQ(now.at("curve").at("precision"), value.at("precision")) << kind;
+    const json& thresholds_now = now.at("curve").at("threshold");
+    const json& thresholds_then = value.at("threshold");
+    ASSERT_EQ(thresholds_now.size(), thresholds_then.size()) << kind;
+    for (size_t i = 0; i < thresholds_then.size(); ++i) {
+      EXPECT_NEAR(thresholds_now[i].get<double>(), thresholds_then[i].get<double>(), kThresholdTolerance) << kind << ": threshold " << i;
+    }
+  }
+}
+
 // eval of the old checkpoint: the same Recall@N, recall at each radius and precision-recall
-// (curve included) as 0.1.0's eval of it, to the last bit of what metrics.json prints.
+// (curve included) as 0.1.0's eval of it, to the last bit of what metrics.json prints but for
+// the thresholds (see kThresholdTolerance).
 TEST_P(LegacyFiles, CheckpointEvaluatesAsItDid) {
   const std::string kind = GetParam();
   const test::RunResult r = run("eval config.yaml --checkpoint " + kind + ".pt --split test --out " + path("eval"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json now = read_json(dir() / "eval" / "metrics.json");
   const json then = read_json(kFixtures / (kind + ".metrics.json"));
-  for (const char* key : {"recall", "recall_at_radius", "precision_recall", "num_queries", "num_total", "seq_len", "radius"}) {
+  for (const char* key : {"recall", "recall_at_radius", "num_queries", "num_total", "seq_len", "radius"}) {
     EXPECT_EQ(now.at(key), then.at(key)) << kind << ": " << key;
   }
+  expect_same_precision_recall(now.at("precision_recall"), then.at("precision_recall"), kind);
+}
+
+// "trained on" of data given as files once said just "files"; it names the pixel files now,
+// read from the same run config inside the export, so the old line is where the new one starts.
+void expect_trained_on_says_at_least(const json& now, const json& then, const std::string& kind) {
+  const std::string said = then.get<std::string>();
+  EXPECT_EQ(now.get<std::string>().substr(0, said.size()), said) << kind << ": trained_on";
 }
 
 // The export loads, verifies and says what it is as 0.1.0 said.
@@ -62,9 +98,10 @@ TEST_P(LegacyFiles, ExportIsDescribedAsItWas) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json now = json::parse(r.output.substr(r.output.find('{')));
   const json then = read_json(kFixtures / (kind + ".export.info.json"));
-  for (const char* key : {"checksum", "model", "results", "sha256", "trained_on"}) {
+  for (const char* key : {"checksum", "model", "results", "sha256"}) {
     EXPECT_EQ(now.at(key), then.at(key)) << kind << ": " << key;
   }
+  expect_trained_on_says_at_least(now.at("trained_on"), then.at("trained_on"), kind);
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryKind, LegacyFiles, ::testing::Values("transform", "seqnet", "s1", "cnn", "image_model"));
@@ -76,14 +113,18 @@ TEST_F(LegacyExport, FixedSmoothingIsDescribedAsItWas) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json now = json::parse(r.output.substr(r.output.find('{')));
   const json then = read_json(kFixtures / "smoothing.export.info.json");
-  for (const char* key : {"checksum", "model", "sha256", "trained_on"}) EXPECT_EQ(now.at(key), then.at(key)) << key;
+  for (const char* key : {"checksum", "model", "sha256"}) EXPECT_EQ(now.at(key), then.at(key)) << key;
+  expect_trained_on_says_at_least(now.at("trained_on"), then.at("trained_on"), "smoothing");
 }
 
 // `match --model` of the old transform export: the same top-3 indices, distances and confidence.
+// The confidence's radius is 0.1.0's default (10) given explicitly: without --radius, match now
+// takes the radius the model was evaluated at in its training run (here 2), so that eval's
+// confidence thresholds hold for match's confidence.
 TEST_F(LegacyExport, TransformExportMatchesAsItDid) {
   const test::RunResult r =
       run("match --model transform.export.pt --reference summer_descriptors.npy --query winter_descriptors.npy "
-          "--top-k 3 --precision fp32 --out " + path("top3.npy"));
+          "--top-k 3 --precision fp32 --radius 10 --out " + path("top3.npy"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* suffix : {"", "_distances", "_confidence"}) {
     const std::string name = std::string("top3") + suffix + ".npy";
