@@ -25,6 +25,7 @@ LAYERS = [
     ["match"],
     ["eval"],
     ["train"],
+    ["localize"],
     ["figures", "bench"],
     ["experiment"],
     ["reproduce"],
