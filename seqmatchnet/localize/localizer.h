@@ -154,6 +154,12 @@ class Localizer {
   // map's model. UserError("<name>: a 512-D descriptor, the map takes 2048-D") otherwise.
   LocalizedFrame localize_descriptor(const float* values, int64_t dim, const std::string& name,
                                      double time = LocalizedFrame::kNan);
+  // A row already in the map's space (manifest().dim values, L2-normalised: MapModel::embed of
+  // the frame), for callers that embed many frames in one batch (calibration, evaluation). The
+  // same row localize_image / localize_descriptor would give, but for latency_ms, which then
+  // counts the search alone.
+  LocalizedFrame localize_embedded(const float* values, int64_t dim, const std::string& name,
+                                   double time = LocalizedFrame::kNan);
   // The row of a frame that could not be read (`why`: one line); restarts the window.
   LocalizedFrame skip(const std::string& name, double time, const std::string& why);
 

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "seqmatchnet/config/choice.h"
+#include "seqmatchnet/runtime/precision_choice.h"
 
 namespace seqmatchnet {
 
@@ -74,6 +75,7 @@ struct MapManifest {
   bool north = true;            // hemisphere of the zone
   bool has_timestamps = false;  // timestamps.npy exists
   double radius = 10;           // localisation radius, position units: correct-match test and confidence
+  Precision embedding_precision = Precision::kFp32;  // the model's when the map's frames were embedded
   MapCalibration track, global;  // per search mode
   nlohmann::json provenance;    // {"seqmatchnet_version", "git_commit", "command_line", "created",
                                 //  "reference": {"source", "sha256": {file: digest}}, "model": {...}}

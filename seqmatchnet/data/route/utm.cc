@@ -46,6 +46,19 @@ UtmPosition to_utm(double lat, double lon, int zone) {
   return p;
 }
 
+LatLon from_utm(const UtmPosition& p) {
+  if (p.zone < 1) throw UserError("UTM zone " + std::to_string(p.zone) + " is outside 1-60");
+  check_zone(p.zone, "");
+  LatLon out;
+  try {
+    GeographicLib::UTMUPS::Reverse(p.zone, p.north, p.easting, p.northing, out.lat, out.lon);
+  } catch (const GeographicLib::GeographicErr& e) {
+    throw UserError("cannot unproject easting " + number_text(p.easting) + ", northing " + number_text(p.northing) +
+                    " of UTM zone " + std::to_string(p.zone) + ": " + one_line(e.what()));
+  }
+  return out;
+}
+
 UtmProjector::UtmProjector(int zone) : zone_(zone) { check_zone(zone, " (0 = the first fix's zone)"); }
 
 UtmPosition UtmProjector::project(double lat, double lon, const std::string& where) {

@@ -31,6 +31,15 @@ struct UtmPosition {
 //   (a forced zone too far from the point, or a polar latitude).
 UtmPosition to_utm(double lat, double lon, int zone = 0);
 
+// The inverse of to_utm: latitude and longitude (WGS84 degrees) of `p`, in its zone and
+// hemisphere (a map's matched place as a GPS fix). UserError "UTM zone 0 is outside 1-60" for an
+// unprojected position, or GeographicLib's reason for one too far outside its zone.
+struct LatLon {
+  double lat = 0;
+  double lon = 0;
+};
+LatLon from_utm(const UtmPosition& p);
+
 // Projects the fixes of one traversal into one zone and hemisphere: the zone given, or, when it
 // is 0, the first fix's standard zone. A later fix in the other hemisphere is refused rather
 // than given a northing that jumps by 10000 km.
