@@ -2,6 +2,7 @@
 // seqmatchnet bench --shortlist [--index flat|ivf|hnsw] [--k K] [--n-ref N] [--n-query M] ...
 // seqmatchnet bench --product [--n-ref N] [--n-query M] [--dim D] [--repeats R]
 // seqmatchnet bench --allreduce [--nproc N] [--allreduce-size S] [--repeats R]
+// seqmatchnet bench --localize [--localize-maps 10000,100000,1000000] [--localize-models raw,transform,cnn]
 
 #include <iostream>
 
@@ -11,6 +12,7 @@
 #include "seqmatchnet/bench/allreduce_bench.h"
 #include "seqmatchnet/bench/benchmarks.h"
 #include "seqmatchnet/bench/describe_bench.h"
+#include "seqmatchnet/bench/localize_bench.h"
 #include "seqmatchnet/bench/shortlist_bench.h"
 #include "seqmatchnet/distributed/world.h"
 #include "seqmatchnet/provenance/host_info.h"
@@ -29,6 +31,9 @@ struct BenchArgs {
   int64_t allreduce_size = 4096;
   std::string images, image_size;  // --images: the describe bench
   DescribeOptions describe;
+  bool localize = false;  // --localize: the live localiser's per-frame latency
+  LocalizeBenchOptions localize_options;
+  std::vector<std::string> localize_models;
 };
 
 // --allreduce: starts --nproc local workers (or, inside a torchrun job, is one) and times the
@@ -53,6 +58,17 @@ int run_bench(const BenchArgs& a) {
   if (a.allreduce) return run_allreduce_bench(a);
   const torch::Device device = resolve_device(a.device);
   configure_threads(a.threads);
+  if (a.localize) {
+    LocalizeBenchOptions o = a.localize_options;
+    if (!a.localize_models.empty()) {
+      o.models.clear();
+      for (const std::string& m : a.localize_models) o.models.push_back(parse_choice_or_throw<LocalizeBenchModel>(m, "--localize-models"));
+    }
+    o.precision = a.options.precision;
+    o.seq_len = a.options.seq_len;
+    std::cout << run_localize_benchmark(o).format() << std::flush;
+    return 0;
+  }
   if (!a.images.empty()) {
     DescribeOptions o = a.describe;
     if (!a.image_size.empty()) o.size = parse_image_size(a.image_size, "--image-size");
@@ -117,6 +133,18 @@ void add_bench_command(CLI::App& root, Action* selected) {
   cmd->add_option("--image-model", a->describe.model, "--images: a TorchScript image model to time");
   cmd->add_option("--image-size", a->image_size, "--images: resize to WIDTHxHEIGHT");
   cmd->add_option("--image-batch", a->describe.batch, "--images: images per forward pass")->capture_default_str();
+  cmd->add_flag("--localize", a->localize,
+                "Instead: the live localiser's latency per 64x32 frame (raw, transform, built-in CNN; tracking and "
+                "global) on maps of --localize-maps frames, beside one forward pass and one matrix-vector product");
+  cmd->add_option("--localize-maps", a->localize_options.map_frames, "--localize: map sizes")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--localize-models", a->localize_models, "--localize: raw, transform and / or cnn")->delimiter(',');
+  cmd->add_option("--localize-frames", a->localize_options.frames, "--localize: frames timed per tracking row")
+      ->capture_default_str();
+  cmd->add_option("--localize-seconds", a->localize_options.global_seconds,
+                  "--localize: time budget of a global row (at least 10 frames)")
+      ->capture_default_str();
   cmd->add_flag("--allreduce", a->allreduce,
                 "Instead: time one all-reduce of an S x S float32 gradient through Gloo among --nproc local workers");
   cmd->add_option("--nproc", a->nproc, "--allreduce: local workers")->check(CLI::Range(1, 1024))->capture_default_str();

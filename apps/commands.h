@@ -22,5 +22,7 @@ void add_info_command(CLI::App& root, Action* selected);
 void add_dataset_command(CLI::App& root, Action* selected);
 void add_report_command(CLI::App& root, Action* selected);
 void add_describe_command(CLI::App& root, Action* selected);
+void add_map_command(CLI::App& root, Action* selected);
+void add_localize_command(CLI::App& root, Action* selected);
 
 }  // namespace seqmatchnet::cli

@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
   cli::add_report_command(app, &selected);
   cli::add_describe_command(app, &selected);
   cli::add_dataset_command(app, &selected);
+  cli::add_map_command(app, &selected);
+  cli::add_localize_command(app, &selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -66,7 +68,7 @@ int main(int argc, char** argv) {
       for (int i = 1; i < argc; ++i) {
         if (argv[i][0] == '-') continue;
         std::fprintf(stderr,
-                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, describe, synth, bench, figures, reproduce, report or info; "
+                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, describe, dataset, map, localize, synth, bench, figures, reproduce, report or info; "
                      "see seqmatchnet --help)\n",
                      argv[i]);
         return kUserErrorExitCode;

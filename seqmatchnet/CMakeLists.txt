@@ -24,6 +24,11 @@ file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
 file(GLOB_RECURSE SEQMATCHNET_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 set(SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_ALL_SOURCES})
 list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES})
+# localize/ goes last, in unity batches of its own, so that the earlier folders' batches stay as
+# they were (a folder sorted into the middle of the list would shift, and rebuild, all after it).
+file(GLOB SEQMATCHNET_LOCALIZE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/localize/*.cc)
+list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_LOCALIZE_SOURCES})
+list(APPEND SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_LOCALIZE_SOURCES})
 
 # The version and git commit baked into every binary (provenance/build_info.h). Re-stamped at
 # every build; the header changes, and build_info.cc recompiles, only when the commit or the

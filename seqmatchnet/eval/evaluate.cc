@@ -20,6 +20,10 @@ void EvalOptions::check(const std::string& prefix) const {
   const std::string shortlist_prefix = config_key(prefix, "shortlist");
   shortlist.check(shortlist_prefix);
   hierarchical.check(config_key(prefix, "hierarchical"));
+  require(mode != EvalMode::kOnline || !shortlist.enabled, shortlist_prefix, "enabled",
+          "false with " + config_key(prefix, "mode") + ": online (the online localiser scores every map frame)");
+  require(mode != EvalMode::kOnline || !hierarchical.enabled(), prefix, "mode",
+          "exhaustive with " + config_key(prefix, "hierarchical") + " (HVPR re-ranks a shortlist of centred windows)");
   require(!shortlist.enabled || shortlist.k >= recall_at.back(), shortlist_prefix, "k",
           "k >= the largest " + config_key(prefix, "recall_at") + " (" + std::to_string(recall_at.back()) +
               ") when the shortlist is enabled, got " + std::to_string(shortlist.k));
@@ -31,7 +35,9 @@ EmbeddedTraversal embed_traversal(FrameEncoder model, const Traversal& traversal
 
 RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchOptions& match) {
   RetrieverOptions r;
-  r.mode = options.shortlist.enabled ? RetrievalMode::kShortlist : RetrievalMode::kExhaustive;
+  r.mode = options.mode == EvalMode::kOnline ? RetrievalMode::kOnline
+           : options.shortlist.enabled       ? RetrievalMode::kShortlist
+                                             : RetrievalMode::kExhaustive;
   r.seq_len = options.seq_len;
   r.aggregation = match.aggregation;
   r.shortlist = options.shortlist;
@@ -67,7 +73,10 @@ RecallReport evaluate_retrieval(Retriever& retriever, const EmbeddedTraversal& r
                                 Communicator* comm) {
   nlohmann::json used;
   const Retrieval top = retrieve_shared(retriever, reference, query, options.recall_at.back(), comm, &used);
-  const torch::Tensor has_window = window_starts(split.query.seq_bounds, options.seq_len) >= 0;
+  // Online, every frame is localised (a sequence's first frames with the window they have).
+  const torch::Tensor has_window = options.mode == EvalMode::kOnline
+                                       ? torch::ones({split.query.size()}, torch::kBool)
+                                       : window_starts(split.query.seq_bounds, options.seq_len) >= 0;
   RecallReport report = compute_recall(top.indices, split.reference.positions, split.query.positions, has_window,
                                        options.recall_at, radius, options.radii);
   report.precision_recall = best_match_precision_recall(top, split, has_window, radius, report.num_queries);

@@ -2,6 +2,7 @@
 // Evaluation, paper Sec. 3.3: every query frame is the centre of a query sequence of length L,
 // compared with every reference sequence window; Recall@N of the nearest reference frames.
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,20 @@
 
 namespace seqmatchnet {
 
+// How evaluation matches each query frame.
+enum class EvalMode {
+  kExhaustive,  // Sec. 3.3: every query frame the centre of its window, against every reference
+                // window (or the shortlist's candidates)
+  kOnline,      // as the robot does: query frames one at a time in their order, each matched at once
+                // with the trailing window of the L frames up to it (match/online_localizer.h),
+                // every frame counted (the first of a sequence with the frames it has)
+};
+constexpr std::array<Choice<EvalMode>, 2> choices(EvalMode) {
+  return {{{EvalMode::kExhaustive, "exhaustive"}, {EvalMode::kOnline, "online"}}};
+}
+
 struct EvalOptions {
+  EvalMode mode = EvalMode::kExhaustive;                    // exhaustive | online (see above)
   int64_t seq_len = 5;                                      // L at test time (1 = single-frame)
   std::vector<int64_t> recall_at = {1, 5, 10, 20, 100};     // N of Recall@N
   std::vector<double> radii = {1, 5, 10, 20, 40, 100, 200};  // extra localisation radii
@@ -42,6 +56,7 @@ struct EvalOptions {
 
   template <class Visitor>
   void visit_fields(Visitor& v) {
+    v("mode", mode);
     v("seq_len", seq_len);
     v("recall_at", recall_at);
     v("radii", radii);
@@ -57,7 +72,8 @@ struct EvalOptions {
 // on `device`, with its sequence bounds: what a Retriever matches.
 EmbeddedTraversal embed_traversal(FrameEncoder model, const Traversal& traversal, const torch::Device& device);
 
-// The retriever evaluation uses: the shortlist when options.shortlist.enabled, else exhaustive.
+// The retriever evaluation uses: online for eval.mode online, the shortlist when
+// options.shortlist.enabled, else exhaustive.
 RetrieverOptions eval_retriever_options(const EvalOptions& options, const MatchOptions& match);
 
 // Recall@N and precision-recall of `retriever` matching the embedded `reference` and `query`

@@ -1,5 +1,6 @@
 #include "seqmatchnet/eval/evaluate_sequence.h"
 
+#include "seqmatchnet/common/error.h"
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/descriptor_retriever.h"
 #include "seqmatchnet/match/hierarchical_retriever.h"
@@ -16,6 +17,10 @@ EmbeddedTraversal describe_traversal(SequenceDescriptor model, const Traversal& 
 std::unique_ptr<Retriever> sequence_model_retriever(SequenceDescriptor model, const EvalOptions& options,
                                                     const MatchOptions& match) {
   if (model->describes_frames()) return make_retriever(eval_retriever_options(options, match));
+  if (options.mode == EvalMode::kOnline) {
+    throw UserError("eval.mode: expected exhaustive for model.kind " + choice_name(model->kind()) +
+                    " (it describes whole windows; online matches frames with trailing windows)");
+  }
   return make_descriptor_retriever({options.seq_len, options.shortlist});
 }
 

@@ -14,6 +14,7 @@
 #include "seqmatchnet/data/io/matrix_io.h"
 #include "seqmatchnet/data/io/tensor_io.h"
 #include "seqmatchnet/data/traversal.h"
+#include "seqmatchnet/localize/frame_names.h"
 #include "seqmatchnet/localize/map_report.h"
 
 namespace seqmatchnet {
@@ -48,14 +49,6 @@ torch::Tensor double_tensor(const Matrix<double>& m) {
 
 torch::Tensor int64_tensor(const Matrix<int64_t>& m) {
   return torch::from_blob(const_cast<int64_t*>(m.values.data()), {m.rows, m.cols}, torch::kLong).clone();
-}
-
-std::vector<std::string> read_names(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw UserError(file + ": cannot read");
-  std::vector<std::string> names;
-  for (std::string line; std::getline(in, line);) names.push_back(line);
-  return names;
 }
 
 // The files of `contents` that the manifest must list, by what it says the map has.
@@ -122,10 +115,7 @@ LoadedMap load_map(const std::string& dir) {
     require_shape(shown + "timestamps.npy", t, n, 1, "[frames, 1]");
     map.timestamps = t.select(1, 0).contiguous();
   }
-  map.names = read_names(join(dir, "names.txt"));
-  if (static_cast<int64_t>(map.names.size()) != n) {
-    throw UserError(fmt::format("{}names.txt has {} lines, expected frames = {} (manifest.json)", shown, map.names.size(), n));
-  }
+  map.names = read_frame_names(join(dir, "names.txt"), n, "the map (manifest.json)");
   if (m.model != MapModelKind::kNone) {
     map.model_path = join(dir, "model.pt");
     if (m.files.at("model.pt") != m.model_sha256) throw UserError(shown + "manifest.json: model.sha256 is not files' model.pt");

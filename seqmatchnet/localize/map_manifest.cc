@@ -1,5 +1,8 @@
 #include "seqmatchnet/localize/map_manifest.h"
 
+#include <optional>
+#include <type_traits>
+
 #include "seqmatchnet/common/error.h"
 
 namespace seqmatchnet {

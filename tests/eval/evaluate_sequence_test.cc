@@ -9,8 +9,10 @@
 #include <limits>
 
 #include "seqmatchnet/data/windows.h"
+#include "seqmatchnet/eval/recall.h"
 #include "seqmatchnet/match/descriptor_retriever.h"
 #include "tests/support/tensor_helpers.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace {
@@ -104,6 +106,37 @@ TEST_F(SequenceModelsOnTheRoute, S1AtIdentityIsRawSequenceMatching) {
   EXPECT_EQ(r.retrieval["mode"], "exhaustive");
   EXPECT_EQ(r.retrieval["model_kind"], "seqnet");
   for (int64_t n : o.recall_at) EXPECT_NEAR(r.at(n), raw.at(n), 1e-9) << "Recall@" << n;
+}
+
+
+TEST_F(SequenceModelsOnTheRoute, OnlineModeIsTheTrailingWindowLocaliserOverEveryFrame) {
+  EvalOptions o;
+  o.mode = EvalMode::kOnline;
+  const RecallReport r = evaluate(nullptr, *split_, o, kRadius, torch::kCPU);
+  EXPECT_EQ(r.retrieval["mode"], "online");
+  EXPECT_EQ(r.retrieval["windows"], "trailing");
+  EXPECT_EQ(r.num_total, split_->query.size());  // every frame, the first ones with the frames they have
+  // Recall@1 by hand from the online retriever's best matches.
+  RetrieverOptions ro;
+  ro.mode = RetrievalMode::kOnline;
+  ro.seq_len = o.seq_len;
+  const Retrieval top = make_retriever(ro)->retrieve(embed_traversal(nullptr, split_->reference, torch::kCPU),
+                                                     embed_traversal(nullptr, split_->query, torch::kCPU), 1);
+  const torch::Tensor nearest = nearest_reference_distance(split_->reference.positions, split_->query.positions);
+  const torch::Tensor best = split_->reference.positions.index_select(0, top.indices.select(1, 0));
+  const torch::Tensor right = ((best - split_->query.positions).norm(2, -1) <= kRadius) & (nearest <= kRadius);
+  EXPECT_NEAR(r.at(1), right.sum().item<double>() / (nearest <= kRadius).sum().item<double>(), 1e-12);
+  ASSERT_TRUE(r.precision_recall.has_value());
+  EXPECT_GT(r.precision_recall->auc, 0.5);
+
+  EvalOptions with_shortlist = o;
+  with_shortlist.shortlist.enabled = true;
+  EXPECT_TRUE(test::contains(test::error_of([&] { with_shortlist.check("eval"); }),
+                             "eval.shortlist.enabled: expected false with eval.mode: online"));
+  SequenceDescriptor smoothing(ModelKind::kSmoothing, 64, 0, 1, o.seq_len);
+  EXPECT_EQ(test::error_of([&] { evaluate_sequence_model(smoothing, *split_, o, kRadius, torch::kCPU); }),
+            "eval.mode: expected exhaustive for model.kind smoothing (it describes whole windows; online matches frames "
+            "with trailing windows)");
 }
 
 }  // namespace
