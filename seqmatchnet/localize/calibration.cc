@@ -102,8 +102,7 @@ MapCalibration calibrate(std::shared_ptr<const LoadedMap> map, const Calibration
       (nearest_reference_distance(map->positions, drive.positions) <= map->manifest.radius).sum().item<int64_t>();
   LocalizerOptions o = base;
   o.search = SearchMode::kGlobal;
-  o.threshold = -1;
-  // Global confidences do not depend on the threshold: a map without calibration is fine here.
+  o.threshold = 0;  // global matches and confidences do not depend on it
   const DriveRun global = run_drive(map, drive, o);
   OperatingPoint point = threshold_at_precision(global.confidence, global.correct, with_true_match, target_precision);
   DriveRun chosen = global;

@@ -3,15 +3,18 @@
 #include <algorithm>
 #include <limits>
 
+#include <Eigen/Core>
+
 #include "seqmatchnet/common/error.h"
-#include "seqmatchnet/match/frame_distance.h"
 #include "seqmatchnet/match/velocity.h"
 
 namespace seqmatchnet {
 
 TrackScorer::TrackScorer(torch::Tensor map, const torch::Tensor& map_bounds, int64_t seq_len,
                          const std::vector<double>& velocities)
-    : map_(std::move(map)), bounds_(map_bounds.to(torch::kCPU, torch::kLong).contiguous()), seq_len_(seq_len) {
+    : map_(map.to(torch::kCPU, torch::kFloat32).contiguous()),
+      bounds_(map_bounds.to(torch::kCPU, torch::kLong).contiguous()),
+      seq_len_(seq_len) {
   if (seq_len_ < 1) throw UserError("seq_len: expected at least 1, got " + std::to_string(seq_len_));
   check_velocities(velocities, "", "velocities");
   for (int64_t w = 1; w <= seq_len_; ++w) {
@@ -51,10 +54,16 @@ torch::Tensor TrackScorer::scores(const torch::Tensor& recent, int64_t lo, int64
   const float inf = std::numeric_limits<float>::infinity();
   torch::Tensor out = torch::full({c}, inf, torch::kFloat32);
   if (last < 0) return out;
-  const torch::Tensor distances =
-      unit_distance_from_dot(torch::mm(recent, map_.slice(0, first, last + 1).t())).contiguous();
-  const int64_t width = last + 1 - first;
-  const float* d = distances.data_ptr<float>();
+  // The [w, S] frame distances, on this thread: a product this small waits longer for BLAS's
+  // threads (on a busy robot CPU, milliseconds) than it computes.
+  const int64_t width = last + 1 - first, dim = map_.size(1);
+  const torch::Tensor rows = recent.to(torch::kFloat32).contiguous();
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Eigen::Map<const RowMajor> q(rows.data_ptr<float>(), w, dim);
+  const Eigen::Map<const RowMajor> r(map_.data_ptr<float>() + first * dim, width, dim);
+  RowMajor distances = q * r.transpose();
+  distances = (2.0f - 2.0f * distances.array()).max(0.0f).sqrt().matrix();  // as unit_distance_from_dot
+  const float* d = distances.data();
   float* o = out.data_ptr<float>();
   for (size_t s = 0; s < slopes.size(); ++s) {
     const std::vector<int64_t>& shift = slopes[s];

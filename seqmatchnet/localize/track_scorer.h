@@ -9,8 +9,8 @@
 // sequence where the window fits (the release's border rule), and e gets +inf when its sequence is
 // shorter than the slope's span. Unlike the OnlineLocalizer it keeps no distance rows: each call
 // computes the w x S frame distances its windows read (S = hi - lo plus the slopes' reach back),
-// one [w, D'] x [D', S] product. The scores equal the OnlineLocalizer's on the same frames up to
-// the rounding of that product (tests/localize/track_scorer_test.cc).
+// one [w, D'] x [D', S] product (on the calling thread). The scores equal the OnlineLocalizer's
+// on the same frames up to the rounding of that product (tests/localize/localizer_test.cc).
 
 #include <cstdint>
 #include <vector>
@@ -21,7 +21,7 @@ namespace seqmatchnet {
 
 class TrackScorer {
  public:
-  // map: [N, D'] float32, L2-normalised rows (CPU); map_bounds: [N, 2] int64 [start, end);
+  // map: [N, D'] float32, L2-normalised rows, contiguous on the CPU; map_bounds: [N, 2] int64 [start, end);
   // velocities: map frames per query frame (finite, > 0), as the OnlineLocalizer's.
   TrackScorer(torch::Tensor map, const torch::Tensor& map_bounds, int64_t seq_len, const std::vector<double>& velocities);
 

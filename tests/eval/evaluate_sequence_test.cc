@@ -121,13 +121,18 @@ TEST_F(SequenceModelsOnTheRoute, OnlineModeIsTheTrailingWindowLocaliserOverEvery
   ro.mode = RetrievalMode::kOnline;
   ro.seq_len = o.seq_len;
   const Retrieval top = make_retriever(ro)->retrieve(embed_traversal(nullptr, split_->reference, torch::kCPU),
-                                                     embed_traversal(nullptr, split_->query, torch::kCPU), 1);
+                                                     embed_traversal(nullptr, split_->query, torch::kCPU), 100);
   const torch::Tensor nearest = nearest_reference_distance(split_->reference.positions, split_->query.positions);
   const torch::Tensor best = split_->reference.positions.index_select(0, top.indices.select(1, 0));
-  const torch::Tensor right = ((best - split_->query.positions).norm(2, -1) <= kRadius) & (nearest <= kRadius);
-  EXPECT_NEAR(r.at(1), right.sum().item<double>() / (nearest <= kRadius).sum().item<double>(), 1e-12);
+  const torch::Tensor correct = (best - split_->query.positions).norm(2, -1) <= kRadius;
+  const int64_t with_true_match = (nearest <= kRadius).sum().item<int64_t>();
+  EXPECT_NEAR(r.at(1), (correct & (nearest <= kRadius)).sum().item<double>() / with_true_match, 1e-12);
+  // Its precision-recall is the online matches' confidence (what localize and calibration use).
+  const PrecisionRecall pr = precision_recall(
+      match_confidence(top.indices, top.distances, split_->reference.positions, kRadius), correct, with_true_match);
   ASSERT_TRUE(r.precision_recall.has_value());
-  EXPECT_GT(r.precision_recall->auc, 0.5);
+  EXPECT_DOUBLE_EQ(r.precision_recall->auc, pr.auc);
+  EXPECT_GT(pr.auc, 0);
 
   EvalOptions with_shortlist = o;
   with_shortlist.shortlist.enabled = true;

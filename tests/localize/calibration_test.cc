@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "seqmatchnet/data/io/tensor_io.h"
@@ -21,7 +22,7 @@ namespace {
 
 TEST(Calibration, TheLargestThresholdAtTheTargetPrecision) {
   // Sorted by confidence: right, right, wrong, right, wrong; a sixth frame has no confidence.
-  const torch::Tensor confidence = torch::tensor({0.4, 0.1, 0.5, 0.2, 0.3, INFINITY}, torch::kFloat64);
+  const torch::Tensor confidence = torch::tensor({0.4, 0.1, 0.5, 0.2, 0.3, std::numeric_limits<double>::infinity()}, torch::kFloat64);
   const torch::Tensor correct = torch::tensor({true, true, false, true, false, true});
   const OperatingPoint p75 = threshold_at_precision(confidence, correct, 5, 0.75);
   EXPECT_DOUBLE_EQ(p75.threshold, 0.4);  // 3 of 4 right

@@ -67,7 +67,7 @@ TEST_F(RowWriterTest, CsvRowsWithQuotingEmptyNumbersAndTopK) {
             "error\n"
             "7,\"cam,front/0007.png\",12.5,localised,track,5,420,\"say \"\"cheese\"\".jpg\",569012.25,7034001.5,,,0.3125,"
             "0.25,1,1.235,4,0,1,3,420,0.3125,421,0.5,\n"
-            "8,0008.png,,skipped,,,,,,,,,,,,,,,,,,,,,0008.png: cannot decode: not an image OpenCV reads, or truncated\n");
+            "8,0008.png,,skipped,,,,,,,,,,,,,,,,,,,,,\"0008.png: cannot decode: not an image OpenCV reads, or truncated\"\n");
 }
 
 TEST_F(RowWriterTest, JsonlRowsReadBack) {
@@ -105,7 +105,9 @@ TEST_F(RowWriterTest, AFolderInNameOrderWithTheUnreadableFrameNamed) {
   while (feed.next(f)) {
     names.push_back(f.name);
     EXPECT_EQ(f.image.empty(), f.name == "f12.png") << f.name;
-    if (f.name == "f12.png") EXPECT_TRUE(test::contains(f.error, "f12.png")) << f.error;
+    if (f.name == "f12.png") {
+      EXPECT_TRUE(test::contains(f.error, "f12.png")) << f.error;
+    }
     EXPECT_TRUE(std::isfinite(f.time));
   }
   EXPECT_EQ(names, (std::vector<std::string>{"f9.png", "f10.png", "f11.png", "f12.png"}));

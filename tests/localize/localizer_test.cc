@@ -114,13 +114,16 @@ TEST(TrackScorer, ScoresWhatTheOnlineLocalizerScoresOnTheSameFrames) {
 TEST(Localizer, TrackingFollowsTheRouteWhereGlobalSearchAliases) {
   const int64_t d = 32, L = 5;
   const torch::Tensor start = test::unit_rows(50, d, 31), loop = test::unit_rows(100, d, 32);
+  // The loop's two passes, each the loop seen with its own noise: to a query of the loop itself
+  // they are equally near.
   torch::manual_seed(33);
-  const torch::Tensor copy = l2_normalise(loop + 0.05 * torch::randn(loop.sizes()));
-  const torch::Tensor map_frames = torch::cat({start, loop, copy});  // frames 0..49, 50..149, 150..249
+  const torch::Tensor first = l2_normalise(loop + 0.05 * torch::randn(loop.sizes()));
+  const torch::Tensor second = l2_normalise(loop + 0.05 * torch::randn(loop.sizes()));
+  const torch::Tensor map_frames = torch::cat({start, first, second});  // frames 0..49, 50..149, 150..249
   const auto map = memory_map(map_frames, test::bounds_of({250}), L);
-  // The query drives map frames 0..149 (the first copy of the loop).
+  // The query drives the start and then the loop (map frames 0..149 are the right ones).
   torch::manual_seed(34);
-  const torch::Tensor query = l2_normalise(map_frames.slice(0, 0, 150) + 0.3 * torch::randn({150, d}));
+  const torch::Tensor query = l2_normalise(torch::cat({start, loop}) + 0.1 * torch::randn({150, d}));
   int64_t right[2] = {0, 0}, tracked = 0;
   for (const SearchMode search : {SearchMode::kGlobal, SearchMode::kTrack}) {
     LocalizerOptions o;
