@@ -1,10 +1,12 @@
 // Latitude / longitude to UTM (data/route/utm.h): textbook points, GeographicLib's documented
-// example, the southern hemisphere, forced zones and the one-line errors.
+// example, the southern hemisphere, forced zones, the inverse and the one-line errors.
 
 #include "seqmatchnet/data/route/utm.h"
 
 #include <GeographicLib/UTMUPS.hpp>
 #include <gtest/gtest.h>
+
+#include <utility>
 
 #include "tests/support/test_support.h"
 
@@ -91,6 +93,16 @@ TEST(RouteUtm, ProjectorKeepsTheFirstFixsZoneAndHemisphere) {
             "projected into one UTM zone and hemisphere)");
   EXPECT_EQ(error_of([&] { projector.project(95, 6, "t.csv: line 5"); }),
             "t.csv: line 5: latitude 95 is outside [-90, 90] degrees");
+}
+
+TEST(RouteUtm, FromUtmIsTheInverseInBothHemispheres) {
+  for (const auto& [lat, lon] : {std::pair<double, double>{63.43, 10.40}, {-33.87, 151.21}, {0.5, -77.0}}) {
+    const UtmPosition p = to_utm(lat, lon);
+    const LatLon back = from_utm(p);
+    EXPECT_NEAR(back.lat, lat, 1e-9) << lat << ", " << lon;
+    EXPECT_NEAR(back.lon, lon, 1e-9) << lat << ", " << lon;
+  }
+  EXPECT_EQ(test::error_of([] { from_utm({500000, 0, 0, true}); }), "UTM zone 0 is outside 1-60");
 }
 
 }  // namespace
