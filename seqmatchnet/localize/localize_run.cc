@@ -12,16 +12,35 @@ namespace seqmatchnet {
 
 namespace {
 
-void count(LocalizeSummary& s, const LocalizedFrame& row) {
-  ++s.frames;
-  if (row.state == LocalizerState::kSkipped) {
-    ++s.skipped;
-    return;
+// One run's rows: each written, counted and shown as it comes.
+class RowTally {
+ public:
+  RowTally(RowWriter& writer, int64_t frames) : writer_(writer), progress_("localizing", frames, "frames") {}
+
+  void add(const LocalizedFrame& row) {
+    writer_.write(row);
+    ++s_.frames;
+    if (row.state == LocalizerState::kSkipped) {
+      ++s_.skipped;
+    } else {
+      s_.accepted += row.accepted ? 1 : 0;
+      s_.tracked += row.search == SearchMode::kTrack ? 1 : 0;
+      s_.latency_ms.push_back(row.latency_ms);
+    }
+    progress_.advance(1);
   }
-  s.accepted += row.accepted ? 1 : 0;
-  s.tracked += row.search == SearchMode::kTrack ? 1 : 0;
-  s.latency_ms.push_back(row.latency_ms);
-}
+
+  LocalizeSummary finish() {
+    s_.stopped = stop_requested();
+    progress_.finish();
+    return s_;
+  }
+
+ private:
+  RowWriter& writer_;
+  Progress progress_;
+  LocalizeSummary s_;
+};
 
 }  // namespace
 
@@ -50,41 +69,29 @@ std::string LocalizeSummary::line() const {
 }
 
 LocalizeSummary localize_feed(Localizer& localizer, FrameFeed& feed, RowWriter& writer) {
-  LocalizeSummary s;
-  Progress progress("localizing", feed.known_frames(), "frames");
+  RowTally tally(writer, feed.known_frames());
   ArrivedFrame frame;
   while (feed.next(frame)) {
-    const LocalizedFrame row = frame.image.empty() ? localizer.skip(frame.name, frame.time, frame.error)
-                                                   : localizer.localize_image(frame.image, frame.name, frame.time);
-    writer.write(row);
-    count(s, row);
-    progress.advance(1);
+    tally.add(frame.image.empty() ? localizer.skip(frame.name, frame.time, frame.error)
+                                  : localizer.localize_image(frame.image, frame.name, frame.time));
   }
-  s.stopped = stop_requested();
-  progress.finish();
-  return s;
+  return tally.finish();
 }
 
 LocalizeSummary localize_rows(Localizer& localizer, const torch::Tensor& descriptors, const torch::Tensor& seq_bounds,
                               const torch::Tensor& times, const std::vector<std::string>& names, RowWriter& writer) {
-  LocalizeSummary s;
   const torch::Tensor rows = descriptors.to(torch::kCPU, torch::kFloat32).contiguous();
   const int64_t m = rows.size(0), d = rows.size(1);
   const torch::Tensor bounds = seq_bounds.defined() ? seq_bounds.to(torch::kCPU, torch::kLong).contiguous() : torch::Tensor();
   const torch::Tensor t = times.defined() ? times.to(torch::kCPU, torch::kFloat64).contiguous() : torch::Tensor();
-  Progress progress("localizing", m, "frames");
+  RowTally tally(writer, m);
   for (int64_t j = 0; j < m && !stop_requested(); ++j) {
     if (j > 0 && bounds.defined() && bounds.data_ptr<int64_t>()[2 * j] == j) localizer.reset();
     const std::string name = names.empty() ? std::to_string(j) : names[static_cast<size_t>(j)];
     const double time = t.defined() ? t.data_ptr<double>()[j] : LocalizedFrame::kNan;
-    const LocalizedFrame row = localizer.localize_descriptor(rows.data_ptr<float>() + j * d, d, name, time);
-    writer.write(row);
-    count(s, row);
-    progress.advance(1);
+    tally.add(localizer.localize_descriptor(rows.data_ptr<float>() + j * d, d, name, time));
   }
-  s.stopped = stop_requested();
-  progress.finish();
-  return s;
+  return tally.finish();
 }
 
 }  // namespace seqmatchnet

@@ -4,18 +4,19 @@
 // and --follow stopped by SIGTERM with its rows intact.
 
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "seqmatchnet/data/io/matrix_io.h"
 #include "tests/support/cli_run.h"
@@ -144,6 +145,17 @@ TEST_F(CliLocalize, EveryBadInputIsOneLineOrASkippedRow) {
   EXPECT_FALSE(rows[12][column(h, "top2_reference")].empty());
   // The map uncalibrated: nothing accepted, and the log says why.
   EXPECT_TRUE(test::contains(r.output, "not calibrated")) << r.output;
+  // Frames of another size are resized to the map's, said once.
+  fs::create_directories(path("large"));
+  for (int i = 20; i < 26; ++i) {
+    cv::Mat large;
+    cv::resize(cv::imread(path("frames/" + png_name(i)), cv::IMREAD_UNCHANGED), large, cv::Size(128, 64));
+    ASSERT_TRUE(cv::imwrite(path("large/" + png_name(i)), large));
+  }
+  r = run("localize --map map --images large --out large.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(test::count_of(r.output, "frames are 128x64, the map's 64x32: resized to the map's size"), 1u) << r.output;
+  EXPECT_EQ(csv_rows(path("large.csv")).size(), 7u);
 
   // Descriptors of another dimension: one line, no output written.
   write_matrix(path("q512.npy"), Matrix<float>(10, 512, 0.5f));
@@ -188,17 +200,9 @@ TEST_F(CliLocalize, FollowStopsOnSigtermWithEveryRowWritten) {
   test::write_nordland_pngs("winter", 20, 60, dir() / "later");
   fs::create_directories(path("live"));
   const std::string log_file = path("follow.txt");
-  const pid_t child = fork();
+  const pid_t child = test::start_seqmatchnet_in(
+      dir(), log_file, {"localize", "--map", "map", "--images", "live", "--follow", "--out", "live.jsonl"});
   ASSERT_GE(child, 0);
-  if (child == 0) {
-    if (chdir(dir().c_str()) != 0) _exit(127);
-    const int fd = ::open(log_file.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    execl(SEQMATCHNET_BINARY, SEQMATCHNET_BINARY, "localize", "--map", "map", "--images", "live", "--follow", "--out",
-          "live.jsonl", static_cast<char*>(nullptr));
-    _exit(127);
-  }
   // A camera: one frame every 20 ms, each renamed into the folder once written.
   for (int i = 20; i < 60; ++i) {
     const std::string name = png_name(i);
@@ -211,18 +215,9 @@ TEST_F(CliLocalize, FollowStopsOnSigtermWithEveryRowWritten) {
   while (test::count_of(test::read_file(path("live.jsonl")), "\n") < 40 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  ASSERT_EQ(kill(child, SIGTERM), 0);
-  int status = 0;
-  bool exited = false;
-  for (int i = 0; i < 300 && !exited; ++i) {
-    exited = waitpid(child, &status, WNOHANG) == child;
-    if (!exited) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  if (!exited) {
-    kill(child, SIGKILL);
-    waitpid(child, &status, 0);
-    FAIL() << "localize --follow did not stop within 30 s of SIGTERM";
-  }
+  const std::optional<int> stopped = test::stop_and_wait(child, SIGTERM, 30);
+  ASSERT_TRUE(stopped.has_value()) << "localize --follow did not stop within 30 s of SIGTERM";
+  const int status = *stopped;
   const std::string log = test::read_file(log_file);
   ASSERT_TRUE(WIFEXITED(status)) << log;
   EXPECT_EQ(WEXITSTATUS(status), 0) << log;

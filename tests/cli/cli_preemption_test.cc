@@ -4,14 +4,13 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <fcntl.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -50,34 +49,17 @@ class CliPreemption : public test::TempFolderTest {
 TEST_F(CliPreemption, SigtermSavesThePositionAndResumeEqualsAnUninterruptedRun) {
   const std::string cfg = config();
   const std::string log_file = path("preempted.txt");
-  const pid_t child = fork();
+  const pid_t child = test::start_seqmatchnet_in(dir(), log_file, {"train", cfg, "--out", "stopped"});
   ASSERT_GE(child, 0);
-  if (child == 0) {
-    if (chdir(dir().c_str()) != 0) _exit(127);
-    const int fd = ::open(log_file.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    execl(SEQMATCHNET_BINARY, SEQMATCHNET_BINARY, "train", cfg.c_str(), "--out", "stopped", static_cast<char*>(nullptr));
-    _exit(127);
-  }
   // Wait (at most 60 s) until training has started, then a moment more so a few steps ran.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (test::read_file(log_file).find("training on") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
-  ASSERT_EQ(kill(child, SIGTERM), 0);
-  int status = 0;
-  bool exited = false;
-  for (int i = 0; i < 600 && !exited; ++i) {
-    exited = waitpid(child, &status, WNOHANG) == child;
-    if (!exited) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  if (!exited) {
-    kill(child, SIGKILL);
-    waitpid(child, &status, 0);
-    FAIL() << "the process did not stop within 60 s of SIGTERM";
-  }
+  const std::optional<int> stopped_status = test::stop_and_wait(child, SIGTERM, 60);
+  ASSERT_TRUE(stopped_status.has_value()) << "the process did not stop within 60 s of SIGTERM";
+  const int status = *stopped_status;
   const std::string log = test::read_file(log_file);
   ASSERT_TRUE(WIFEXITED(status)) << log;
   ASSERT_EQ(WEXITSTATUS(status), 143) << log;

@@ -3,12 +3,18 @@
 // tests (tests/cli/, figures) share. The binary is SEQMATCHNET_BINARY, which the tests'
 // CMakeLists defines.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <initializer_list>
+#include <optional>
+#include <thread>
+#include <vector>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -37,6 +43,41 @@ inline RunResult run_seqmatchnet_in(const std::filesystem::path& dir, const std:
   std::error_code ec;
   std::filesystem::remove(output_file, ec);
   return result;
+}
+
+// Starts `SEQMATCHNET_BINARY ARGS` in `dir` without waiting for it, stdout and stderr into
+// `log_file`: a run a test signals while it works. Returns the child's process id.
+inline pid_t start_seqmatchnet_in(const std::filesystem::path& dir, const std::string& log_file,
+                                  const std::vector<std::string>& args) {
+  std::vector<std::string> argv_strings = {SEQMATCHNET_BINARY};
+  argv_strings.insert(argv_strings.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_strings) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t child = fork();
+  if (child == 0) {
+    if (chdir(dir.c_str()) != 0) _exit(127);
+    const int fd = ::open(log_file.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execv(SEQMATCHNET_BINARY, argv.data());
+    _exit(127);
+  }
+  return child;
+}
+
+// Sends `signal` to `child` and waits up to `seconds` for it to exit; its wait status, or nullopt
+// when it did not exit in time (it is then killed, so that no test leaves a process behind).
+inline std::optional<int> stop_and_wait(pid_t child, int signal, int seconds) {
+  if (kill(child, signal) != 0) return std::nullopt;
+  int status = 0;
+  for (int i = 0; i < seconds * 10; ++i) {
+    if (waitpid(child, &status, WNOHANG) == child) return status;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  kill(child, SIGKILL);
+  waitpid(child, &status, 0);
+  return std::nullopt;
 }
 
 // What a user error looks like from outside: exit code 2, exactly one "seqmatchnet: error:" line,
