@@ -13,6 +13,7 @@
 #include <torch/torch.h>
 
 #include "seqmatchnet/bench/tensor_memory.h"
+#include "seqmatchnet/common/allocator.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/data/io/npy.h"
@@ -146,15 +147,12 @@ std::shared_ptr<LoadedMap> synthetic_map(const MapManifest& manifest, const std:
   return map;
 }
 
+// Milliseconds one call of `f` takes.
 template <typename F>
-double median_ms(int repeats, F f) {
-  std::vector<double> ms;
-  for (int i = 0; i < repeats; ++i) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    ms.push_back(1000.0 * seconds_since(start));
-  }
-  return percentile(ms, 0.5);
+double elapsed_ms(F f) {
+  const auto start = std::chrono::steady_clock::now();
+  f();
+  return 1000.0 * seconds_since(start);
 }
 
 }  // namespace
@@ -183,17 +181,16 @@ LocalizeBenchReport run_localize_benchmark(const LocalizeBenchOptions& o) {
     std::string model_path;
     const MapManifest manifest = model_manifest(model, dir.string(), o.seq_len, &model_path);
     MapModel embedder(manifest, model_path, precision);
-    const double forward_ms = median_ms(50, [&] { embedder.embed(embedder.input_of(images[0]).unsqueeze(0)); });
     for (const int64_t n : o.map_frames) {
       LocalizeBenchRow base;
       base.model = model;
       base.map_frames = n;
       base.dim = manifest.dim;
-      base.forward_ms = forward_ms;
       // The map, the OnlineLocalizer's [L, N] ring and its int64 + bool border table per window length.
       const int64_t need = n * (manifest.dim * 4 + o.seq_len * (4 + 9) + 8 + 16 + 32);
+      release_free_memory();  // the previous map's, which the heap keeps for reuse otherwise
       const int64_t available = available_memory();
-      if (available > 0 && need > available * 8 / 10) {
+      if (available > 0 && need + (int64_t{2} << 30) > available) {  // 2 GiB left for the rest
         for (const char* search : {"track", "global"}) {
           LocalizeBenchRow row = base;
           row.search = search;
@@ -217,28 +214,31 @@ LocalizeBenchReport run_localize_benchmark(const LocalizeBenchOptions& o) {
         lo.precision = precision;
         Localizer localizer(map, lo);
         if (search == SearchMode::kGlobal) row.memory_mib = static_cast<double>(tensor_bytes_now() - before) / 1048576.0;
-        std::vector<double> latency;
+        // The frame's embedding and the product over the frames this search reads, timed between
+        // the frames so that all see the machine as it is then (a busy CPU's speed drifts).
+        torch::Tensor searched = map->descriptors;
+        if (search == SearchMode::kTrack) {
+          const TrackScorer scorer(map->descriptors, map->seq_bounds, o.seq_len, map->manifest.velocities);
+          searched = map->descriptors.slice(0, n / 2, std::min<int64_t>(n, n / 2 + 2 * lo.track_window + 1 + scorer.reach()));
+        }
+        row.searched = searched.size(0);
+        std::vector<double> latency, forward, matvec;
         double spent = 0;
         for (int64_t i = 0; i < o.frames + o.seq_len; ++i) {
-          const LocalizedFrame r = localizer.localize_image(images[static_cast<size_t>(i) % images.size()], "q");
+          const cv::Mat& image = images[static_cast<size_t>(i) % images.size()];
+          const LocalizedFrame r = localizer.localize_image(image, "q");
           if (i < o.seq_len) continue;  // the window filling up
           latency.push_back(r.latency_ms);
-          spent += r.latency_ms / 1000.0;
+          forward.push_back(elapsed_ms([&] { embedder.embed(embedder.input_of(image).unsqueeze(0)); }));
+          matvec.push_back(elapsed_ms([&] { torch::mv(searched, query); }));
+          spent += (r.latency_ms + forward.back() + matvec.back()) / 1000.0;
           if (search == SearchMode::kGlobal && spent > o.global_seconds && latency.size() >= 10) break;
         }
         row.frames = static_cast<int64_t>(latency.size());
         row.median_ms = percentile(latency, 0.5);
         row.p95_ms = percentile(latency, 0.95);
-        if (search == SearchMode::kGlobal) {
-          row.searched = n;
-          const int reps = std::clamp(static_cast<int>(o.global_seconds / 2 / std::max(row.median_ms / 1000, 1e-6)), 3, 50);
-          row.matvec_ms = median_ms(reps, [&] { torch::mv(map->descriptors, query); });
-        } else {
-          const TrackScorer scorer(map->descriptors, map->seq_bounds, o.seq_len, map->manifest.velocities);
-          row.searched = std::min<int64_t>(n, 2 * lo.track_window + 1 + scorer.reach());
-          const torch::Tensor window = map->descriptors.slice(0, n / 2, n / 2 + row.searched);
-          row.matvec_ms = median_ms(200, [&] { torch::mv(window, query); });
-        }
+        row.forward_ms = percentile(forward, 0.5);
+        row.matvec_ms = percentile(matvec, 0.5);
         report.rows.push_back(row);
       }
     }

@@ -8,7 +8,8 @@
 // localize_image over the timed frames, beside
 //   forward  the frame's own embedding (MapModel: patchnorm, and the model's forward pass);
 //   matvec   one float32 [S, D'] x [D'] product over the S map frames the search reads (the
-//            whole map for global; tracking's window and the slopes' reach back);
+//            whole map for global; tracking's window and the slopes' reach back), timed after
+//            each frame so that both see the machine alike;
 //   memory   the map's descriptors and the localiser's state (the OnlineLocalizer's ring and
 //            border tables), as CPU tensor bytes.
 // Map rows are random unit vectors; the query frames are the shared Nordland winter thumbnails
@@ -37,7 +38,7 @@ struct LocalizeBenchOptions {
   std::vector<LocalizeBenchModel> models = {LocalizeBenchModel::kRaw, LocalizeBenchModel::kTransform,
                                             LocalizeBenchModel::kCnn};
   int64_t frames = 300;           // frames timed per tracking row
-  double global_seconds = 20;     // a global row's budget: its frames stop after this (10 at least)
+  double global_seconds = 20;     // a global row's budget (frames and products): it stops after this (10 frames at least)
   int64_t seq_len = 5;            // L
   Precision precision = Precision::kAuto;  // the models' forward pass (resolved for the CPU)
   std::string nordland;           // the shared frames' folder ("" = ../shared/data/nordland-64x32)

@@ -48,6 +48,17 @@ double threshold_for(const MapManifest& m, const LocalizerOptions& o, const std:
   return c.threshold;
 }
 
+// The model's precision for `requested`, said once when it is not the one the map's frames were
+// embedded in (their rows then differ by the rounding of bf16).
+Precision model_precision(const MapManifest& m, Precision requested, const std::string& dir) {
+  const Precision p = resolve_precision(requested, torch::kCPU);
+  if (m.model != MapModelKind::kNone && p != m.embedding_precision) {
+    spdlog::info("{}: the map's frames were embedded in {}, this run's in {} (--precision)", dir,
+                 choice_name(m.embedding_precision), choice_name(p));
+  }
+  return p;
+}
+
 // An accepted match: which map frame, at which arrival.
 struct Fix {
   int64_t frame = 0, reference = 0;
@@ -80,7 +91,7 @@ struct Localizer::Impl {
   Impl(std::shared_ptr<const LoadedMap> m, const LocalizerOptions& o)
       : map(std::move(m)),
         options(o),
-        model(map->manifest, map->model_path, resolve_precision(o.precision, torch::kCPU)),
+        model(map->manifest, map->model_path, model_precision(map->manifest, o.precision, map->dir)),
         threshold(threshold_for(map->manifest, o, map->dir)),
         seq_len(map->manifest.seq_len),
         global(map->descriptors, map->seq_bounds, map->manifest.seq_len, map->manifest.velocities),

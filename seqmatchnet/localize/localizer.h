@@ -85,8 +85,9 @@ struct LocalizerOptions {
   // Near-best matches for the spread: scored frames within this share of the best distance
   // (d <= (1 + spread_margin) d_best) among the kConfidenceRanks best.
   double spread_margin = 0.05;
-  // fp32 | bf16 | auto: the model's forward pass (runtime/precision.h); the map's distances are
-  // float32 whatever this says, as `match --online`'s.
+  // fp32 | bf16 | auto: the model's forward pass (runtime/precision.h: auto = bf16 where the CPU
+  // has bf16 instructions); the map's distances are float32 whatever this says, as `match
+  // --online`'s.
   Precision precision = Precision::kAuto;
 
   template <class Visitor>

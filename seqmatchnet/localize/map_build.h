@@ -59,7 +59,7 @@ struct MapBuildOptions {
   int64_t patch = 8;                // patchnorm patch side
   int utm_zone = 0;                 // descriptor maps: their positions' UTM zone (0 = none)
   bool north = true;                // and hemisphere
-  Precision precision = Precision::kAuto;  // the model's forward pass while embedding
+  Precision precision = Precision::kAuto;  // the model's forward pass while embedding (runtime/precision.h)
   MapSource calibrate;              // a second drive with ground truth; not given = no calibration
   double target_precision = 0.99;   // what calibration aims for
   LocalizerOptions localizer;       // the localiser calibration runs (track_window, lost_after, ...)
