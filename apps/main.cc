@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
   cli::add_report_command(app, &selected);
   cli::add_describe_command(app, &selected);
   cli::add_dataset_command(app, &selected);
+  cli::add_map_command(app, &selected);
+  cli::add_localize_command(app, &selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,7 +1,7 @@
 #include "seqmatchnet/eval/evaluate_sequence.h"
 
+#include "seqmatchnet/common/error.h"
 #include "seqmatchnet/eval/evaluate_model.h"
-
 #include "seqmatchnet/data/windows.h"
 #include "seqmatchnet/match/descriptor_retriever.h"
 #include "seqmatchnet/match/hierarchical_retriever.h"
@@ -18,6 +18,10 @@ EmbeddedTraversal embed_traversal_windows(SequenceDescriptor model, const Traver
 std::unique_ptr<Retriever> sequence_model_retriever(SequenceDescriptor model, const EvalOptions& options,
                                                     const MatchOptions& match) {
   if (model->describes_frames()) return make_retriever(eval_retriever_options(options, match));
+  if (options.mode == EvalMode::kOnline) {
+    throw UserError("eval.mode: expected exhaustive for model.kind " + choice_name(model->kind()) +
+                    " (it describes whole windows; online matches frames with trailing windows)");
+  }
   return make_descriptor_retriever({options.seq_len, options.shortlist});
 }
 
