@@ -86,7 +86,7 @@ bool png_reaches_iend(const std::vector<uchar>& b) {
 // motion photo, a maker's trailer) is fine.
 bool jpeg_reaches_eoi(const std::vector<uchar>& b) {
   size_t at = 2;  // after SOI
-  while (at + 4 <= b.size()) {
+  while (at + 2 <= b.size()) {  // the end-of-image marker is often the file's last two bytes
     if (b[at] != 0xff) return false;
     const uchar marker = b[at + 1];
     if (marker == 0xff) {  // fill byte
@@ -98,6 +98,7 @@ bool jpeg_reaches_eoi(const std::vector<uchar>& b) {
       at += 2;
       continue;
     }
+    if (at + 4 > b.size()) return false;
     at += 2 + ((size_t{b[at + 2]} << 8) | b[at + 3]);
     if (marker != 0xda) continue;
     // The scan's data runs to the next marker other than a stuffed 0xFF00 or a restart.
@@ -144,24 +145,28 @@ ImageSource open_image_source(const std::string& path, int64_t every_nth) {
 }
 
 cv::Mat decode_image(const std::string& file) {
-  // OpenCV logs its own warning for every image it cannot read; the UserError below says it once.
-  static const bool quiet = (cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR), true);
-  (void)quiet;
   std::ifstream in(file, std::ios::binary);
   if (!in) throw UserError(file + ": no such image file");
   const std::vector<uchar> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return decode_image_bytes(bytes, file);
+}
+
+cv::Mat decode_image_bytes(const std::vector<unsigned char>& bytes, const std::string& what) {
+  // OpenCV logs its own warning for every image it cannot read; the UserError below says it once.
+  static const bool quiet = (cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR), true);
+  (void)quiet;
   // A PNG or JPEG cut short is named here: given to OpenCV, libpng and libjpeg would print
   // their own complaint on stderr beside ours.
-  if (!is_complete_png_or_jpeg(bytes)) throw UserError(file + ": cannot decode: truncated (the file ends early)");
+  if (!is_complete_png_or_jpeg(bytes)) throw UserError(what + ": cannot decode: truncated (the file ends early)");
   cv::Mat image;
   try {
     image = cv::imdecode(bytes, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   } catch (const cv::Exception& e) {
-    throw UserError(file + ": cannot decode: " + e.msg);
+    throw UserError(what + ": cannot decode: " + e.msg);
   }
-  if (image.empty()) throw UserError(file + ": cannot decode: not an image OpenCV reads, or truncated");
+  if (image.empty()) throw UserError(what + ": cannot decode: not an image OpenCV reads, or truncated");
   if (image.depth() != CV_8U && image.depth() != CV_16U)
-    throw UserError(file + ": expected an 8- or 16-bit image, found another pixel depth (OpenCV depth " +
+    throw UserError(what + ": expected an 8- or 16-bit image, found another pixel depth (OpenCV depth " +
                     std::to_string(image.depth()) + ")");
   if (image.channels() == 4) {  // drop alpha: the scene is in the colour channels
     std::vector<cv::Mat> channels;
@@ -170,7 +175,7 @@ cv::Mat decode_image(const std::string& file) {
     cv::merge(channels, image);
   }
   if (image.channels() != 1 && image.channels() != 3)
-    throw UserError(file + ": expected a grey or colour image, found " + std::to_string(image.channels()) + " channels");
+    throw UserError(what + ": expected a grey or colour image, found " + std::to_string(image.channels()) + " channels");
   return image;
 }
 

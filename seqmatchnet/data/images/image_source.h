@@ -62,6 +62,10 @@ struct DecodedFrame {
 // decode: not an image OpenCV reads, or truncated"), or a depth other than 8 or 16 bit.
 cv::Mat decode_image(const std::string& file);
 
+// The same for an image file's bytes held in memory (e.g. a sensor_msgs/CompressedImage's data),
+// each message naming `what` where decode_image names the file.
+cv::Mat decode_image_bytes(const std::vector<unsigned char>& bytes, const std::string& what);
+
 // The frames of a video in order, each with its number and timestamp.
 class VideoFrames {
  public:

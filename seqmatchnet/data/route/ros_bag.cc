@@ -10,12 +10,9 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -23,6 +20,7 @@
 
 #include "seqmatchnet/common/atomic_file.h"
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/images/image_message.h"
 #include "seqmatchnet/data/route/utm.h"
 
 namespace seqmatchnet {
@@ -34,31 +32,6 @@ namespace {
 const char* kImageType = "sensor_msgs/Image";
 const char* kCompressedType = "sensor_msgs/CompressedImage";
 const char* kNavSatFixType = "sensor_msgs/NavSatFix";
-
-// A raw encoding's OpenCV type and whether its channels are in RGB order (PNG wants BGR).
-struct RawEncoding {
-  const char* name;
-  int cv_type;
-  bool rgb_order;
-};
-const RawEncoding kRawEncodings[] = {
-    {"mono8", CV_8UC1, false}, {"mono16", CV_16UC1, false}, {"rgb8", CV_8UC3, true},  {"bgr8", CV_8UC3, false},
-    {"rgba8", CV_8UC4, true},  {"bgra8", CV_8UC4, false},   {"8UC1", CV_8UC1, false}, {"8UC3", CV_8UC3, false},
-    {"8UC4", CV_8UC4, false},  {"16UC1", CV_16UC1, false},
-};
-
-const RawEncoding* raw_encoding(const std::string& name) {
-  for (const RawEncoding& e : kRawEncodings) {
-    if (name == e.name) return &e;
-  }
-  return nullptr;
-}
-
-std::string raw_encoding_names() {
-  std::string out;
-  for (const RawEncoding& e : kRawEncodings) out += std::string(out.empty() ? "" : ", ") + e.name;
-  return out;
-}
 
 // Opens the bag for reading, wording rosbag's exceptions with the file.
 class OpenBag {
@@ -140,74 +113,24 @@ double stamp_seconds(const RosBagLog& log, const std::string& topic, int64_t mes
 
 // The extension a compressed image's bytes are written with, checked against their first bytes.
 std::string compressed_extension(const RosBagLog& log, int64_t message, const sensor_msgs::CompressedImage& image) {
-  std::string format = image.format;
-  std::transform(format.begin(), format.end(), format.begin(), [](unsigned char c) { return std::tolower(c); });
-  const auto& d = image.data;
-  const std::string at = where(log, log.topics.image_topic, message);
-  if (format.find("jpeg") != std::string::npos || format.find("jpg") != std::string::npos) {
-    if (d.size() < 3 || d[0] != 0xFF || d[1] != 0xD8 || d[2] != 0xFF) {
-      throw UserError(at + ": format '" + image.format + "' says JPEG, but the data does not start like one");
-    }
-    return ".jpg";
-  }
-  if (format.find("png") != std::string::npos) {
-    static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-    if (format.find("compresseddepth") != std::string::npos) {
-      throw UserError(at + ": format '" + image.format + "' is a compressedDepth image (a depth map behind a "
-                      "12-byte header), expected a camera image in jpeg or png");
-    }
-    if (d.size() < 8 || std::memcmp(d.data(), kPng, 8) != 0) {
-      throw UserError(at + ": format '" + image.format + "' says PNG, but the data does not start like one");
-    }
-    return ".png";
-  }
-  throw UserError(at + ": format '" + image.format + "' names neither jpeg nor png (expected a compressed image of either)");
+  std::string problem;
+  const std::string extension = compressed_image_extension(image.format, image.data.data(), image.data.size(), &problem);
+  if (extension.empty()) throw UserError(where(log, log.topics.image_topic, message) + ": " + problem);
+  return extension;
 }
 
 // Checks a raw image's encoding and size.
 void check_raw_image(const RosBagLog& log, int64_t message, const sensor_msgs::Image& image) {
-  const std::string at = where(log, log.topics.image_topic, message);
-  const RawEncoding* e = raw_encoding(image.encoding);
-  if (e == nullptr) {
-    throw UserError(at + ": encoding '" + image.encoding + "' is not supported (expected one of " + raw_encoding_names() + ")");
-  }
-  if (image.width == 0 || image.height == 0) {
-    throw UserError(fmt::format("{}: image is {} x {} pixels, expected at least 1 x 1", at, image.width, image.height));
-  }
-  const size_t row_bytes = static_cast<size_t>(image.width) * CV_ELEM_SIZE(e->cv_type);
-  if (image.step < row_bytes) {
-    throw UserError(fmt::format("{}: step {} is below width {} x {} bytes a pixel ({})", at, image.step, image.width,
-                                CV_ELEM_SIZE(e->cv_type), image.encoding));
-  }
-  if (image.step % CV_ELEM_SIZE1(e->cv_type) != 0) {
-    throw UserError(fmt::format("{}: step {} is not a multiple of the {} bytes of a {} sample", at, image.step,
-                                CV_ELEM_SIZE1(e->cv_type), image.encoding));
-  }
-  const size_t expected = static_cast<size_t>(image.step) * image.height;
-  if (image.data.size() != expected) {
-    throw UserError(fmt::format("{}: {} bytes of data, expected step {} x height {} = {}", at, image.data.size(),
-                                image.step, image.height, expected));
-  }
+  const std::string problem = raw_image_problem(raw_image_message(image));
+  if (!problem.empty()) throw UserError(where(log, log.topics.image_topic, message) + ": " + problem);
 }
 
-// A raw image as PNG bytes. 16-bit images are written big-endian by PNG whatever the message's
-// order, so a big-endian message is swapped first.
+// A raw image as PNG bytes, alpha kept: decode_image reads back decode_raw_image's pixels.
 std::vector<unsigned char> raw_image_png(const RosBagLog& log, int64_t message, const sensor_msgs::Image& image) {
-  const RawEncoding* e = raw_encoding(image.encoding);
-  cv::Mat view(static_cast<int>(image.height), static_cast<int>(image.width), e->cv_type,
-               const_cast<uint8_t*>(image.data.data()), image.step);
-  cv::Mat pixels = view.clone();
-  if (CV_MAT_DEPTH(e->cv_type) == CV_16U && image.is_bigendian) {
-    for (int r = 0; r < pixels.rows; ++r) {
-      auto* row = pixels.ptr<uint16_t>(r);
-      for (int c = 0; c < pixels.cols * pixels.channels(); ++c) row[c] = static_cast<uint16_t>((row[c] >> 8) | (row[c] << 8));
-    }
-  }
-  if (e->rgb_order) cv::cvtColor(pixels, pixels, pixels.channels() == 4 ? cv::COLOR_RGBA2BGRA : cv::COLOR_RGB2BGR);
+  const std::string at = where(log, log.topics.image_topic, message);
+  const cv::Mat pixels = raw_image_pixels(raw_image_message(image), at);
   std::vector<unsigned char> png;
-  if (!cv::imencode(".png", pixels, png)) {
-    throw UserError(where(log, log.topics.image_topic, message) + ": cannot encode the image as PNG");
-  }
+  if (!cv::imencode(".png", pixels, png)) throw UserError(at + ": cannot encode the image as PNG");
   return png;
 }
 

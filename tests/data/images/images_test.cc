@@ -152,6 +152,8 @@ TEST_F(Images, DecodesGreyColour16BitAndDropsAlphaButNamesATruncatedFile) {
   cv::randu(noisy, 0, 255);
   ASSERT_TRUE(cv::imencode(".jpg", noisy, jpeg));
   const std::string jpeg_bytes(jpeg.begin(), jpeg.end());
+  // A JPEG whose end-of-image marker is its last two bytes, as every encoder writes one.
+  EXPECT_EQ(decode_image(write_file("plain.jpg", jpeg_bytes)).cols, 64);
   EXPECT_EQ(decode_image(write_file("motion.jpg", jpeg_bytes + std::string(5000, '\x42') + "\xff\xd8ftypmp42")).cols, 64);
   EXPECT_EQ(decode_image(write_file("trailer.png", whole + "trailer bytes")).cols, 64);
   const std::string cut_jpeg = write_file("cut.jpg", jpeg_bytes.substr(0, jpeg_bytes.size() * 2 / 3));
