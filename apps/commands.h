@@ -3,6 +3,7 @@
 // and, when parsing selects it, stores the action to run in *selected.
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -22,5 +23,9 @@ void add_info_command(CLI::App& root, Action* selected);
 void add_dataset_command(CLI::App& root, Action* selected);
 void add_report_command(CLI::App& root, Action* selected);
 void add_describe_command(CLI::App& root, Action* selected);
+void add_ros_command(CLI::App& root, Action* selected);
+
+// "ROS node: built (roscpp 1.15.15)" or "ROS node: not built (...)": a line of --version.
+std::string ros_node_support();
 
 }  // namespace seqmatchnet::cli

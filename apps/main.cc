@@ -24,7 +24,8 @@ std::string version_text() {
   const BuildInfo& b = build_info();
   const RuntimeInfo r = runtime_info();
   return "seqmatchnet " + version_line() + ", " + b.build_type + " build, " + b.compiler + "\n" +
-         "LibTorch " + r.libtorch + ", BLAS: " + r.blas + ", devices: " + device_support();
+         "LibTorch " + r.libtorch + ", BLAS: " + r.blas + ", devices: " + device_support() + "\n" +
+         cli::ros_node_support();
 }
 
 }  // namespace
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   cli::add_report_command(app, &selected);
   cli::add_describe_command(app, &selected);
   cli::add_dataset_command(app, &selected);
+  cli::add_ros_command(app, &selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -66,7 +68,7 @@ int main(int argc, char** argv) {
       for (int i = 1; i < argc; ++i) {
         if (argv[i][0] == '-') continue;
         std::fprintf(stderr,
-                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, describe, synth, bench, figures, reproduce, report or info; "
+                     "seqmatchnet: error: %s: unknown command (expected train, eval, match, export, describe, synth, bench, figures, reproduce, report, info or ros; "
                      "see seqmatchnet --help)\n",
                      argv[i]);
         return kUserErrorExitCode;

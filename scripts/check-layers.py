@@ -29,6 +29,7 @@ LAYERS = [
     ["figures", "bench"],
     ["experiment"],
     ["reproduce"],
+    ["ros"],
 ]
 RANK = {folder: rank for rank, folders in enumerate(LAYERS) for folder in folders}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"seqmatchnet/([^/"]+)/')

@@ -16,6 +16,8 @@ packages=(
   libssl-dev                         # libcrypto's SHA-256: checkpoint checksums, input file hashes
   libgeographiclib-dev libpugixml-dev libexiv2-dev  # routes from a camera log: lat/lon to UTM, GPX, EXIF GPS
   librosbag-storage-dev libsensor-msgs-dev libroscpp-core-dev  # routes from a ROS 1 bag: image and NavSatFix topics
+  libroscpp-dev libgeometry-msgs-dev python3-gencpp ros-std-msgs  # the ROS 1 node (seqmatchnet ros) and its message
+  ros-core                           # roscore, rostopic and rosbag play: the ROS node's tests against a real master
   zlib1g-dev                         # CRC-32 of the zip entries of checkpoints and exports
   python3-torch python3-numpy        # only for the test that loads an export with torch.jit.load
   python3-scipy                      # only for the test that reads a written .db file with scipy.io.loadmat

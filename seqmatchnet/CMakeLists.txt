@@ -22,8 +22,11 @@ file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/provenance/file_hasher.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/provenance/host_info.cc)
 file(GLOB_RECURSE SEQMATCHNET_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+# ros/: the node's files need roscpp (seqmatchnet_ros below); its options (ros_node_options.cc) do not.
+file(GLOB SEQMATCHNET_ROS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ros/*.cc)
+list(REMOVE_ITEM SEQMATCHNET_ROS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ros/ros_node_options.cc)
 set(SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_ALL_SOURCES})
-list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES})
+list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES} ${SEQMATCHNET_ROS_SOURCES})
 
 # The version and git commit baked into every binary (provenance/build_info.h). Re-stamped at
 # every build; the header changes, and build_info.cc recompiles, only when the commit or the
@@ -62,3 +65,21 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/distributed/communicator
                             ${CMAKE_CURRENT_SOURCE_DIR}/bench/allreduce_bench.cc
                             PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(seqmatchnet_lib PUBLIC glog)
+
+# The ROS 1 node (ros/), where the top CMakeLists.txt found roscpp: a library of its own, so that
+# roscpp's and Boost's headers reach only its few files, outside the unity batches. Its message,
+# seqmatchnet_msgs/Match (ros/msg/Match.msg), is generated at build time by Debian's gencpp.
+if(SEQMATCHNET_HAVE_ROS_NODE)
+  set(ROS_MSG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/ros/msg)
+  set(ROS_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated-ros)
+  add_custom_command(
+    OUTPUT ${ROS_GENERATED}/seqmatchnet_msgs/Match.h
+    COMMAND ${ROS_PYTHON} ${GENCPP_SCRIPT} ${ROS_MSG_DIR}/Match.msg -p seqmatchnet_msgs
+            -Iseqmatchnet_msgs:${ROS_MSG_DIR} -Istd_msgs:${STD_MSGS_MSG_DIR} -o ${ROS_GENERATED}/seqmatchnet_msgs
+            -e ${GENCPP_TEMPLATES}
+    DEPENDS ${ROS_MSG_DIR}/Match.msg
+    COMMENT "Generating seqmatchnet_msgs/Match.h (gencpp)" VERBATIM)
+  add_library(seqmatchnet_ros STATIC ${SEQMATCHNET_ROS_SOURCES} ${ROS_GENERATED}/seqmatchnet_msgs/Match.h)
+  target_include_directories(seqmatchnet_ros SYSTEM PUBLIC ${ROS_GENERATED})
+  target_link_libraries(seqmatchnet_ros PUBLIC seqmatchnet_lib PkgConfig::ROSCPP)
+endif()

@@ -1,0 +1,71 @@
+// seqmatchnet ros --map MAP --image-topic T [--compressed] [--frame-id map] [--search track|global]
+//                 [--precision fp32|bf16|auto] [--threshold C] [--top-k K] [--queue N]
+//                 [from:=to ...]
+//
+// The ROS 1 node `seqmatchnet` (seqmatchnet/ros/ros_node.h). Built where Debian's roscpp was found
+// when the build was configured; elsewhere the command says so in one line (exit 2).
+
+#include <string>
+
+#include "apps/choice_option.h"
+#include "apps/commands.h"
+#include "seqmatchnet/common/error.h"
+#include "seqmatchnet/ros/ros_node_options.h"
+#ifdef SEQMATCHNET_ROS_NODE_ROSCPP
+#include "seqmatchnet/ros/ros_node.h"
+#endif
+
+namespace seqmatchnet::cli {
+
+std::string ros_node_support() {
+#ifdef SEQMATCHNET_ROS_NODE_ROSCPP
+  return std::string("ROS node: built (roscpp ") + SEQMATCHNET_ROS_NODE_ROSCPP + ")";
+#else
+  return "ROS node: not built (roscpp was not found when the build was configured)";
+#endif
+}
+
+namespace {
+
+int run_ros(RosNodeOptions& o, const std::vector<std::string>& extras) {
+  o.remappings = extras;
+#ifdef SEQMATCHNET_ROS_NODE_ROSCPP
+  return run_ros_node(o);
+#else
+  throw UserError("ros: this build has no ROS node: roscpp was not found when it was configured (scripts/install-deps.sh "
+                  "installs libroscpp-dev, libgeometry-msgs-dev, python3-gencpp and ros-std-msgs; then build again)");
+#endif
+}
+
+}  // namespace
+
+void add_ros_command(CLI::App& root, Action* selected) {
+  auto o = std::make_shared<RosNodeOptions>();
+  CLI::App* cmd = root.add_subcommand(
+      "ros", "Run the ROS 1 node `seqmatchnet`: localise a camera topic against a map bundle and publish "
+             "/seqmatchnet/pose, /seqmatchnet/fix and /seqmatchnet/match (docs/robot-ros.md)");
+  cmd->add_option("--map", o->map, "The map bundle folder (seqmatchnet map --out MAP)")->required();
+  cmd->add_option("--image-topic", o->image_topic, "The camera's sensor_msgs/Image topic (or CompressedImage with --compressed)")
+      ->required();
+  cmd->add_flag("--compressed", o->compressed, "The topic carries sensor_msgs/CompressedImage (jpeg or png)");
+  cmd->add_option("--frame-id", o->frame_id, "frame_id of the published poses and fixes (default map, REP 105)");
+  add_choice_option(cmd, "--search", o->localizer.search,
+                    "track (default: while localised, only the map near the expected place) or global (the whole map)");
+  add_choice_option(cmd, "--precision", o->localizer.precision,
+                    "The model's forward pass: fp32, bf16, or auto (default: bf16 where the CPU has bf16 instructions)");
+  cmd->add_option("--threshold", o->localizer.threshold,
+                  "Accept matches with confidence at or below this (default: the map's calibrated threshold)");
+  cmd->add_option("--top-k", o->localizer.top_k, "Also report the K best map frames of every image (default 0)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--queue", o->queue_size,
+                  "Images waiting to be localised before the oldest are dropped (default 30: a second of a 30 Hz camera)")
+      ->check(CLI::PositiveNumber);
+  cmd->allow_extras();  // ROS remappings: from:=to, __ns:=robot1, __name:=localiser
+  cmd->footer("Arguments of the form from:=to are ROS remappings (ros::init), e.g. __ns:=robot1.");
+  cmd->callback([o, cmd, selected] {
+    const std::vector<std::string> extras = cmd->remaining();
+    *selected = [o, extras] { return run_ros(*o, extras); };
+  });
+}
+
+}  // namespace seqmatchnet::cli
