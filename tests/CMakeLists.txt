@@ -21,8 +21,9 @@ gtest_discover_tests(seqmatchnet_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIME
 
 # Everything on tensors, and the command line end to end.
 file(GLOB_RECURSE ALL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+file(GLOB ROS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ros/*_test.cc)
 set(TORCH_TEST_SOURCES ${ALL_TEST_SOURCES})
-list(REMOVE_ITEM TORCH_TEST_SOURCES ${CORE_TEST_SOURCES})
+list(REMOVE_ITEM TORCH_TEST_SOURCES ${CORE_TEST_SOURCES} ${ROS_TEST_SOURCES})
 add_executable(seqmatchnet_tests ${TORCH_TEST_SOURCES})
 target_link_libraries(seqmatchnet_tests PRIVATE seqmatchnet_lib GTest::gtest GTest::gtest_main)
 target_precompile_headers(seqmatchnet_tests REUSE_FROM seqmatchnet_lib)
@@ -41,6 +42,27 @@ set_source_files_properties(${ROS_BAG_CLI_TEST} PROPERTIES SKIP_UNITY_BUILD_INCL
                             INCLUDE_DIRECTORIES "${ROS_BAG_INCLUDE_DIRS}")
 target_link_libraries(seqmatchnet_tests PRIVATE ${ROS_BAG_LIBRARIES})
 gtest_discover_tests(seqmatchnet_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+
+# The ROS node's tests (tests/ros/): its messages, and the node against a real master of its own
+# (roscore on 127.0.0.1) with frames played by rosbag play, listened to by the small program a
+# robot's own node would be (match_listener.cc). Only where the node is built; elsewhere one test
+# says why they are skipped.
+if(SEQMATCHNET_HAVE_ROS_NODE)
+  add_executable(seqmatchnet_ros_listener ros/match_listener.cc)
+  target_link_libraries(seqmatchnet_ros_listener PRIVATE seqmatchnet_ros)
+  add_executable(seqmatchnet_ros_tests ${ROS_TEST_SOURCES})
+  target_link_libraries(seqmatchnet_ros_tests PRIVATE seqmatchnet_ros seqmatchnet_rosbag GTest::gtest GTest::gtest_main)
+  target_compile_definitions(seqmatchnet_ros_tests PRIVATE
+    SEQMATCHNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SEQMATCHNET_BINARY="$<TARGET_FILE:seqmatchnet>"
+    SEQMATCHNET_ROS_LISTENER="$<TARGET_FILE:seqmatchnet_ros_listener>")
+  add_dependencies(seqmatchnet_ros_tests seqmatchnet seqmatchnet_ros_listener)
+  gtest_discover_tests(seqmatchnet_ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+else()
+  add_test(NAME Ros.SkippedWithoutTheNode
+           COMMAND sh -c "echo 'the ROS node is not built (roscpp, geometry_msgs, gencpp or std_msgs definitions not found when configured): its tests are skipped'; exit 77")
+  set_tests_properties(Ros.SkippedWithoutTheNode PROPERTIES SKIP_RETURN_CODE 77)
+endif()
 
 # The library's folders include only downwards (docs/architecture.md, Layout): a plain script, no build needed.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)

@@ -54,7 +54,7 @@ TEST_F(CliReport, VersionNamesTheBuildLibTorchBlasAndDevices) {
   const test::RunResult r = run("--version");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.rfind("seqmatchnet " SEQMATCHNET_PROJECT_VERSION " (git ", 0), 0u) << r.output;
-  for (const char* part : {" build, ", "\nLibTorch ", ", BLAS: ", ", devices: cpu"})
+  for (const char* part : {" build, ", "\nLibTorch ", ", BLAS: ", ", devices: cpu", "\nROS node: "})
     EXPECT_NE(r.output.find(part), std::string::npos) << part << " in:\n" << r.output;
 }
 
