@@ -65,15 +65,13 @@ class Node {
   // Advertises the outputs and subscribes to the images: at start, and again with a master that
   // came back (it knows nothing of what the lost one had).
   void connect() {
-    ros::NodeHandle private_node("~");
-    match_ = private_node.advertise<seqmatchnet_msgs::Match>("match", 100);
-    pose_ = private_node.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 100);
-    if (localizer_.manifest().has_latlon()) fix_ = private_node.advertise<sensor_msgs::NavSatFix>("fix", 100);
-    ros::NodeHandle node;
+    match_ = private_node_.advertise<seqmatchnet_msgs::Match>("match", 100);
+    pose_ = private_node_.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 100);
+    if (localizer_.manifest().has_latlon()) fix_ = private_node_.advertise<sensor_msgs::NavSatFix>("fix", 100);
     const uint32_t queue = static_cast<uint32_t>(options_.queue_size);
     images_ = options_.compressed
-                  ? node.subscribe(options_.image_topic, queue, &Node::on_compressed, this, ros::TransportHints().tcpNoDelay())
-                  : node.subscribe(options_.image_topic, queue, &Node::on_image, this, ros::TransportHints().tcpNoDelay());
+                  ? node_.subscribe(options_.image_topic, queue, &Node::on_compressed, this, ros::TransportHints().tcpNoDelay())
+                  : node_.subscribe(options_.image_topic, queue, &Node::on_image, this, ros::TransportHints().tcpNoDelay());
     warn_if_other_type();
   }
 
@@ -152,6 +150,9 @@ class Node {
   }
 
   const RosNodeOptions& options_;
+  // Held for the node's life: roscpp shuts itself down when its last NodeHandle goes, which
+  // disconnect() would otherwise cause (taking the console's log lines with it).
+  ros::NodeHandle node_, private_node_{"~"};
   Localizer localizer_;
   WarningThrottle bad_images_;
   ros::Subscriber images_;
@@ -218,7 +219,6 @@ int run_ros_node(const RosNodeOptions& options) {
   // middle of one is noticed by the loop below rather than waited on for ever.
   ros::master::setRetryTimeout(ros::WallDuration(2.0));
   StopWatcher watcher;
-  int64_t frames = 0;
   if (wait_for_master()) {
     Node node(options, std::move(localizer));
     node.connect();
@@ -246,10 +246,9 @@ int run_ros_node(const RosNodeOptions& options) {
         node.log_status();
       }
     }
-    frames = node.frames();
+    ROS_INFO("stopped after %lld frames", static_cast<long long>(node.frames()));
     node.disconnect();
   }
-  ROS_INFO("stopped after %lld frames", static_cast<long long>(frames));
   ros::shutdown();
   return 0;
 }

@@ -239,6 +239,7 @@ class RosNode : public test::TempFolderTest {
   void stop_node(test::Process& node) {
     node.signal(SIGTERM);
     EXPECT_EQ(node.wait(30), 0) << node_log();
+    EXPECT_NE(node_log().find("stopped after "), std::string::npos) << node_log();
   }
 
   ImageStack summer_, winter_;
