@@ -23,6 +23,8 @@ void add_info_command(CLI::App& root, Action* selected);
 void add_dataset_command(CLI::App& root, Action* selected);
 void add_report_command(CLI::App& root, Action* selected);
 void add_describe_command(CLI::App& root, Action* selected);
+void add_map_command(CLI::App& root, Action* selected);
+void add_localize_command(CLI::App& root, Action* selected);
 void add_ros_command(CLI::App& root, Action* selected);
 
 // "ROS node: built (roscpp 1.15.15)" or "ROS node: not built (...)": a line of --version.

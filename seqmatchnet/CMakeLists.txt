@@ -27,6 +27,13 @@ file(GLOB SEQMATCHNET_ROS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 list(REMOVE_ITEM SEQMATCHNET_ROS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ros/ros_node_options.cc)
 set(SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_ALL_SOURCES})
 list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES} ${SEQMATCHNET_ROS_SOURCES})
+# localize/ goes last, in unity batches of its own, so that the earlier folders' batches stay as
+# they were (a folder sorted into the middle of the list would shift, and rebuild, all after it);
+# the ROS node's options, for the same reason, after it.
+file(GLOB SEQMATCHNET_LOCALIZE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/localize/*.cc)
+set(SEQMATCHNET_ROS_OPTIONS_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/ros/ros_node_options.cc)
+list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_LOCALIZE_SOURCES} ${SEQMATCHNET_ROS_OPTIONS_SOURCE})
+list(APPEND SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_LOCALIZE_SOURCES} ${SEQMATCHNET_ROS_OPTIONS_SOURCE})
 
 # The version and git commit baked into every binary (provenance/build_info.h). Re-stamped at
 # every build; the header changes, and build_info.cc recompiles, only when the commit or the
