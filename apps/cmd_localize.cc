@@ -5,8 +5,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include "apps/choice_option.h"
 #include "apps/commands.h"
+#include "apps/localizer_flags.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/data/dataset.h"
@@ -67,21 +67,7 @@ void add_localize_command(CLI::App& root, Action* selected) {
   cmd->add_option("--descriptors", a->descriptors, "Instead of --images: query descriptors [M, D] (the map's input)");
   cmd->add_option("--bounds", a->bounds, "With --descriptors: [M, 2] sequence bounds (a bound restarts the window)");
   cmd->add_option("--names", a->names, "With --descriptors: one frame name per line (default: row numbers)");
-  add_choice_option(cmd, "--search", a->options.search,
-                    "track (default: while localised, only the map near the expected place) or global (the whole map "
-                    "every frame, as `match --online`)");
-  add_choice_option(cmd, "--precision", a->options.precision,
-                    "The model's forward pass: fp32, bf16 or auto (bf16 where the CPU has it); distances are float32");
-  cmd->add_option("--threshold", a->options.threshold,
-                  "Accept matches of confidence <= this (default: the map's calibrated threshold)");
-  cmd->add_option("--top-k", a->options.top_k, "Also write the K best map frames of every frame")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--track-window", a->options.track_window,
-                  "Map frames each side of the expected place scored while tracking (default 50)");
-  cmd->add_option("--lost-after", a->options.lost_after,
-                  "Consecutive frames without an accepted match after which the robot is lost (default 5)");
-  cmd->add_option("--max-gap", a->options.max_gap_seconds,
-                  "Seconds between two frames' times that restart the window (default 0: never)");
+  add_localizer_flags(cmd, a->options);
   cmd->add_option("--out", a->out, "Rows as they arrive: .csv or .jsonl")->required();
   cmd->add_option("--threads", a->threads, "CPU threads (0 = every core)")->check(CLI::NonNegativeNumber);
   cmd->callback([a, selected] { *selected = [a] { return run_localize(*a); }; });
