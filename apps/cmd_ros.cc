@@ -1,5 +1,5 @@
-// seqmatchnet ros --map MAP --image-topic T [--compressed] [--frame-id map] [--search track|global]
-//                 [--precision fp32|bf16|auto] [--threshold C] [--top-k K] [--queue N]
+// seqmatchnet ros --map MAP --image-topic T [--compressed] [--frame-id map] [--queue N] [--out ROWS.csv]
+//                 [localize's localiser flags: --search, --precision, --threshold, --top-k, ...]
 //                 [from:=to ...]
 //
 // The ROS 1 node `seqmatchnet` (seqmatchnet/ros/ros_node.h). Built where Debian's roscpp was found
@@ -7,8 +7,8 @@
 
 #include <string>
 
-#include "apps/choice_option.h"
 #include "apps/commands.h"
+#include "apps/localizer_flags.h"
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/ros/ros_node_options.h"
 #ifdef SEQMATCHNET_ROS_NODE_ROSCPP
@@ -49,17 +49,11 @@ void add_ros_command(CLI::App& root, Action* selected) {
       ->required();
   cmd->add_flag("--compressed", o->compressed, "The topic carries sensor_msgs/CompressedImage (jpeg or png)");
   cmd->add_option("--frame-id", o->frame_id, "frame_id of the published poses and fixes (default map, REP 105)");
-  add_choice_option(cmd, "--search", o->localizer.search,
-                    "track (default: while localised, only the map near the expected place) or global (the whole map)");
-  add_choice_option(cmd, "--precision", o->localizer.precision,
-                    "The model's forward pass: fp32, bf16, or auto (default: bf16 where the CPU has bf16 instructions)");
-  cmd->add_option("--threshold", o->localizer.threshold,
-                  "Accept matches with confidence at or below this (default: the map's calibrated threshold)");
-  cmd->add_option("--top-k", o->localizer.top_k, "Also report the K best map frames of every image (default 0)")
-      ->check(CLI::NonNegativeNumber);
+  add_localizer_flags(cmd, o->localizer);
   cmd->add_option("--queue", o->queue_size,
                   "Images waiting to be localised before the oldest are dropped (default 30: a second of a 30 Hz camera)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--out", o->out, "Also write every frame's row as `seqmatchnet localize --out` does (.csv or .jsonl)");
   cmd->allow_extras();  // ROS remappings: from:=to, __ns:=robot1, __name:=localiser
   cmd->footer("Arguments of the form from:=to are ROS remappings (ros::init), e.g. __ns:=robot1.");
   cmd->callback([o, cmd, selected] {

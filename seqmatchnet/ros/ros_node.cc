@@ -23,6 +23,7 @@
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/stop_request.h"
 #include "seqmatchnet/data/images/image_message.h"
+#include "seqmatchnet/localize/row_writer.h"
 #include "seqmatchnet/ros/localization_messages.h"
 
 namespace seqmatchnet {
@@ -60,7 +61,9 @@ class WarningThrottle {
 class Node {
  public:
   Node(const RosNodeOptions& options, Localizer localizer)
-      : options_(options), localizer_(std::move(localizer)), bad_images_(options.warn_every_seconds) {}
+      : options_(options), localizer_(std::move(localizer)), bad_images_(options.warn_every_seconds) {
+    if (!options.out.empty()) rows_ = std::make_unique<RowWriter>(options.out, options.localizer.top_k);
+  }
 
   // Advertises the outputs and subscribes to the images: at start, and again with a master that
   // came back (it knows nothing of what the lost one had).
@@ -143,6 +146,7 @@ class Node {
     match_.publish(match_message(row, header, localizer_.threshold()));
     if (row.state == LocalizerState::kLocalised) pose_.publish(pose_message(row, header, radius));
     if (fix_) fix_.publish(fix_message(row, header, radius));
+    if (rows_) rows_->write(row);
     ++frames_;
     if (row.state == LocalizerState::kSkipped) ++skipped_;
     latency_sum_ms_ += row.latency_ms;
@@ -155,6 +159,7 @@ class Node {
   ros::NodeHandle node_, private_node_{"~"};
   Localizer localizer_;
   WarningThrottle bad_images_;
+  std::unique_ptr<RowWriter> rows_;  // options.out
   ros::Subscriber images_;
   ros::Publisher match_, pose_, fix_;
   int64_t frames_ = 0, skipped_ = 0;

@@ -23,7 +23,8 @@
 namespace seqmatchnet {
 
 // Runs the node until a stop is requested (SIGINT, SIGTERM: common/stop_request.h) or ROS shuts
-// it down, and returns 0. Loads the map first (UserError naming its
+// it down, and returns 0; `out` gets each frame's row as it is published (localize/row_writer.h:
+// whole rows only, even when stopped). Loads the map first (UserError naming its
 // file for a damaged map, or one of descriptors made elsewhere, which cannot embed images); waits
 // for the master (ROS_MASTER_URI) while none answers.
 int run_ros_node(const RosNodeOptions& options);

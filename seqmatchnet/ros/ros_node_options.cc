@@ -1,6 +1,7 @@
 #include "seqmatchnet/ros/ros_node_options.h"
 
 #include <cctype>
+#include <filesystem>
 
 namespace seqmatchnet {
 
@@ -22,6 +23,9 @@ void RosNodeOptions::check(const std::string& prefix) const {
           "a ROS topic name (letters, digits, _ and /), got '" + image_topic + "'");
   require(!frame_id.empty() && frame_id.find_first_of(" \t\n") == std::string::npos, prefix, "frame_id",
           "a frame name without spaces (REP 105: map), got '" + frame_id + "'");
+  const std::string ext = std::filesystem::path(out).extension().string();
+  require(out.empty() || ext == ".csv" || ext == ".jsonl", prefix, "out",
+          "a .csv or .jsonl file for the rows, got '" + out + "'");
   require(queue_size >= 1, prefix, "queue_size", "at least 1 image, got " + std::to_string(queue_size));
   require(warn_every_seconds > 0, prefix, "warn_every_seconds", "a period > 0 seconds");
   require(master_check_seconds > 0, prefix, "master_check_seconds", "a period > 0 seconds");

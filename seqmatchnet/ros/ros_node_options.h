@@ -17,6 +17,7 @@ struct RosNodeOptions {
   std::string image_topic;       // the camera topic, e.g. /camera/image_raw
   bool compressed = false;       // the topic carries sensor_msgs/CompressedImage (e.g. .../compressed)
   std::string frame_id = "map";  // frame_id of the published poses and fixes (REP 105)
+  std::string out;               // also write localize's rows here (.csv or .jsonl, row_writer.h); "" = none
   int64_t queue_size = 30;       // images waiting to be localised before the oldest are dropped
   double warn_every_seconds = 5;   // at most one bad-image warning this often (with the count since)
   double master_check_seconds = 1; // how often the master is checked (and, when back, registered with)
@@ -31,6 +32,7 @@ struct RosNodeOptions {
     v("image_topic", image_topic);
     v("compressed", compressed);
     v("frame_id", frame_id);
+    v("out", out);
     v("queue_size", queue_size);
     v("warn_every_seconds", warn_every_seconds);
     v("master_check_seconds", master_check_seconds);
@@ -39,8 +41,8 @@ struct RosNodeOptions {
     v.section("localizer", localizer);
   }
   // UserError("<prefix>.<key>: expected ...") for the first bad value: no map or topic, a topic
-  // or frame_id that is not a ROS name, queue_size < 1, a period <= 0 (status: < 0), a remapping
-  // without ":="; then localizer.check(prefix).
+  // or frame_id that is not a ROS name, an `out` that is neither .csv nor .jsonl, queue_size < 1, a
+  // period <= 0 (status: < 0), a remapping without ":="; then localizer.check(prefix).
   void check(const std::string& prefix) const;
 };
 

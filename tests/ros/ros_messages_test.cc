@@ -193,6 +193,8 @@ TEST(RosNodeOptions, EveryBadOptionIsOneLineNamingItsKey) {
             "ros.image_topic: expected a ROS topic name (letters, digits, _ and /), got '/camera/image raw'");
   EXPECT_EQ(error_with([](RosNodeOptions& o) { o.frame_id = ""; }),
             "ros.frame_id: expected a frame name without spaces (REP 105: map), got ''");
+  EXPECT_EQ(error_with([](RosNodeOptions& o) { o.out = "rows.txt"; }),
+            "ros.out: expected a .csv or .jsonl file for the rows, got 'rows.txt'");
   EXPECT_EQ(error_with([](RosNodeOptions& o) { o.queue_size = 0; }), "ros.queue_size: expected at least 1 image, got 0");
   EXPECT_EQ(error_with([](RosNodeOptions& o) { o.remappings = {"robot1"}; }),
             "ros.remappings: expected ROS remappings from:=to (e.g. __ns:=robot1), got 'robot1'");

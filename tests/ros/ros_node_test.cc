@@ -1,7 +1,8 @@
 // The node (`seqmatchnet ros`) in a real ROS graph of its own: roscore on 127.0.0.1 at a free port,
 // winter Nordland frames played from a bag by `rosbag play`, a map bundle of summer frames, and a
-// listener standing for a robot's own node. Its matches equal the localiser's (what `localize`
-// runs) on the same frames read from PNG files, raw and compressed topics alike; bad images are
+// listener standing for a robot's own node. Its --out rows equal `seqmatchnet localize --out` on
+// the same frames as PNG files, and what it publishes equals the localiser's verdicts on those
+// files (computed here as localize does), raw and compressed topics alike; bad images are
 // skipped frames under one throttled warning; a master killed and started again on the same port
 // is registered with again; SIGTERM stops it with exit 0. Skipped, saying why, without roscore
 // and rosbag (Debian's ros-core) or the shared Nordland frames.
@@ -73,6 +74,37 @@ void expect_same_match(const HeardMatch& heard, const LocalizedFrame& expected, 
   } else {
     EXPECT_EQ(heard.confidence, expected.confidence) << i;
   }
+}
+
+// A CSV file (row_writer.h's) as rows of column -> text.
+std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::map<std::string, std::string>> rows;
+  std::vector<std::string> columns;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells(1);
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+      if (quoted && line[i] == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cells.back() += '"';
+        ++i;
+      } else if (line[i] == '"') {
+        quoted = !quoted;
+      } else if (line[i] == ',' && !quoted) {
+        cells.emplace_back();
+      } else {
+        cells.back() += line[i];
+      }
+    }
+    if (columns.empty()) {
+      columns = cells;
+      continue;
+    }
+    std::map<std::string, std::string> row;
+    for (size_t i = 0; i < columns.size() && i < cells.size(); ++i) row[columns[i]] = cells[i];
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 std::vector<std::string> lines_starting(const std::string& file, const std::string& word) {
@@ -210,12 +242,19 @@ class RosNode : public test::TempFolderTest {
                            std::vector<uint8_t>(f.data, f.data + f.total()));
   }
 
+  // drive.bag: the first `frames` of the drive as raw mono8 images.
+  void write_drive_bag(int64_t frames) const {
+    test::TestBag bag(path("drive.bag"));
+    for (int64_t i = 0; i < frames; ++i) bag.write(kTopic, raw_frame(i));
+    bag.close();
+  }
+
   // Starts the node on `master` (extra flags after the common ones), and waits until it
   // subscribed to the image topic.
   test::Process start_node(const test::RosMaster& master, std::vector<std::string> extra = {}) {
     std::vector<std::string> argv = {SEQMATCHNET_BINARY, "ros", "--map", path("map"), "--image-topic", kTopic,
                                      "--precision", "fp32", "--threshold", fmt::format("{:.17g}", threshold_),
-                                     "--queue", "1000"};
+                                     "--queue", "1000", "--out", path("node.csv")};
     argv.insert(argv.end(), extra.begin(), extra.end());
     test::Process node = master.run(argv, "node.log");
     EXPECT_TRUE(master.wait_for_subscriber(kTopic, "/seqmatchnet", 60)) << node_log();
@@ -249,16 +288,28 @@ TEST_F(RosNode, MatchesPosesAndFixesOfABagPlayedToTheNodeEqualTheLocaliserOnTheS
   constexpr int64_t kFrames = 60;
   build_map();
   const auto expected = localize_pngs(kFrames);
-  {
-    test::TestBag bag(path("drive.bag"));
-    for (int64_t i = 0; i < kFrames; ++i) bag.write(kTopic, raw_frame(i));
-    bag.close();
-  }
+  write_drive_bag(kFrames);
   test::RosMaster master(dir() / "graph", test::free_local_port());
   ASSERT_TRUE(master.start()) << test::read_file((dir() / "graph" / "roscore.log").string());
   test::Process node = start_node(master);
   const std::string heard = play(master, path("drive.bag"), kFrames);
   stop_node(node);
+
+  // The node's --out rows equal `localize --out` on the PNG files, column for column, but for what
+  // says where a frame came from (name, time) and how long it took.
+  const test::RunResult r = run(fmt::format("localize --map map --images winter --precision fp32 --threshold {:.17g} --out localize.csv",
+                                            threshold_));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto node_rows = read_csv(path("node.csv")), localize_rows = read_csv(path("localize.csv"));
+  ASSERT_EQ(node_rows.size(), static_cast<size_t>(kFrames)) << node_log();
+  ASSERT_EQ(localize_rows.size(), static_cast<size_t>(kFrames)) << r.output;
+  for (size_t i = 0; i < node_rows.size(); ++i) {
+    ASSERT_EQ(node_rows[i].size(), localize_rows[i].size()) << "the same columns";
+    for (const auto& [column, value] : localize_rows[i]) {
+      if (column == "name" || column == "time" || column == "latency_ms") continue;
+      EXPECT_EQ(node_rows[i].at(column), value) << "row " << i << ", column " << column;
+    }
+  }
 
   // Every match in order, with the image's stamp in the map frame, equal to the localiser's.
   const auto matches = heard_matches(heard);
@@ -375,11 +426,7 @@ TEST_F(RosNode, AMasterKilledAndStartedAgainOnTheSamePortIsRegisteredWithAgain) 
   constexpr int64_t kFrames = 20;
   build_map();
   const auto expected = localize_pngs(kFrames);
-  {
-    test::TestBag bag(path("drive.bag"));
-    for (int64_t i = 0; i < kFrames; ++i) bag.write(kTopic, raw_frame(i));
-    bag.close();
-  }
+  write_drive_bag(kFrames);
   test::RosMaster master(dir() / "graph", test::free_local_port());
   ASSERT_TRUE(master.start());
   test::Process node = start_node(master);
