@@ -88,6 +88,8 @@ if(SEQMATCHNET_ROS_NODE)
     set(SEQMATCHNET_HAVE_ROS_NODE ON)
     message(STATUS "ROS node: built (roscpp ${ROSCPP_VERSION})")
   endif()
+else()
+  message(STATUS "ROS node: not built (SEQMATCHNET_ROS_NODE=OFF)")
 endif()
 # Images and videos in (describe): OpenCV's core, imgproc, imgcodecs and videoio modules alone.
 # Debian ships OpenCVConfig.cmake only in libopencv-dev, which pulls in every module (VTK and MPI
