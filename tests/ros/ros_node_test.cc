@@ -1,11 +1,12 @@
-// The node (`seqmatchnet ros`) in a real ROS graph of its own: roscore on 127.0.0.1 at a free port,
+// The node (`seqmatchnet ros`) in a real ROS graph of its own, in a network namespace of its own
+// with loopback alone (nothing in it reachable from outside): roscore on 127.0.0.1 at a free port,
 // winter Nordland frames played from a bag by `rosbag play`, a map bundle of summer frames, and a
 // listener standing for a robot's own node. Its --out rows equal `seqmatchnet localize --out` on
 // the same frames as PNG files, and what it publishes equals the localiser's verdicts on those
 // files (computed here as localize does), raw and compressed topics alike; bad images are
 // skipped frames under one throttled warning; a master killed and started again on the same port
 // is registered with again; SIGTERM stops it with exit 0. Skipped, saying why, without roscore
-// and rosbag (Debian's ros-core) or the shared Nordland frames.
+// and rosbag (Debian's ros-core), the shared Nordland frames, or a network namespace (not root).
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -154,6 +155,13 @@ class RosNode : public test::TempFolderTest {
       if (!on_path(program)) GTEST_SKIP() << program << " is not installed (Debian's ros-core): the node's graph tests are skipped";
     }
     if (!fs::exists(kNordland / "winter_pixels.npy")) GTEST_SKIP() << kNordland << " is absent (the shared Nordland frames)";
+    // Before anything of the graph starts: roscpp's XML-RPC servers bind 0.0.0.0.
+    const std::string refused = test::enter_private_network();
+    if (!refused.empty()) {
+      GTEST_SKIP() << "needs a private network namespace (unshare --net) so that roscpp's XML-RPC servers, which "
+                      "bind 0.0.0.0, are unreachable from outside: "
+                   << refused;
+    }
     summer_ = read_npy_image_stack((kNordland / "summer_pixels.npy").string());
     winter_ = read_npy_image_stack((kNordland / "winter_pixels.npy").string());
   }

@@ -1,19 +1,24 @@
 #pragma once
-// Processes of a ROS 1 graph for one test, on 127.0.0.1 only: a master of its own (`roscore -p
-// PORT`, a free port per test, ROS_HOME in the test's folder), and the programs that talk to it
-// (the node, `rosbag play`, the listener), each started with that master's environment and its
-// output in a log file. Every process is ended by its own id, with the processes it started
-// (roscore's rosmaster and rosout run in sessions of their own, so they are found by walking
-// /proc's parent links, never by name); everything waits with a deadline.
+// Processes of a ROS 1 graph for one test, in a network namespace of the test's own that has
+// loopback alone (enter_private_network): a master of its own (`roscore -p PORT`, a free port per
+// test, ROS_HOME in the test's folder), and the programs that talk to it (the node, `rosbag play`,
+// the listener), each started with that master's environment and its output in a log file.
+// Every process is ended by its own id, with the processes it started (roscore's rosmaster and
+// rosout run in sessions of their own, so they are found by walking /proc's parent links, never by
+// name); everything waits with a deadline.
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <net/if.h>
 #include <netinet/in.h>
+#include <sched.h>
 #include <signal.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -21,11 +26,44 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
 namespace seqmatchnet::test {
+
+// Moves this thread, and so every process it starts from now on, into a network namespace of its
+// own whose one interface is loopback, brought up. roscpp's XML-RPC servers (the node's, the
+// listener's, rosout's) bind 0.0.0.0 whatever ROS_IP says; in there 0.0.0.0 is 127.0.0.1 alone,
+// which nothing outside the machine (nor outside the namespace) can reach. "" once in; why not
+// when the kernel refuses a namespace (unshare needs CAP_SYS_ADMIN: root, or a container that
+// grants it), for the caller to skip rather than run exposed. Throws if the namespace is made but
+// is not loopback alone and up. Called again (tests run in one process), it makes a fresh one.
+inline std::string enter_private_network() {
+  if (::unshare(CLONE_NEWNET) != 0) return std::string("unshare(CLONE_NEWNET): ") + std::strerror(errno);
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) throw std::runtime_error(std::string("a socket in the new network namespace: ") + std::strerror(errno));
+  ifreq lo{};
+  std::strncpy(lo.ifr_name, "lo", IFNAMSIZ - 1);
+  bool up = ::ioctl(fd, SIOCGIFFLAGS, &lo) == 0;
+  if (up) {
+    lo.ifr_flags |= IFF_UP;
+    up = ::ioctl(fd, SIOCSIFFLAGS, &lo) == 0;
+  }
+  const int error = errno;
+  ::close(fd);
+  if (!up) throw std::runtime_error(std::string("bringing lo up in the new network namespace: ") + std::strerror(error));
+  struct if_nameindex* interfaces = ::if_nameindex();
+  if (interfaces == nullptr) throw std::runtime_error(std::string("if_nameindex: ") + std::strerror(errno));
+  std::string others;
+  for (const struct if_nameindex* i = interfaces; i->if_index != 0; ++i) {
+    if (std::strcmp(i->if_name, "lo") != 0) others += std::string(" ") + i->if_name;
+  }
+  ::if_freenameindex(interfaces);
+  if (!others.empty()) throw std::runtime_error("the new network namespace has interfaces other than lo:" + others);
+  return "";
+}
 
 // A TCP port that nothing on 127.0.0.1 listens on now (the kernel's pick for port 0).
 inline int free_local_port() {
