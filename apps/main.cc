@@ -25,7 +25,8 @@ std::string version_text() {
   const BuildInfo& b = build_info();
   const RuntimeInfo r = runtime_info();
   return "seqmatchnet " + version_line() + ", " + b.build_type + " build, " + b.compiler + "\n" +
-         "LibTorch " + r.libtorch + ", BLAS: " + r.blas + ", devices: " + device_support();
+         "LibTorch " + r.libtorch + ", BLAS: " + r.blas + ", devices: " + device_support() + "\n" +
+         cli::ros_node_support();
 }
 
 // "train, eval, ... or info": the commands registered with `app`, in their order.
@@ -65,6 +66,7 @@ int main(int argc, char** argv) {
   cli::add_dataset_command(app, &selected);
   cli::add_map_command(app, &selected);
   cli::add_localize_command(app, &selected);
+  cli::add_ros_command(app, &selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
