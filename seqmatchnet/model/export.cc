@@ -3,6 +3,7 @@
 #include <torch/script.h>
 
 #include "seqmatchnet/model/export_metadata.h"
+#include "seqmatchnet/model/export_online.h"
 
 #include <filesystem>
 
@@ -180,7 +181,9 @@ void export_torchscript(SeqMatchTransform model, int64_t seq_len, const std::str
   module.register_parameter("bias", bias, /*is_buffer=*/false);
   register_export_metadata(module, "transform", seq_len, model->in_dim(), model->out_dim(),
                            {{"weight", weight}, {"bias", bias}}, provenance);
-  finish_export(module, std::string(kTransformSource) + kSequenceDistanceSource, path);
+  const std::string source =
+      std::string(kTransformSource) + kSequenceDistanceSource + kOnlineCommonSource + kOnlineFrameSource;
+  finish_export(module, source, path);
 }
 
 }  // namespace seqmatchnet

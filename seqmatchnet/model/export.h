@@ -7,6 +7,9 @@
 //   match(reference: Tensor[N_ref, D], query: Tensor[N_query, D]) -> Tensor[N_ref, N_query]
 //       the Eq. 4 sequence distance matrix of the transformed descriptors, with the release's
 //       borders (windows shifted inward at the ends); raises if either has fewer than seq_len rows
+//   match_online(reference: Tensor[N, out_dim], window: Tensor[w, out_dim]) -> Tensor[N], and
+//       match_online_bounded, frame_distances, match_online_distances, whole_map_bounds: trailing
+//       windows of forward()'s outputs, the robot's mode, as OnlineLocalizer scores them (export_online.h)
 //   verify() -> bool       recomputes `checksum` from the parameters (and seq_len, in_dim,
 //                          out_dim) and compares: False means the file was damaged. Call it
 //                          after torch.jit.load; the zip's CRCs are not checked by the loader.

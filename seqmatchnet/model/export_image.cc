@@ -8,6 +8,7 @@
 #include "seqmatchnet/model/backbone_encoder.h"
 #include "seqmatchnet/model/cnn_encoder.h"
 #include "seqmatchnet/model/export_metadata.h"
+#include "seqmatchnet/model/export_online.h"
 
 namespace seqmatchnet {
 
@@ -130,7 +131,8 @@ void export_image_torchscript(FrameEncoder model, int64_t seq_len, const std::st
   model->eval();
   torch::jit::Module module("SeqMatchNetImageModel");
   std::map<std::string, torch::Tensor> parameters, covered;
-  std::string source = std::string(kImageCommonSource) + kSequenceDistanceSource;
+  std::string source =
+      std::string(kImageCommonSource) + kSequenceDistanceSource + kOnlineCommonSource + kOnlineFrameSource;
   int64_t height = 0, width = 0, channels = 3;
   std::vector<double> mean = {0.485, 0.456, 0.406}, std = {0.229, 0.224, 0.225};  // describe's defaults
   if (auto* cnn = dynamic_cast<CnnEncoderImpl*>(model.get())) {

@@ -12,6 +12,8 @@
 //   match(reference: Tensor[N, out_dim], query: Tensor[M, out_dim]) -> Tensor[N, M]
 //       the Eq. 4 sequence distance matrix of two traversals' descriptors (forward's outputs),
 //       with the release's borders; raises if either has fewer than seq_len rows
+//   match_online(reference, window) and the transform's other trailing-window methods over these
+//       descriptors (export_online.h)
 //   verify(), compute_checksum(), and the attributes every export has (export.h), with
 //   kind "cnn" or "image_model", in_dim the values per frame (H * W * C), image_height,
 //   image_width, image_channels (of the training frames), input_mean and input_std (List[float]).

@@ -3,6 +3,7 @@
 #include <torch/script.h>
 
 #include "seqmatchnet/model/export_metadata.h"
+#include "seqmatchnet/model/export_online.h"
 
 namespace seqmatchnet {
 
@@ -74,7 +75,7 @@ void export_sequence_torchscript(SequenceDescriptor model, const std::string& pa
   module.register_attribute("kernel_size", c10::IntType::get(), model->kernel_size());
   register_export_metadata(module, choice_name(model->kind()), model->seq_len(), model->in_dim(), model->out_dim(),
                            parameters, provenance);
-  finish_export(module, std::string(kNormalise) + source, path);
+  finish_export(module, std::string(kNormalise) + source + kOnlineCommonSource + kOnlineWindowSource, path);
 }
 
 }  // namespace seqmatchnet
