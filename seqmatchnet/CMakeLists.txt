@@ -37,17 +37,20 @@ add_custom_target(seqmatchnet_build_stamp ALL
 
 add_library(seqmatchnet_core STATIC ${SEQMATCHNET_CORE_SOURCES})
 add_dependencies(seqmatchnet_core seqmatchnet_build_stamp)
-target_include_directories(seqmatchnet_core PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})
+# Headers are included as "seqmatchnet/...": from the checkout here, from <prefix>/include installed
+# (cmake/install.cmake). No installed header includes HDF5's.
+target_include_directories(seqmatchnet_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                           "$<BUILD_INTERFACE:${HDF5_C_INCLUDE_DIRS}>" $<INSTALL_INTERFACE:include>)
 target_include_directories(seqmatchnet_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(seqmatchnet_core
-  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads ${HDF5_C_LIBRARIES}
-         PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB seqmatchnet_opencv
+  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads seqmatchnet::hdf5
+         PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB seqmatchnet::opencv
          PkgConfig::GEOGRAPHICLIB PkgConfig::PUGIXML PkgConfig::EXIV2)
 # Only data/route/ros_bag.cc includes the ROS headers (and Boost through them).
-target_link_libraries(seqmatchnet_core PRIVATE seqmatchnet_rosbag)
+target_link_libraries(seqmatchnet_core PRIVATE seqmatchnet::rosbag)
 
 add_library(seqmatchnet_lib STATIC ${SEQMATCHNET_TORCH_SOURCES})
-target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss seqmatchnet_dnnl)
+target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss seqmatchnet::dnnl)
 # <torch/torch.h> costs ~20 s per translation unit on 2 cores even from a precompiled header
 # (the header image is ~570 MB): parse it once, and compile the tensor code as a few unity
 # batches so the image is loaded a few times rather than once per file.

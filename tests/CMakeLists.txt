@@ -13,7 +13,7 @@ list(REMOVE_ITEM CORE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/data/io/tensor_io
      ${CMAKE_CURRENT_SOURCE_DIR}/data/release/release_dataset_test.cc)
 add_executable(seqmatchnet_core_tests ${CORE_TEST_SOURCES})
 target_link_libraries(seqmatchnet_core_tests PRIVATE seqmatchnet_core GTest::gtest GTest::gtest_main
-                      seqmatchnet_rosbag)  # the ROS bag tests write their bags
+                      seqmatchnet::rosbag)  # the ROS bag tests write their bags
 # Tests of the authors' data release read ../shared beside the checkout (and skip without it).
 target_compile_definitions(seqmatchnet_core_tests PRIVATE SEQMATCHNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SEQMATCHNET_PROJECT_VERSION="${PROJECT_VERSION}")
@@ -35,8 +35,8 @@ add_dependencies(seqmatchnet_tests seqmatchnet)
 # The one file that writes ROS bags gets their headers (and Boost's) alone, outside the unity
 # batches, so that the other files' compile lines stay as they are.
 set(ROS_BAG_CLI_TEST ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_dataset_bag_test.cc)
-get_target_property(ROS_BAG_INCLUDE_DIRS seqmatchnet_rosbag INTERFACE_INCLUDE_DIRECTORIES)
-get_target_property(ROS_BAG_LIBRARIES seqmatchnet_rosbag INTERFACE_LINK_LIBRARIES)
+get_target_property(ROS_BAG_INCLUDE_DIRS seqmatchnet::rosbag INTERFACE_INCLUDE_DIRECTORIES)
+get_target_property(ROS_BAG_LIBRARIES seqmatchnet::rosbag INTERFACE_LINK_LIBRARIES)
 set_source_files_properties(${ROS_BAG_CLI_TEST} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON
                             INCLUDE_DIRECTORIES "${ROS_BAG_INCLUDE_DIRS}")
 target_link_libraries(seqmatchnet_tests PRIVATE ${ROS_BAG_LIBRARIES})
