@@ -67,3 +67,10 @@ set_tests_properties(Readme.TourRunsAsWritten PROPERTIES SKIP_RETURN_CODE 77 TIM
 add_test(NAME Readme.TourExtractorFindsPlantedCommands COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --self-test)
 add_test(NAME Readme.RelativeLinksPointAtFiles
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --check-links ${PROJECT_SOURCE_DIR})
+
+# `cmake --install` and the installed package: examples/localize_descriptors built against a
+# temporary prefix alone (tests/examples/run_installed_example.sh), localising as `match --online`.
+add_test(NAME Examples.LocalizeDescriptorsBuildsAgainstTheInstalledPackage
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/examples/run_installed_example.sh ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR} ${CMAKE_COMMAND} ${CMAKE_GENERATOR})
+set_tests_properties(Examples.LocalizeDescriptorsBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 900)
