@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   if (argc < 4 || argc > 6) {
     std::fprintf(stderr, "usage: %s MODEL.pt REFERENCE.npy QUERY.npy [REFERENCE_BOUNDS.npy [QUERY_BOUNDS.npy]]\n",
                  argv[0]);
-    return 2;
+    return seqmatchnet::kUserErrorExitCode;
   }
   try {
     const seqmatchnet::TorchScriptTransform model(argv[1]);
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     }
   } catch (const seqmatchnet::UserError& e) {
     std::fprintf(stderr, "localize_descriptors: error: %s\n", e.what());
-    return 2;
+    return seqmatchnet::kUserErrorExitCode;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "localize_descriptors: failed: %s\n", e.what());
     return 1;

@@ -18,6 +18,11 @@ for f in bin/seqmatchnet bin/seqmatchnet-engine lib/libseqmatchnet_lib.a lib/lib
          lib/cmake/seqmatchnet/seqmatchnet-config.cmake lib/cmake/seqmatchnet/seqmatchnet-targets.cmake; do
   [ -e "$prefix/$f" ] || { echo "not installed: $f"; exit 1; }
 done
+# Every header an installed header includes by quotes is installed too (what comes in <...> is
+# the dependencies', which the package's interface carries).
+grep -rhoE '^#include "[^"]+"' "$prefix/include" | sed -E 's/#include "(.*)"/\1/' | sort -u | while read -r h; do
+  [ -e "$prefix/include/$h" ] || { echo "an installed header includes $h, which is not installed"; exit 1; }
+done
 B=$prefix/bin/seqmatchnet
 "$B" --version
 
@@ -35,6 +40,12 @@ cp -r "$src/examples/localize_descriptors" "$tmp/example-src"
 "$cmake" --build "$tmp/example" >"$tmp/example-build.log" 2>&1 || { cat "$tmp/example-build.log"; exit 1; }
 
 r=$tmp/route
+# Bad input: one line naming the file, exit code 2.
+rc=0
+"$tmp/example/localize_descriptors" "$tmp/missing.pt" "$r/reference_descriptors.npy" "$r/query_descriptors.npy" \
+  2>"$tmp/error.txt" || rc=$?
+[ "$rc" -eq 2 ] && [ "$(wc -l <"$tmp/error.txt")" -eq 1 ] && grep -q "missing.pt" "$tmp/error.txt" ||
+  { echo "a missing model: exit $rc, $(cat "$tmp/error.txt")"; exit 1; }
 "$tmp/example/localize_descriptors" "$tmp/model.pt" "$r/reference_descriptors.npy" "$r/query_descriptors.npy" \
   "$r/reference_seq_bounds.npy" "$r/query_seq_bounds.npy" >"$tmp/example.csv"
 "$B" match --online --top-k 10 --precision fp32 --model "$tmp/model.pt" \
