@@ -5,7 +5,7 @@
 #   P/lib/cmake/seqmatchnet/                         the package: find_package(seqmatchnet) gives
 #       seqmatchnet::seqmatchnet (everything, LibTorch included) and seqmatchnet::core (file
 #       formats, the simulator, YAML, provenance: no LibTorch), with their dependencies found again
-#       through cmake/dependencies.cmake (docs/building.md#installing).
+#       through cmake/dependencies.cmake (docs/building.md, "Installing").
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
