@@ -15,6 +15,3 @@ endif()
 add_executable(seqmatchnet launcher/launcher.cc)
 add_dependencies(seqmatchnet seqmatchnet_engine)
 
-# `cmake --install build --prefix DIR`: both programs into DIR/bin, side by side, as the launcher
-# expects its engine (the libraries are Debian's, found as at build time).
-install(TARGETS seqmatchnet seqmatchnet_engine RUNTIME DESTINATION bin)
