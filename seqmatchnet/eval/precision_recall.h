@@ -52,6 +52,11 @@ struct PrecisionRecall {
   nlohmann::json to_json() const;
 };
 
+// The retrieved ranks the confidence looks for a rival place among (match, localize, eval's
+// default largest Recall@N, the figures): a best match's neighbours within the radius take the
+// first ranks, so K = 1 or 3 would rarely reach a rival.
+inline constexpr int64_t kConfidenceRanks = 100;
+
 // Per query [M]: the confidence ratio of its best match (see above), +inf for queries without
 // a window or without any retrieved frame. top_indices, top_distances: [M, K] retrieval (nearest
 // first, -1 / +inf padding); reference_positions [N, P].

@@ -16,9 +16,6 @@ namespace seqmatchnet {
 
 namespace {
 
-// Reference frames per query the confidence looks among for a rival place, as eval's default.
-constexpr int64_t kConfidenceRanks = 100;
-
 std::vector<MatchPick> picks(const Retrieval& top, const SplitData& split, double radius) {
   const torch::Tensor confidence = match_confidence(top.indices, top.distances, split.reference.positions, radius);
   const torch::Tensor idx = top.indices.to(torch::kCPU);

@@ -63,10 +63,6 @@ constexpr std::array<Choice<LocalizerState>, 3> choices(LocalizerState) {
   return {{{LocalizerState::kLost, "lost"}, {LocalizerState::kLocalised, "localised"}, {LocalizerState::kSkipped, "skipped"}}};
 }
 
-// Ranks of the scored frames the confidence looks for a rival place among (as `match` and eval
-// do): the best match's neighbours within the radius take the first ranks.
-inline constexpr int64_t kConfidenceRanks = 100;
-
 struct LocalizerOptions {
   SearchMode search = SearchMode::kTrack;  // track | global (see above)
   // Map frames on each side of the expected place scored while tracking; it must cover the
