@@ -29,7 +29,7 @@ std::string version_text() {
          cli::ros_node_support();
 }
 
-// "train, eval, ... or info": the commands registered with `app`, in their order.
+// "train, eval, ... or info": the commands registered with `app` (or a command's subcommands), in order.
 std::string command_list(CLI::App& app) {
   const std::vector<CLI::App*> commands = app.get_subcommands([](CLI::App*) { return true; });
   std::string out;
@@ -76,16 +76,35 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // CLI11 reports an unknown command word as "A subcommand is required": name the word.
-    if (app.get_subcommands().empty()) {
-      for (int i = 1; i < argc; ++i) {
-        if (argv[i][0] == '-') continue;
-        std::fprintf(stderr, "seqmatchnet: error: %s: unknown command (expected %s; see seqmatchnet --help)\n", argv[i],
-                     command_list(app).c_str());
-        return kUserErrorExitCode;
-      }
+    // CLI11 reports an unknown command word as "A subcommand is required": name the word, and the
+    // commands there are, at the level it was missing (`seqmatchnet` or `seqmatchnet dataset`).
+    CLI::App* level = &app;  // the deepest command parsed
+    std::string path = "seqmatchnet";
+    while (!level->get_subcommands().empty()) {
+      level = level->get_subcommands().front();
+      path += " " + level->get_name();
     }
-    std::fprintf(stderr, "seqmatchnet: error: %s (see seqmatchnet --help)\n", e.what());
+    const std::vector<CLI::App*> choices = level->get_subcommands([](CLI::App*) { return true; });
+    if (level->get_subcommands().empty() && !choices.empty()) {
+      // The word right after the deepest command's name, when it is no option, is the one CLI11
+      // did not know ("seqmatchnet frobnicate", "seqmatchnet dataset imgs").
+      int at = 1;
+      if (level != &app) {
+        while (at < argc && argv[at] != level->get_name()) ++at;
+        ++at;
+      }
+      while (level == &app && at < argc && argv[at][0] == '-') ++at;  // -v before the command
+      const char* word = at < argc && argv[at][0] != '-' ? argv[at] : nullptr;
+      if (word) {
+        std::fprintf(stderr, "seqmatchnet: error: %s: unknown %s (expected %s; see %s --help)\n", word,
+                     level == &app ? "command" : "subcommand", command_list(*level).c_str(), path.c_str());
+      } else {
+        std::fprintf(stderr, "seqmatchnet: error: %s: expected a subcommand: %s (see %s --help)\n", path.c_str(),
+                     command_list(*level).c_str(), path.c_str());
+      }
+      return kUserErrorExitCode;
+    }
+    std::fprintf(stderr, "seqmatchnet: error: %s (see %s --help)\n", e.what(), path.c_str());
     return kUserErrorExitCode;
   }
   configure_console_logging(verbose);

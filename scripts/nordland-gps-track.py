@@ -7,7 +7,7 @@ place, so both tracks put frame i at the same point of one made-up railway line,
 starting near Trondheim (63.43 N, 10.40 E) and bending north-east; each fix gets GPS noise
 (2 m standard deviation, independent per season), and a time: summer one frame every 1.0 s,
 winter every 1.2 s with a 60 s stop at a station before frame 900 (a time gap, where
-`seqmatchnet dataset --gap-seconds 30` starts a new sequence).
+`seqmatchnet dataset images --gap-seconds 30` starts a new sequence).
 
 Writes OUT/summer.csv and OUT/winter.csv with columns image,lat,lon,t (t as ISO 8601, UTC),
 one row per frame, image = the file name scripts/nordland-to-png.py gives the frame (i.png).

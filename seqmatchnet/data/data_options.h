@@ -47,7 +47,7 @@ struct TraversalFilesOptions {
   // With `images` and an image model, set when loading to the decoded frames' cache file.
   std::string pixels;
   // (Last, so that the brace-initialised {descriptors, positions, ...} of callers keep their
-  // meaning.) A traversal folder (`seqmatchnet dataset --out`): its images.txt, positions.npy and
+  // meaning.) A traversal folder (`seqmatchnet dataset images` or `bag`): its images.txt, positions.npy and
   // seq_bounds.npy stand for images, positions and seq_bounds (which are then not given), the
   // images described by data.describe (experiment/image_sources.h).
   std::string traversal;

@@ -49,6 +49,34 @@ ExperimentOptions experiment_from_assignments(const std::vector<std::string>& as
   return read_experiment(root, what);
 }
 
+namespace {
+
+// The entries of the mapping `node` that differ from `defaults`' (recursively for mappings);
+// a mapping of nothing changed gives an undefined node.
+YAML::Node changed_entries(const YAML::Node& node, const YAML::Node& defaults) {
+  if (!node.IsMap() || !defaults.IsMap()) {
+    return YAML::Dump(node) == YAML::Dump(defaults) ? YAML::Node(YAML::NodeType::Undefined) : node;
+  }
+  YAML::Node out(YAML::NodeType::Map);
+  for (const auto& entry : node) {
+    const std::string key = entry.first.as<std::string>();
+    const YAML::Node changed = changed_entries(entry.second, defaults[key]);
+    if (changed.IsDefined()) out[key] = changed;
+  }
+  return out.size() > 0 ? out : YAML::Node(YAML::NodeType::Undefined);
+}
+
+}  // namespace
+
+std::string changed_config_yaml(const ExperimentOptions& options) {
+  ExperimentOptions given = options, defaults;
+  const YAML::Node changed = changed_entries(YamlWriter::write(given), YamlWriter::write(defaults));
+  if (!changed.IsDefined()) return "{}\n";
+  YAML::Emitter out;
+  out << changed;
+  return std::string(out.c_str()) + "\n";
+}
+
 std::string resolved_config_yaml(const ExperimentOptions& options) {
   YAML::Emitter out;
   out << YamlWriter::write(options);

@@ -52,4 +52,9 @@ ExperimentOptions experiment_from_assignments(const std::vector<std::string>& as
 // The fully resolved config (defaults included) as YAML text, for the run folder's config.yaml.
 std::string resolved_config_yaml(const ExperimentOptions& options);
 
+// Only the keys of `options` whose values differ from the defaults, as YAML text, in the order
+// resolved_config_yaml writes them: a short experiment file that loads back to exactly `options`
+// (what `dataset stub` writes).
+std::string changed_config_yaml(const ExperimentOptions& options);
+
 }  // namespace seqmatchnet

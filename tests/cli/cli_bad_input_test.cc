@@ -245,6 +245,10 @@ TEST_F(CliBadInputTest, UnknownSubcommandAndBadSplitName) {
   // The list is the registered commands': every one of them, the newest included.
   expect_user_error(run("frobnicate"),
                     {"frobnicate: unknown command (expected train, eval, match, export", "describe", "dataset", " or "});
+  // A command of subcommands says which it has, missing or misspelt.
+  expect_user_error(run("dataset"), {"seqmatchnet dataset: expected a subcommand: images, bag, stub or db"});
+  expect_user_error(run("dataset imgs --out x"), {"imgs: unknown subcommand (expected images, bag, stub or db"});
+  expect_user_error(run("dataset --images x --out y"), {"seqmatchnet dataset: expected a subcommand"});
   const RunResult r = eval_failing(synthetic_config(), "--split everything");
   expect_user_error(r, {"--split: expected train, val or test, got 'everything'"});
 }

@@ -1,4 +1,4 @@
-// `seqmatchnet dataset --bag` as a user runs it: two drives recorded as ROS 1 bags (raw camera
+// `seqmatchnet dataset bag` as a user runs it: two drives recorded as ROS 1 bags (raw camera
 // frames and NavSatFix fixes, written here with rosbag_storage) become traversal folders whose
 // frames/ hold the images kept; the folders train as they are; bad input is one line and writes
 // nothing.
@@ -53,11 +53,11 @@ TEST_F(CliDatasetBag, TwoBagsBecomeTraversalFoldersWithTheirFramesAndTrain) {
   write_drive_bag("summer.bag", 40, -1, 1.0);
   write_drive_bag("winter.bag", 40, 19, 0.8);
   const std::string topics = " --image-topic /camera/image_raw --gps-topic /gps/fix";
-  const test::RunResult s = run("dataset --bag summer.bag" + topics + " --out route/summer");
+  const test::RunResult s = run("dataset bag --bag summer.bag" + topics + " --out route/summer");
   ASSERT_EQ(s.exit_code, 0) << s.output;
   EXPECT_NE(s.output.find("route/summer: 40 frames in 1 sequences (0 of 40 dropped), UTM zone 32N"), std::string::npos)
       << s.output;
-  const test::RunResult w = run("dataset --bag winter.bag" + topics + " --out route/winter --gap-seconds 30");
+  const test::RunResult w = run("dataset bag --bag winter.bag" + topics + " --out route/winter --gap-seconds 30");
   ASSERT_EQ(w.exit_code, 0) << w.output;
   EXPECT_NE(w.output.find("40 frames in 2 sequences"), std::string::npos) << w.output;
 
@@ -77,15 +77,15 @@ TEST_F(CliDatasetBag, TwoBagsBecomeTraversalFoldersWithTheirFramesAndTrain) {
   EXPECT_EQ(bounds[20], (std::pair<int64_t, int64_t>{20, 40}));
 
   // Rewritten every 12 m: frames/ holds the 14 frames kept and nothing of the first write.
-  const test::RunResult sparse = run("dataset --bag summer.bag" + topics + " --out route/summer --every-metres 12");
+  const test::RunResult sparse = run("dataset bag --bag summer.bag" + topics + " --out route/summer --every-metres 12");
   ASSERT_EQ(sparse.exit_code, 0) << sparse.output;
   EXPECT_NE(sparse.output.find("14 frames in 1 sequences (26 of 40 dropped)"), std::string::npos) << sparse.output;
   const auto files = std::distance(fs::directory_iterator(path("route/summer/frames")), fs::directory_iterator{});
   EXPECT_EQ(files, 14);
-  ASSERT_EQ(run("dataset --bag summer.bag" + topics + " --out route/summer").exit_code, 0);
+  ASSERT_EQ(run("dataset bag --bag summer.bag" + topics + " --out route/summer").exit_code, 0);
 
   // The folders train as they are.
-  ASSERT_EQ(run("dataset --config-stub route.yaml --reference route/summer --query route/winter --splits none").exit_code, 0);
+  ASSERT_EQ(run("dataset stub --out route.yaml --reference route/summer --query route/winter --splits none").exit_code, 0);
   const test::RunResult trained =
       run("train route.yaml --set train.epochs=1 --set train.seq_len=3 --set eval.seq_len=3 "
           "--set 'data.describe.size=[32, 16]' --set data.describe.cache=cache --out run");
@@ -95,26 +95,26 @@ TEST_F(CliDatasetBag, TwoBagsBecomeTraversalFoldersWithTheirFramesAndTrain) {
 
 TEST_F(CliDatasetBag, BadInputIsOneLineAndWritesNothing) {
   write_drive_bag("drive.bag", 5, -1, 1.0);
-  test::expect_user_error(run("dataset --bag drive.bag --image-topic /camera --gps-topic /gps/fix --out route/x"),
+  test::expect_user_error(run("dataset bag --bag drive.bag --image-topic /camera --gps-topic /gps/fix --out route/x"),
                           {"drive.bag: no topic '/camera' (--image-topic: the bag has /camera/image_raw (sensor_msgs/Image)"});
-  test::expect_user_error(run("dataset --bag drive.bag --image-topic /camera/image_raw --gps-topic /camera/image_raw "
+  test::expect_user_error(run("dataset bag --bag drive.bag --image-topic /camera/image_raw --gps-topic /camera/image_raw "
                               "--out route/x"),
                           {"topic '/camera/image_raw' holds sensor_msgs/Image, expected sensor_msgs/NavSatFix (--gps-topic)"});
-  test::expect_user_error(run("dataset --bag drive.bag --image-topic /camera/image_raw --out route/x"), {"--gps-topic: expected"});
-  test::expect_user_error(run("dataset --bag none.bag --image-topic /a --gps-topic /b --out route/x"), {"none.bag: file not found"});
-  test::expect_user_error(run("dataset --bag drive.bag --images frames --image-topic /a --gps-topic /b --out route/x"),
-                          {"--bag: the bag holds the frames and the track"});
-  test::expect_user_error(run("dataset --images frames --image-topic /camera/image_raw --out route/x"),
-                          {"--image-topic / --gps-topic: name topics of a ROS bag"});
-  test::expect_user_error(run("dataset --bag drive.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out route/x "
+  test::expect_user_error(run("dataset bag --bag drive.bag --image-topic /camera/image_raw --out route/x"), {"--gps-topic is required", "dataset bag --help"});
+  test::expect_user_error(run("dataset bag --bag none.bag --image-topic /a --gps-topic /b --out route/x"), {"none.bag: file not found"});
+  test::expect_user_error(run("dataset bag --bag drive.bag --images frames --image-topic /a --gps-topic /b --out route/x"),
+                          {"not expected", "--images"});
+  test::expect_user_error(run("dataset images --images frames --image-topic /camera/image_raw --out route/x"),
+                          {"not expected", "--image-topic"});
+  test::expect_user_error(run("dataset bag --bag drive.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out route/x "
                               "--start-time 2021-03-05T10:00:00Z"),
-                          {"--start-time: a bag's frames carry their own stamps"});
+                          {"not expected", "--start-time"});
   EXPECT_FALSE(fs::exists(path("route/x")));
 
   // A frames/ folder of the user's own images (even numbered like a bag's) is refused, never removed.
   fs::create_directories(path("mine/frames"));
   write_file("mine/frames/000000.png", "the user's own image");
-  test::expect_user_error(run("dataset --bag drive.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out mine"),
+  test::expect_user_error(run("dataset bag --bag drive.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out mine"),
                           {"mine/frames/: is not an earlier bag's or video's frames"});
   EXPECT_EQ(test::read_file(path("mine/frames/000000.png")), "the user's own image");
   EXPECT_FALSE(fs::exists(path("mine/traversal.yaml")));
@@ -129,7 +129,7 @@ TEST_F(CliDatasetBag, ADamagedRecordIsOurOneLineAndNothingFromRosItself) {
   for (size_t i = 17; i < 21; ++i) bytes[i] = '\x7f';
   write_file("damaged.bag", bytes);
   const test::RunResult r =
-      run("dataset --bag damaged.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out route/x");
+      run("dataset bag --bag damaged.bag --image-topic /camera/image_raw --gps-topic /gps/fix --out route/x");
   test::expect_user_error(r, {"damaged.bag: cannot read as a ROS 1 bag: ", "invalid TCPROS header"});
   std::istringstream lines(r.output);
   int count = 0;

@@ -4,6 +4,7 @@
 // .db struct that their reader (and ours) reads back; bad input is one line and writes nothing.
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <filesystem>
@@ -56,11 +57,11 @@ class CliDataset : public test::TempFolderTest {
 TEST_F(CliDataset, FramesAndATrackBecomeATraversalFolderAStubAndADb) {
   write_drive("summer", 40, -1, 1.0);
   write_drive("winter", 40, 19, 0.8);
-  const test::RunResult s = run("dataset --images summer --positions summer.csv --out route/summer");
+  const test::RunResult s = run("dataset images --images summer --positions summer.csv --out route/summer");
   ASSERT_EQ(s.exit_code, 0) << s.output;
   EXPECT_NE(s.output.find("route/summer: 40 frames in 1 sequences (0 of 40 dropped), UTM zone 32N"), std::string::npos)
       << s.output;
-  const test::RunResult w = run("dataset --images winter --positions winter.csv --out route/winter --gap-seconds 30");
+  const test::RunResult w = run("dataset images --images winter --positions winter.csv --out route/winter --gap-seconds 30");
   ASSERT_EQ(w.exit_code, 0) << w.output;
   EXPECT_NE(w.output.find("40 frames in 2 sequences"), std::string::npos) << w.output;
 
@@ -77,23 +78,29 @@ TEST_F(CliDataset, FramesAndATrackBecomeATraversalFolderAStubAndADb) {
   EXPECT_EQ(bounds[20], (std::pair<int64_t, int64_t>{20, 40}));
 
   // Every 12 m: frames 5 m apart keep 0, 3, 6, ... (15 m >= 12 m).
-  const test::RunResult sparse = run("dataset --images summer --positions summer.csv --out route/sparse --every-metres 12");
+  const test::RunResult sparse = run("dataset images --images summer --positions summer.csv --out route/sparse --every-metres 12");
   ASSERT_EQ(sparse.exit_code, 0) << sparse.output;
   EXPECT_NE(sparse.output.find("14 frames in 1 sequences (26 of 40 dropped)"), std::string::npos) << sparse.output;
 
   // An experiment file that train takes as it is (radii in metres). A 195 m drive is too short for
   // the default splits by distance (test CliDataset.AVideoAndAFolderBecomeAStubWithDisjointSplitsThatTrains).
-  test::expect_user_error(run("dataset --config-stub route.yaml --reference route/summer --query route/winter"),
+  test::expect_user_error(run("dataset stub --out route.yaml --reference route/summer --query route/winter"),
                           {"route/summer/: the val split (10 % of the 195 m route, less the 10 m gap) holds no 5 "
                            "consecutive frames (at most 2)"});
   EXPECT_FALSE(fs::exists(path("route.yaml")));
   const test::RunResult stub =
-      run("dataset --config-stub route.yaml --reference route/summer --query route/winter --splits none");
+      run("dataset stub --out route.yaml --reference route/summer --query route/winter --splits none");
   ASSERT_EQ(stub.exit_code, 0) << stub.output;
   EXPECT_NE(stub.output.find("no splits (--splits none)"), std::string::npos) << stub.output;
-  const std::string yaml = test::read_file(path("route.yaml"));
-  EXPECT_NE(yaml.find("reference: {traversal: route/summer}"), std::string::npos) << yaml;
-  EXPECT_NE(yaml.find("radius: {eval: 25, train_positive: 10, train_negative: 25}"), std::string::npos) << yaml;
+  const YAML::Node yaml = YAML::LoadFile(path("route.yaml"));
+  EXPECT_EQ(yaml["data"]["reference"]["traversal"].as<std::string>(), "route/summer");
+  EXPECT_EQ(yaml["data"]["query"]["traversal"].as<std::string>(), "route/winter");
+  EXPECT_EQ(yaml["data"]["radius"]["eval"].as<double>(), 25);
+  EXPECT_EQ(yaml["data"]["radius"]["train_positive"].as<double>(), 10);
+  EXPECT_EQ(yaml["data"]["radius"]["train_negative"].as<double>(), 25);
+  EXPECT_FALSE(yaml["data"]["splits"]) << "--splits none writes no splits";
+  // Only what the stub sets is in the file: every other key keeps its default.
+  EXPECT_FALSE(yaml["model"]) << test::read_file(path("route.yaml"));
   const test::RunResult trained =
       run("train route.yaml --set train.epochs=1 --set train.seq_len=3 --set eval.seq_len=3 "
           "--set 'data.describe.size=[32, 16]' --set data.describe.cache=cache --out run");
@@ -101,7 +108,7 @@ TEST_F(CliDataset, FramesAndATrackBecomeATraversalFolderAStubAndADb) {
   EXPECT_TRUE(fs::exists(path("run/checkpoints/best.pt")));
 
   // The authors' struct: our reader gets every field back.
-  const test::RunResult db = run("dataset --release-db release/route_test.db --reference route/summer --query route/winter "
+  const test::RunResult db = run("dataset db --out release/route_test.db --reference route/summer --query route/winter "
                                  "--split test --name route");
   ASSERT_EQ(db.exit_code, 0) << db.output;
   const DbStruct d = read_db_struct(path("release/route_test.db"));
@@ -147,11 +154,11 @@ TEST_F(CliDataset, AVideoAndAFolderBecomeAStubWithDisjointSplitsThatTrains) {
     gps << "lat,lon,t\n";
     for (int k = 0; k < 150; ++k) gps << lat_of(k) << ",10.40," << fmt::format("{:.1f}", 1000 + 0.5 * k) << "\n";
   }
-  ASSERT_EQ(run("dataset --images summer --positions summer.csv --out route/summer").exit_code, 0);
+  ASSERT_EQ(run("dataset images --images summer --positions summer.csv --out route/summer").exit_code, 0);
   // Every 5 m: frames 0, 2, 4, ... (on the fixes, 5.01 m apart; the frames between lie half way);
   // the last frame, at 1074.75 s, is after the last fix.
   const test::RunResult w =
-      run("dataset --images drive.avi --positions drive.csv --start-time 1000 --every-metres 5 --out route/winter");
+      run("dataset images --images drive.avi --positions drive.csv --start-time 1000 --every-metres 5 --out route/winter");
   ASSERT_EQ(w.exit_code, 0) << w.output;
   EXPECT_NE(w.output.find("route/winter: 150 frames in 1 sequences (150 of 300 dropped)"), std::string::npos) << w.output;
   const TraversalFolder winter = read_traversal_folder(path("route/winter"));
@@ -166,20 +173,24 @@ TEST_F(CliDataset, AVideoAndAFolderBecomeAStubWithDisjointSplitsThatTrains) {
   ASSERT_EQ(seventh.size(), cv::Size(64, 32));
   EXPECT_LT(cv::norm(seventh, frame(7), cv::NORM_L1) / (64 * 32), 8.0) << "not the video's frame 14 (route frame 7)";
   // Written again, the folder's own frames are replaced.
-  ASSERT_EQ(run("dataset --images drive.avi --positions drive.csv --start-time 1000 --every-metres 5 --out route/winter")
+  ASSERT_EQ(run("dataset images --images drive.avi --positions drive.csv --start-time 1000 --every-metres 5 --out route/winter")
                 .exit_code,
             0);
 
   // 747 m: train below 523 m, val from 533 m (after the 10 m gap) below 597 m, test from 607 m.
-  const test::RunResult stub = run("dataset --config-stub route.yaml --reference route/summer --query route/winter");
+  const test::RunResult stub = run("dataset stub --out route.yaml --reference route/summer --query route/winter");
   ASSERT_EQ(stub.exit_code, 0) << stub.output;
   EXPECT_NE(stub.output.find("train 105 + 105 (0-523 m) val 13 + 13 (523-597 m) test 28 + 28 (597-747 m)"),
             std::string::npos)
       << stub.output;
-  const std::string yaml = test::read_file(path("route.yaml"));
-  EXPECT_NE(yaml.find("train: {reference: [0, 105], query: [0, 105]}"), std::string::npos) << yaml;
-  EXPECT_NE(yaml.find("val: {reference: [107, 120], query: [107, 120]}"), std::string::npos) << yaml;
-  EXPECT_NE(yaml.find("test: {reference: [122, 150], query: [122, 150]}"), std::string::npos) << yaml;
+  const YAML::Node splits = YAML::LoadFile(path("route.yaml"))["data"]["splits"];
+  const auto ranges = [&](const char* split, const char* side) { return splits[split][side].as<std::vector<int64_t>>(); };
+  EXPECT_EQ(ranges("train", "reference"), (std::vector<int64_t>{0, 105}));
+  EXPECT_EQ(ranges("train", "query"), (std::vector<int64_t>{0, 105}));
+  EXPECT_EQ(ranges("val", "reference"), (std::vector<int64_t>{107, 120}));
+  EXPECT_EQ(ranges("val", "query"), (std::vector<int64_t>{107, 120}));
+  EXPECT_EQ(ranges("test", "reference"), (std::vector<int64_t>{122, 150}));
+  EXPECT_EQ(ranges("test", "query"), (std::vector<int64_t>{122, 150}));
   const test::RunResult trained = run("train route.yaml --set train.epochs=1 --set train.seq_len=3 --set eval.seq_len=3 "
                                       "--set data.describe.cache=cache --out run");
   ASSERT_EQ(trained.exit_code, 0) << trained.output;
@@ -194,18 +205,18 @@ TEST_F(CliDataset, BadInputIsOneLineAndWritesNothing) {
   std::string csv = test::read_file(path("summer.csv"));
   csv.replace(csv.find("63.43"), 5, "95.43");
   write_file("bad_lat.csv", csv);
-  test::expect_user_error(run("dataset --images summer --positions bad_lat.csv --out route/x"), {"bad_lat.csv: line 2"});
+  test::expect_user_error(run("dataset images --images summer --positions bad_lat.csv --out route/x"), {"bad_lat.csv: line 2"});
   EXPECT_FALSE(fs::exists(path("route/x")));
-  test::expect_user_error(run("dataset --images summer --positions none.csv --out route/x"), {"none.csv"});
+  test::expect_user_error(run("dataset images --images summer --positions none.csv --out route/x"), {"none.csv"});
   write_file("track.kml", "<kml/>");
-  test::expect_user_error(run("dataset --images summer --positions track.kml --out route/x"), {"expected a .csv or .gpx track"});
-  test::expect_user_error(run("dataset --images summer --out route/x"), {"no EXIF GPS position"});
-  test::expect_user_error(run("dataset --config-stub s.yaml --reference route/none --query route/none"), {"route/none"});
+  test::expect_user_error(run("dataset images --images summer --positions track.kml --out route/x"), {"expected a .csv or .gpx track"});
+  test::expect_user_error(run("dataset images --images summer --out route/x"), {"no EXIF GPS position"});
+  test::expect_user_error(run("dataset stub --out s.yaml --reference route/none --query route/none"), {"route/none"});
   EXPECT_FALSE(fs::exists(path("s.yaml")));
   // Two drives in different UTM zones.
-  ASSERT_EQ(run("dataset --images summer --positions summer.csv --out route/a").exit_code, 0);
-  ASSERT_EQ(run("dataset --images summer --positions summer.csv --out route/b --utm-zone 31").exit_code, 0);
-  test::expect_user_error(run("dataset --release-db r.db --reference route/a --query route/b"),
+  ASSERT_EQ(run("dataset images --images summer --positions summer.csv --out route/a").exit_code, 0);
+  ASSERT_EQ(run("dataset images --images summer --positions summer.csv --out route/b --utm-zone 31").exit_code, 0);
+  test::expect_user_error(run("dataset db --out r.db --reference route/a --query route/b"),
                           {"UTM zone 31N, expected 32N like route/a/"});
   EXPECT_FALSE(fs::exists(path("r.db")));
   // A traversal folder with files of its own besides.

@@ -1,6 +1,6 @@
 #pragma once
 // Train, val and test splits of two traversals of one route, cut by distance along the route:
-// what `dataset --config-stub` writes into the experiment file, so that training, the choice of
+// what `dataset stub` writes into the experiment file, so that training, the choice of
 // best.pt and the test each see places of their own.
 //
 //   const RouteSplits s = split_by_distance(reference_positions, query_positions, {70, 10, 20}, 10, 5);

@@ -1,6 +1,6 @@
 #pragma once
 // A traversal folder: one drive along a route, as frames with positions, written once by the
-// route builder (route_builder.h) and read by everything after it (release_db_writer.h).
+// route builder (route_builder.h) and read by everything after it (data/release/db_writer.h).
 //
 //   DIR/images.txt       one image path per frame; relative to DIR when the image lies under
 //                        DIR's parent folder (so that DIR and its images move together), else
