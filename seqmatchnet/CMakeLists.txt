@@ -22,8 +22,18 @@ file(GLOB SEQMATCHNET_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/provenance/file_hasher.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/provenance/host_info.cc)
 file(GLOB_RECURSE SEQMATCHNET_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+# ros/: the node's files need roscpp (seqmatchnet_ros below); its options (ros_node_options.cc) do not.
+file(GLOB SEQMATCHNET_ROS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ros/*.cc)
+list(REMOVE_ITEM SEQMATCHNET_ROS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ros/ros_node_options.cc)
 set(SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_ALL_SOURCES})
-list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES})
+list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_CORE_SOURCES} ${SEQMATCHNET_ROS_SOURCES})
+# localize/ goes last, in unity batches of its own, so that the earlier folders' batches stay as
+# they were (a folder sorted into the middle of the list would shift, and rebuild, all after it);
+# the ROS node's options, for the same reason, after it.
+file(GLOB SEQMATCHNET_LOCALIZE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/localize/*.cc)
+set(SEQMATCHNET_ROS_OPTIONS_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/ros/ros_node_options.cc)
+list(REMOVE_ITEM SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_LOCALIZE_SOURCES} ${SEQMATCHNET_ROS_OPTIONS_SOURCE})
+list(APPEND SEQMATCHNET_TORCH_SOURCES ${SEQMATCHNET_LOCALIZE_SOURCES} ${SEQMATCHNET_ROS_OPTIONS_SOURCE})
 
 # The version and git commit baked into every binary (provenance/build_info.h). Re-stamped at
 # every build; the header changes, and build_info.cc recompiles, only when the commit or the
@@ -37,17 +47,20 @@ add_custom_target(seqmatchnet_build_stamp ALL
 
 add_library(seqmatchnet_core STATIC ${SEQMATCHNET_CORE_SOURCES})
 add_dependencies(seqmatchnet_core seqmatchnet_build_stamp)
-target_include_directories(seqmatchnet_core PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})
+# Headers are included as "seqmatchnet/...": from the checkout here, from <prefix>/include installed
+# (cmake/install.cmake). No installed header includes HDF5's.
+target_include_directories(seqmatchnet_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                           "$<BUILD_INTERFACE:${HDF5_C_INCLUDE_DIRS}>" $<INSTALL_INTERFACE:include>)
 target_include_directories(seqmatchnet_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(seqmatchnet_core
-  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads ${HDF5_C_LIBRARIES}
-         PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB seqmatchnet_opencv
+  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads seqmatchnet::hdf5
+         PkgConfig::MATIO PkgConfig::PLPLOT OpenSSL::Crypto ZLIB::ZLIB seqmatchnet::opencv
          PkgConfig::GEOGRAPHICLIB PkgConfig::PUGIXML PkgConfig::EXIV2)
 # Only data/route/ros_bag.cc includes the ROS headers (and Boost through them).
-target_link_libraries(seqmatchnet_core PRIVATE seqmatchnet_rosbag)
+target_link_libraries(seqmatchnet_core PRIVATE seqmatchnet::rosbag)
 
 add_library(seqmatchnet_lib STATIC ${SEQMATCHNET_TORCH_SOURCES})
-target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss seqmatchnet_dnnl)
+target_link_libraries(seqmatchnet_lib PUBLIC seqmatchnet_core ${TORCH_LIBRARIES} faiss seqmatchnet::dnnl)
 # <torch/torch.h> costs ~20 s per translation unit on 2 cores even from a precompiled header
 # (the header image is ~570 MB): parse it once, and compile the tensor code as a few unity
 # batches so the image is loaded a few times rather than once per file.
@@ -62,3 +75,21 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/distributed/communicator
                             ${CMAKE_CURRENT_SOURCE_DIR}/bench/allreduce_bench.cc
                             PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(seqmatchnet_lib PUBLIC glog)
+
+# The ROS 1 node (ros/), where the top CMakeLists.txt found roscpp: a library of its own, so that
+# roscpp's and Boost's headers reach only its few files, outside the unity batches. Its message,
+# seqmatchnet_msgs/Match (ros/msg/Match.msg), is generated at build time by Debian's gencpp.
+if(SEQMATCHNET_HAVE_ROS_NODE)
+  set(ROS_MSG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/ros/msg)
+  set(ROS_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated-ros)
+  add_custom_command(
+    OUTPUT ${ROS_GENERATED}/seqmatchnet_msgs/Match.h
+    COMMAND ${ROS_PYTHON} ${GENCPP_SCRIPT} ${ROS_MSG_DIR}/Match.msg -p seqmatchnet_msgs
+            -Iseqmatchnet_msgs:${ROS_MSG_DIR} -Istd_msgs:${STD_MSGS_MSG_DIR} -o ${ROS_GENERATED}/seqmatchnet_msgs
+            -e ${GENCPP_TEMPLATES}
+    DEPENDS ${ROS_MSG_DIR}/Match.msg
+    COMMENT "Generating seqmatchnet_msgs/Match.h (gencpp)" VERBATIM)
+  add_library(seqmatchnet_ros STATIC ${SEQMATCHNET_ROS_SOURCES} ${ROS_GENERATED}/seqmatchnet_msgs/Match.h)
+  target_include_directories(seqmatchnet_ros SYSTEM PUBLIC ${ROS_GENERATED})
+  target_link_libraries(seqmatchnet_ros PUBLIC seqmatchnet_lib PkgConfig::ROSCPP)
+endif()

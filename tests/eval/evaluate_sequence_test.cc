@@ -9,8 +9,10 @@
 #include <limits>
 
 #include "seqmatchnet/data/windows.h"
+#include "seqmatchnet/eval/recall.h"
 #include "seqmatchnet/match/descriptor_retriever.h"
 #include "tests/support/tensor_helpers.h"
+#include "tests/support/test_support.h"
 
 namespace seqmatchnet {
 namespace {
@@ -104,6 +106,42 @@ TEST_F(SequenceModelsOnTheRoute, S1AtIdentityIsRawSequenceMatching) {
   EXPECT_EQ(r.retrieval["mode"], "exhaustive");
   EXPECT_EQ(r.retrieval["model_kind"], "seqnet");
   for (int64_t n : o.recall_at) EXPECT_NEAR(r.at(n), raw.at(n), 1e-9) << "Recall@" << n;
+}
+
+
+TEST_F(SequenceModelsOnTheRoute, OnlineModeIsTheTrailingWindowLocaliserOverEveryFrame) {
+  EvalOptions o;
+  o.mode = EvalMode::kOnline;
+  const RecallReport r = evaluate(nullptr, *split_, o, kRadius, torch::kCPU);
+  EXPECT_EQ(r.retrieval["mode"], "online");
+  EXPECT_EQ(r.retrieval["windows"], "trailing");
+  EXPECT_EQ(r.num_total, split_->query.size());  // every frame, the first ones with the frames they have
+  // Recall@1 by hand from the online retriever's best matches.
+  RetrieverOptions ro;
+  ro.mode = RetrievalMode::kOnline;
+  ro.seq_len = o.seq_len;
+  const Retrieval top = make_retriever(ro)->retrieve(embed_traversal(nullptr, split_->reference, torch::kCPU),
+                                                     embed_traversal(nullptr, split_->query, torch::kCPU), 100);
+  const torch::Tensor nearest = nearest_reference_distance(split_->reference.positions, split_->query.positions);
+  const torch::Tensor best = split_->reference.positions.index_select(0, top.indices.select(1, 0));
+  const torch::Tensor correct = (best - split_->query.positions).norm(2, -1) <= kRadius;
+  const int64_t with_true_match = (nearest <= kRadius).sum().item<int64_t>();
+  EXPECT_NEAR(r.at(1), (correct & (nearest <= kRadius)).sum().item<double>() / with_true_match, 1e-12);
+  // Its precision-recall is the online matches' confidence (what localize and calibration use).
+  const PrecisionRecall pr = precision_recall(
+      match_confidence(top.indices, top.distances, split_->reference.positions, kRadius), correct, with_true_match);
+  ASSERT_TRUE(r.precision_recall.has_value());
+  EXPECT_DOUBLE_EQ(r.precision_recall->auc, pr.auc);
+  EXPECT_GT(pr.auc, 0);
+
+  EvalOptions with_shortlist = o;
+  with_shortlist.shortlist.enabled = true;
+  EXPECT_TRUE(test::contains(test::error_of([&] { with_shortlist.check("eval"); }),
+                             "eval.shortlist.enabled: expected false with eval.mode: online"));
+  SequenceDescriptor smoothing(ModelKind::kSmoothing, 64, 0, 1, o.seq_len);
+  EXPECT_EQ(test::error_of([&] { evaluate_sequence_model(smoothing, *split_, o, kRadius, torch::kCPU); }),
+            "eval.mode: expected exhaustive for model.kind smoothing (it describes whole windows; online matches frames "
+            "with trailing windows)");
 }
 
 }  // namespace
