@@ -101,9 +101,9 @@ add_test(NAME Docs.BuildingListsTheInstalledPackages
 add_test(NAME Readme.RelativeLinksPointAtFiles
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --check-links ${PROJECT_SOURCE_DIR})
 
-# `cmake --install` and the installed package: examples/localize_descriptors built against a
-# temporary prefix alone (tests/examples/run_installed_example.sh), localising as `match --online`.
-add_test(NAME Examples.LocalizeDescriptorsBuildsAgainstTheInstalledPackage
+# `cmake --install` and the installed package: examples/localize_map built against a temporary
+# prefix alone (tests/examples/run_installed_example.sh), localising as `localize` does.
+add_test(NAME Examples.LocalizeMapBuildsAgainstTheInstalledPackage
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/examples/run_installed_example.sh ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR} ${CMAKE_COMMAND} ${CMAKE_GENERATOR})
-set_tests_properties(Examples.LocalizeDescriptorsBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 900)
+set_tests_properties(Examples.LocalizeMapBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 900)

@@ -1,8 +1,8 @@
 # A robot's own program using the installed seqmatchnet, not its source tree:
-#   cmake -S examples/localize_descriptors -B build-example -DCMAKE_PREFIX_PATH=<install prefix>
+#   cmake -S examples/localize_map -B build-example -DCMAKE_PREFIX_PATH=<install prefix>
 #   cmake --build build-example
 cmake_minimum_required(VERSION 3.18)
-project(localize_descriptors LANGUAGES C CXX)
+project(localize_map LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -12,5 +12,5 @@ endif()
 
 find_package(seqmatchnet REQUIRED)
 
-add_executable(localize_descriptors localize_descriptors.cc)
-target_link_libraries(localize_descriptors PRIVATE seqmatchnet::seqmatchnet)
+add_executable(localize_map localize_map.cc)
+target_link_libraries(localize_map PRIVATE seqmatchnet::seqmatchnet)
