@@ -36,8 +36,8 @@ B=$prefix/bin/seqmatchnet
 img=$tmp/images
 step /usr/bin/python3 "$src/scripts/nordland-to-png.py" --data "$src/data/nordland-64x32" --out "$img"
 step /usr/bin/python3 "$src/scripts/nordland-gps-track.py" --out "$img"
-step "$B" dataset --images "$img/summer" --positions "$img/summer.csv" --out "$tmp/summer"
-step "$B" dataset --images "$img/winter" --positions "$img/winter.csv" --out "$tmp/winter" --gap-seconds 30
+step "$B" dataset images --images "$img/summer" --positions "$img/summer.csv" --out "$tmp/summer"
+step "$B" dataset images --images "$img/winter" --positions "$img/winter.csv" --out "$tmp/winter" --gap-seconds 30
 step "$B" map --reference "$tmp/summer" --calibrate "$tmp/winter" --target-precision 0.9 --radius 25 --out "$tmp/map"
 # The camera's folder, with one frame cut short (a skipped row, and a restarted window); the
 # same frames as descriptor rows.
