@@ -43,7 +43,7 @@ void add_ros_command(CLI::App& root, Action* selected) {
   auto o = std::make_shared<RosNodeOptions>();
   CLI::App* cmd = root.add_subcommand(
       "ros", "Run the ROS 1 node `seqmatchnet`: localise a camera topic against a map bundle and publish "
-             "/seqmatchnet/pose, /seqmatchnet/fix and /seqmatchnet/match (docs/robot-ros.md)");
+             "/seqmatchnet/pose, /seqmatchnet/fix and /seqmatchnet/match (docs/robot.md)");
   cmd->add_option("--map", o->map, "The map bundle folder (seqmatchnet map --out MAP)")->required();
   cmd->add_option("--image-topic", o->image_topic, "The camera's sensor_msgs/Image topic (or CompressedImage with --compressed)")
       ->required();
