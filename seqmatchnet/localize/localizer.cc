@@ -59,14 +59,14 @@ Precision model_precision(const MapManifest& m, Precision requested, const std::
   return p;
 }
 
-// An accepted match: which map frame, at which arrival.
-struct Fix {
-  int64_t frame = 0, reference = 0;
-};
-
 }  // namespace
 
 struct Localizer::Impl {
+  // An accepted match: which map frame, at which arrival.
+  struct Fix {
+    int64_t frame = 0, reference = 0;
+  };
+
   std::shared_ptr<const LoadedMap> map;
   LocalizerOptions options;
   MapModel model;

@@ -7,9 +7,10 @@
 #include <spdlog/spdlog.h>
 
 #include "seqmatchnet/common/error.h"
+#include "seqmatchnet/data/dataset.h"
 #include "seqmatchnet/data/io/matrix_io.h"
-#include "seqmatchnet/data/release/release_layout.h"
 #include "seqmatchnet/data/io/tensor_io.h"
+#include "seqmatchnet/data/release/release_layout.h"
 
 namespace seqmatchnet {
 
