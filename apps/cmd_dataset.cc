@@ -175,8 +175,6 @@ int run_release_db(const DatasetArgs& a) {
   return 0;
 }
 
-}  // namespace
-
 // --out and the route options, which `images` and `bag` share.
 void add_route_options(CLI::App* cmd, DatasetArgs& a) {
   cmd->add_option("--out", a.out, "The traversal folder to write")->required();

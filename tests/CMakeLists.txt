@@ -95,6 +95,11 @@ set_tests_properties(Readme.TourRunsAsWritten PROPERTIES TIMEOUT 1200 RUN_SERIAL
 add_test(NAME Docs.ImageModelsCommandsRunAsWritten
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh ${PROJECT_SOURCE_DIR} docs/image-models.md)
 set_tests_properties(Docs.ImageModelsCommandsRunAsWritten PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+# robot.md's "Try it on the repository's frames": drives, a calibrated map and localize on the
+# Nordland frames, as written (a few seconds).
+add_test(NAME Docs.RobotCommandsRunAsWritten
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh ${PROJECT_SOURCE_DIR} docs/robot.md)
+set_tests_properties(Docs.RobotCommandsRunAsWritten PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 add_test(NAME Readme.TourExtractorFindsPlantedCommands COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/run_tour.sh --self-test)
 add_test(NAME Docs.BuildingListsTheInstalledPackages
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/readme/check-packages.sh ${PROJECT_SOURCE_DIR})

@@ -242,7 +242,7 @@ TEST_F(OnlineExport, WindowModelsCompareTrailingWindows) {
     export_sequence_torchscript(model, path(kind + ".pt"));
     torch::jit::Module m = torch::jit::load(path(kind + ".pt"));
     const torch::Tensor starts = trailing_starts(bounds, 4);
-    const torch::Tensor expected_map = describe_windows(model, frames, starts, 4, torch::kCPU);
+    const torch::Tensor expected_map = embed_windows(model, frames, starts, 4, torch::kCPU);
     const torch::Tensor map = m.run_method("describe_trailing", frames, bounds).toTensor();
     EXPECT_TRUE(torch::allclose(map, expected_map, 1e-5, 1e-6)) << kind;
     EXPECT_EQ(map.slice(0, 0, 3).abs().sum().item<float>(), 0.0f) << kind;  // no window: zeros
