@@ -33,10 +33,11 @@
 
 namespace {
 
+// One frame's CSV row; its confidence as the float32 `seqmatchnet localize` writes (it is computed in double).
 void print(const seqmatchnet::LocalizedFrame& row) {
   std::printf("%lld,%s,%lld,%.3f,%.3f,%.9g,%d\n", static_cast<long long>(row.frame),
               seqmatchnet::choice_name(row.state).c_str(), static_cast<long long>(row.reference), row.x, row.y,
-              row.confidence, row.accepted ? 1 : 0);
+              static_cast<double>(static_cast<float>(row.confidence)), row.accepted ? 1 : 0);
   std::fflush(stdout);  // each frame's row as soon as it is known, as a robot would use it
 }
 

@@ -1,5 +1,7 @@
 #include "seqmatchnet/experiment/experiment_options.h"
 
+#include <sstream>
+
 #include "seqmatchnet/config/yaml_reader.h"
 
 namespace seqmatchnet {
@@ -66,11 +68,36 @@ YAML::Node changed_entries(const YAML::Node& node, const YAML::Node& defaults) {
   return out.size() > 0 ? out : YAML::Node(YAML::NodeType::Undefined);
 }
 
+// The keys of a dotted path: "data.radius" -> {"data", "radius"}.
+std::vector<std::string> dotted_keys(const std::string& path) {
+  std::vector<std::string> keys;
+  std::stringstream in(path);
+  for (std::string key; std::getline(in, key, '.');) keys.push_back(key);
+  return keys;
+}
+
+// Copies the entry at path[i..] of the mapping `from` into `to` (a Node shares what it refers
+// to, so `to` is the caller's node), making the mappings above it where they are missing.
+void copy_entry(const YAML::Node& from, YAML::Node to, const std::vector<std::string>& path, size_t i) {
+  const std::string& key = path[i];
+  if (i + 1 == path.size()) {
+    to[key] = YAML::Clone(from[key]);
+    return;
+  }
+  if (!to[key].IsMap()) to[key] = YAML::Node(YAML::NodeType::Map);
+  copy_entry(from[key], to[key], path, i + 1);
+}
+
 }  // namespace
 
-std::string changed_config_yaml(const ExperimentOptions& options) {
+std::string changed_config_yaml(const ExperimentOptions& options, const std::vector<std::string>& whole_entries) {
   ExperimentOptions given = options, defaults;
-  const YAML::Node changed = changed_entries(YamlWriter::write(given), YamlWriter::write(defaults));
+  const YAML::Node written = YamlWriter::write(given);
+  YAML::Node changed = changed_entries(written, YamlWriter::write(defaults));
+  for (const std::string& entry : whole_entries) {
+    if (!changed.IsDefined()) changed = YAML::Node(YAML::NodeType::Map);
+    copy_entry(written, changed, dotted_keys(entry), 0);
+  }
   if (!changed.IsDefined()) return "{}\n";
   YAML::Emitter out;
   out << changed;

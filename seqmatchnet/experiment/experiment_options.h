@@ -54,7 +54,8 @@ std::string resolved_config_yaml(const ExperimentOptions& options);
 
 // Only the keys of `options` whose values differ from the defaults, as YAML text, in the order
 // resolved_config_yaml writes them: a short experiment file that loads back to exactly `options`
-// (what `dataset stub` writes).
-std::string changed_config_yaml(const ExperimentOptions& options);
+// (what `dataset stub` writes). `whole_entries` (dotted keys, e.g. "data.radius") are written
+// whole even where they equal the defaults: what a reader of the file should see and may edit.
+std::string changed_config_yaml(const ExperimentOptions& options, const std::vector<std::string>& whole_entries = {});
 
 }  // namespace seqmatchnet

@@ -77,10 +77,11 @@ ExperimentStub experiment_stub(const TraversalFolder& reference, const Traversal
   stub.yaml = fmt::format(
                   "# Written by `seqmatchnet dataset stub`: {} (reference) against {} (query).\n"
                   "# Paths are as given to the command (relative to where it ran). Radii in metres, as the\n"
-                  "# authors' (10 m training positives, 25 m localisation). Every key not here has its\n"
-                  "# default (docs/experiments.md); `seqmatchnet train` writes them all into its run's config.yaml.\n",
+                  "# authors' (10 m training positives, 25 m localisation), all three written out. Every other\n"
+                  "# key not here has its default (docs/experiments.md); `seqmatchnet train` writes them all\n"
+                  "# into its run's config.yaml.\n",
                   reference_dir, query_dir) +
-              splits_comment(stub.splits, reference_dir) + changed_config_yaml(e);
+              splits_comment(stub.splits, reference_dir) + changed_config_yaml(e, {"data.radius"});
   return stub;
 }
 

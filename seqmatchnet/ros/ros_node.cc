@@ -168,14 +168,20 @@ class Node {
 };
 
 // Turns a stop request (SIGINT, SIGTERM) into a ROS shutdown, which also ends roscpp's own
-// waits (a registration retrying against an absent master).
+// waits (a registration retrying against an absent master), but only when the main thread has
+// not seen the request itself within kGrace: roscpp's shutdown shuts rosconsole down too, and the
+// node's last line ("stopped after N frames") was lost whenever it came first.
 class StopWatcher {
  public:
   StopWatcher()
       : thread_([this] {
           while (!done_) {
             if (stop_requested()) {
-              ros::requestShutdown();
+              const auto deadline = std::chrono::steady_clock::now() + kGrace;
+              while (!done_ && std::chrono::steady_clock::now() < deadline) {
+                std::this_thread::sleep_for(std::chrono::milliseconds(50));
+              }
+              if (!done_) ros::requestShutdown();
               return;
             }
             std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -185,8 +191,12 @@ class StopWatcher {
     done_ = true;
     thread_.join();
   }
+  // The main loop has ended: no shutdown is requested from here on.
+  void main_loop_ended() { done_ = true; }
 
  private:
+  // The main loop looks at stop_requested() every 50 ms when nothing blocks it.
+  static constexpr std::chrono::seconds kGrace{2};
   std::atomic<bool> done_{false};
   std::thread thread_;
 };
@@ -251,6 +261,7 @@ int run_ros_node(const RosNodeOptions& options) {
         node.log_status();
       }
     }
+    watcher.main_loop_ended();
     ROS_INFO("stopped after %lld frames", static_cast<long long>(node.frames()));
     node.disconnect();
   }

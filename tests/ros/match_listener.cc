@@ -2,7 +2,7 @@
 // node, for the tests. Subscribes to /seqmatchnet/match, /seqmatchnet/pose and /seqmatchnet/fix
 // and writes one line per message received into OUT (then renamed from OUT.tmp), once COUNT
 // match messages arrived (and a second more, for the last frame's pose and fix), SECONDS passed,
-// or SIGINT / SIGTERM came:
+// or SIGINT / SIGTERM came. It writes OUT.connected once the node's publishers are connected to it.
 //
 //   match <stamp> <frame_id> <frame> <state> <reference> <confidence> <accepted> <latency_ms> <window> <name> <error...>
 //   pose <stamp> <frame_id> <x> <y> <covariance xx> <covariance xy> <covariance yy> <covariance zz>
@@ -65,8 +65,15 @@ int main(int argc, char** argv) {
   ros::Subscriber b = node.subscribe("/seqmatchnet/pose", 10000, on_pose);
   ros::Subscriber c = node.subscribe("/seqmatchnet/fix", 10000, on_fix);
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  bool said_connected = false;
   while (!stop && ros::ok() && matches < count && ros::WallTime::now() < end) {
     ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
+    // OUT.connected once the node's three publishers are connected to us: the master knowing of
+    // the subscription is not enough, a message published before the connection is lost.
+    if (!said_connected && a.getNumPublishers() > 0 && b.getNumPublishers() > 0 && c.getNumPublishers() > 0) {
+      std::ofstream(out + ".connected") << "connected\n";
+      said_connected = true;
+    }
   }
   // The last frame's pose and fix come on connections of their own, maybe just after its match.
   const ros::WallTime linger = ros::WallTime::now() + ros::WallDuration(1.0);

@@ -274,7 +274,16 @@ class RosNode : public test::TempFolderTest {
     const std::string heard = path("heard.txt");
     test::Process listener = master.run({SEQMATCHNET_ROS_LISTENER, heard, std::to_string(count), "60"}, "listener.log");
     EXPECT_TRUE(master.wait_for_subscriber("/seqmatchnet/match", "/seqmatchnet_test_listener", 30));
-    test::Process player = master.run({"rosbag", "play", "-q", "--delay", "1", bag}, "rosbag.log");
+    // Neither the node's nor the listener's subscription is a connection yet when the master
+    // knows of it, and a message sent before its connection is lost: on a busy machine (the suite
+    // runs two tests at once) a fixed --delay lost the first frames. So the bag plays once the
+    // listener is connected to the node and the node to rosbag.
+    for (int i = 0; i < 300 && !fs::exists(heard + ".connected"); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    EXPECT_TRUE(fs::exists(heard + ".connected")) << "the listener was not connected to the node in 30 s";
+    test::Process player =
+        master.run({"rosbag", "play", "-q", "--delay", "1", "--wait-for-subscribers", bag}, "rosbag.log");
     EXPECT_EQ(player.wait(60), 0) << test::read_file((dir() / "graph" / "rosbag.log").string());
     EXPECT_EQ(listener.wait(60), 0);
     return heard;
