@@ -10,6 +10,8 @@ set_target_properties(seqmatchnet_engine PROPERTIES UNITY_BUILD ON UNITY_BUILD_B
 if(SEQMATCHNET_HAVE_ROS_NODE)
   target_link_libraries(seqmatchnet_engine PRIVATE seqmatchnet_ros)
   target_compile_definitions(seqmatchnet_engine PRIVATE SEQMATCHNET_ROS_NODE_ROSCPP="${ROSCPP_VERSION}")
+elseif(NOT SEQMATCHNET_ROS_NODE)
+  target_compile_definitions(seqmatchnet_engine PRIVATE SEQMATCHNET_ROS_NODE_OFF)
 endif()
 
 add_executable(seqmatchnet launcher/launcher.cc)

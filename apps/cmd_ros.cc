@@ -17,11 +17,26 @@
 
 namespace seqmatchnet::cli {
 
+namespace {
+
+// Why this build has no node: left out by hand, or not found.
+#if defined(SEQMATCHNET_ROS_NODE_OFF)
+constexpr const char* kNoNode = "the build was configured with -DSEQMATCHNET_ROS_NODE=OFF";
+constexpr const char* kNoNodeRemedy = "configure with -DSEQMATCHNET_ROS_NODE=ON and build again";
+#else
+constexpr const char* kNoNode = "roscpp was not found when the build was configured";
+constexpr const char* kNoNodeRemedy =
+    "scripts/install-deps.sh installs libroscpp-dev, libgeometry-msgs-dev, python3-gencpp and ros-std-msgs; then "
+    "build again";
+#endif
+
+}  // namespace
+
 std::string ros_node_support() {
 #ifdef SEQMATCHNET_ROS_NODE_ROSCPP
   return std::string("ROS node: built (roscpp ") + SEQMATCHNET_ROS_NODE_ROSCPP + ")";
 #else
-  return "ROS node: not built (roscpp was not found when the build was configured)";
+  return std::string("ROS node: not built (") + kNoNode + ")";
 #endif
 }
 
@@ -32,8 +47,7 @@ int run_ros(RosNodeOptions& o, const std::vector<std::string>& extras) {
 #ifdef SEQMATCHNET_ROS_NODE_ROSCPP
   return run_ros_node(o);
 #else
-  throw UserError("ros: this build has no ROS node: roscpp was not found when it was configured (scripts/install-deps.sh "
-                  "installs libroscpp-dev, libgeometry-msgs-dev, python3-gencpp and ros-std-msgs; then build again)");
+  throw UserError(std::string("ros: this build has no ROS node: ") + kNoNode + " (" + kNoNodeRemedy + ")");
 #endif
 }
 

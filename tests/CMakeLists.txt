@@ -60,7 +60,7 @@ if(SEQMATCHNET_HAVE_ROS_NODE)
   gtest_discover_tests(seqmatchnet_ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 else()
   add_test(NAME Ros.SkippedWithoutTheNode
-           COMMAND sh -c "echo 'the ROS node is not built (roscpp, geometry_msgs, gencpp or std_msgs definitions not found when configured): its tests are skipped'; exit 77")
+           COMMAND sh -c "echo 'the ROS node is not built (-DSEQMATCHNET_ROS_NODE=OFF, or roscpp, geometry_msgs, gencpp or std_msgs definitions not found when configured): its tests are skipped'; exit 77")
   set_tests_properties(Ros.SkippedWithoutTheNode PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 

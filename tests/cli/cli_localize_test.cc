@@ -1,4 +1,4 @@
-// `seqmatchnet map` and `localize` with the real binary: the shared Nordland frames as PNG folders
+// `seqmatchnet map` and `localize` with the real binary: the repository's Nordland frames as PNG folders
 // (summer the map, winter the robot), global search equal to `match --online`, tracking at least
 // as good, the calibrated precision on another stretch; every bad input a line or a skipped row,
 // and --follow stopped by SIGTERM with its rows intact.
@@ -65,7 +65,6 @@ int column(const std::vector<std::string>& header, const std::string& name) {
 
 // What the done-when of the robot's localiser asks, from PNG folders end to end.
 TEST_F(CliLocalize, NordlandGlobalIsMatchOnlineTrackingIsNoWorseAndCalibrationHolds) {
-  if (!test::have_nordland()) GTEST_SKIP() << test::nordland_absent();
   test::write_nordland_traversal("summer", 0, 1800, dir() / "summer", "summer_png");
   test::write_nordland_traversal("winter", 100, 900, dir() / "winter_calibration", "winter_calibration_png");
   test::write_nordland_pngs("winter", 900, 1800, dir() / "winter_png");
@@ -126,7 +125,6 @@ TEST_F(CliLocalize, NordlandGlobalIsMatchOnlineTrackingIsNoWorseAndCalibrationHo
 }
 
 TEST_F(CliLocalize, EveryBadInputIsOneLineOrASkippedRow) {
-  if (!test::have_nordland()) GTEST_SKIP() << test::nordland_absent();
   test::write_nordland_traversal("summer", 0, 120, dir() / "summer", "summer_png");
   ASSERT_EQ(run("map --reference summer --radius 2 --out map").exit_code, 0);
   // An unreadable frame in the middle: its own row, the run goes on and the window restarts.
@@ -194,7 +192,6 @@ TEST_F(CliLocalize, EveryBadInputIsOneLineOrASkippedRow) {
 }
 
 TEST_F(CliLocalize, FollowStopsOnSigtermWithEveryRowWritten) {
-  if (!test::have_nordland()) GTEST_SKIP() << test::nordland_absent();
   test::write_nordland_traversal("summer", 0, 120, dir() / "summer", "summer_png");
   ASSERT_EQ(run("map --reference summer --radius 2 --out map").exit_code, 0);
   test::write_nordland_pngs("winter", 20, 60, dir() / "later");

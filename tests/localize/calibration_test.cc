@@ -14,7 +14,7 @@
 #include "seqmatchnet/localize/localizer.h"
 #include "seqmatchnet/localize/map_bundle.h"
 #include "seqmatchnet/model/transform.h"
-#include "tests/support/nordland_traversal.h"
+#include "tests/support/nordland_descriptors.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -42,11 +42,9 @@ TEST(Calibration, TheLargestThresholdAtTheTargetPrecision) {
 // the robot: calibrated on winter frames 100..899, the accepted matches of frames 900..1799 have
 // the target precision within 0.05.
 TEST(Calibration, OneStretchsThresholdHoldsItsPrecisionOnAnother) {
-  if (!test::have_nordland()) GTEST_SKIP() << test::nordland_absent();
-  const std::string data = test::nordland_folder().string() + "/";
   auto map = std::make_shared<LoadedMap>();
-  torch::Tensor summer = read_descriptor_tensor(data + "summer_patchnorm.npy");
-  torch::Tensor winter = read_descriptor_tensor(data + "winter_patchnorm.npy");
+  torch::Tensor summer = test::nordland_patchnorm("summer");
+  torch::Tensor winter = test::nordland_patchnorm("winter");
   map->descriptors = l2_normalise_(summer);
   l2_normalise_(winter);
   const int64_t n = map->descriptors.size(0);

@@ -1,6 +1,6 @@
 // The exports' trailing-window methods (model/export_online.h): a robot that loads an export and
 // feeds it its frames one at a time gets OnlineLocalizer's numbers (what `match --online` and
-// `localize --search global` run), bit for bit, on every frame of a real drive (the shared
+// `localize --search global` run), bit for bit, on every frame of a real drive (the repository's
 // Nordland frames), from C++ (torch::jit::load) and from Python (Debian's python3-torch). Window
 // models (smoothing, delta, seqnet) compare the query's last seq_len frames with the map's
 // trailing windows. An export written without these methods still loads as before.
@@ -31,6 +31,7 @@
 #include "seqmatchnet/model/export_sequence.h"
 #include "seqmatchnet/model/sequence_descriptor.h"
 #include "seqmatchnet/runtime/precision.h"
+#include "tests/support/nordland_descriptors.h"
 #include "tests/support/tensor_helpers.h"
 #include "tests/support/test_support.h"
 
@@ -39,7 +40,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kNordland = fs::path(SEQMATCHNET_SOURCE_DIR) / ".." / "shared" / "data" / "nordland-64x32";
+const fs::path kNordland = test::nordland_folder();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 bool have_python_torch() { return std::system("/usr/bin/python3 -c 'import torch, numpy' >/dev/null 2>&1") == 0; }
@@ -100,15 +101,7 @@ class OnlineExport : public test::TempFolderTest {
   OnlineExport() : TempFolderTest("seqmatchnet_online_export_") {}
 };
 
-class NordlandOnlineExport : public OnlineExport {
- protected:
-  void SetUp() override {
-    if (!fs::exists(kNordland / "summer_patchnorm.npy")) {
-      GTEST_SKIP() << "the shared Nordland frames are not beside the checkout (" << kNordland << ")";
-    }
-    OnlineExport::SetUp();
-  }
-};
+class NordlandOnlineExport : public OnlineExport {};
 
 // Summer is the map, winter the drive: all 1800 frames, seq_len 5, a random transform 2048 -> 256.
 // The map is three sequences, the first shorter than the window (its frames score +inf), and the
@@ -119,8 +112,9 @@ TEST_F(NordlandOnlineExport, TransformScoresEveryFrameAsOnlineLocalizer) {
   export_torchscript(SeqMatchTransform(2048, 256), 5, path("model.pt"));
   torch::jit::Module m = torch::jit::load(path("model.pt"));
   const torch::NoGradGuard no_grad;
-  const torch::Tensor map = m.forward({read_descriptor_tensor((kNordland / "summer_patchnorm.npy").string())}).toTensor();
-  const torch::Tensor drive = m.forward({read_descriptor_tensor((kNordland / "winter_patchnorm.npy").string())}).toTensor();
+  const torch::Tensor summer = test::nordland_patchnorm("summer"), winter = test::nordland_patchnorm("winter");
+  const torch::Tensor map = m.forward({summer}).toTensor();
+  const torch::Tensor drive = m.forward({winter}).toTensor();
   ASSERT_EQ(map.size(0), 1800);
   const torch::Tensor map_bounds = test::bounds_of({3, 997, 800}), drive_bounds = test::bounds_of({900, 900});
 
@@ -145,13 +139,15 @@ TEST_F(NordlandOnlineExport, TransformScoresEveryFrameAsOnlineLocalizer) {
     indices[t] = match.indices;
     distances[t] = match.distances;
   }
+  write_matrix(path("summer.npy"), to_float_matrix(summer));
+  write_matrix(path("winter.npy"), to_float_matrix(winter));
   write_matrix(path("map_bounds.npy"), to_int64_matrix(map_bounds));
   write_matrix(path("drive_bounds.npy"), to_int64_matrix(drive_bounds));
   write_matrix(path("indices.npy"), to_int64_matrix(indices));
   write_matrix(path("distances.npy"), to_float_matrix(distances));
   const std::string cmd = "/usr/bin/python3 " SEQMATCHNET_SOURCE_DIR "/tests/python/check_online_export.py " +
-                          path("model.pt") + " " + (kNordland / "summer_patchnorm.npy").string() + " " +
-                          (kNordland / "winter_patchnorm.npy").string() + " " + path("map_bounds.npy") + " " +
+                          path("model.pt") + " " + path("summer.npy") + " " + path("winter.npy") + " " +
+                          path("map_bounds.npy") + " " +
                           path("drive_bounds.npy") + " 0.8,1.0,1.25 " + path("indices.npy") + " " +
                           path("distances.npy");
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;

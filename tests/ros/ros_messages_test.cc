@@ -154,8 +154,7 @@ TEST(RosMessages, MatchCarriesEveryFieldOfTheRow) {
 }
 
 TEST(RosMessages, NordlandFramesAsSensorMsgsImagesDecodeAsTheirPngFiles) {
-  const fs::path data = fs::path(SEQMATCHNET_SOURCE_DIR) / ".." / "shared" / "data" / "nordland-64x32";
-  if (!fs::exists(data / "winter_pixels.npy")) GTEST_SKIP() << data << " is absent (the shared Nordland frames)";
+  const fs::path data = fs::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
   const ImageStack stack = read_npy_image_stack((data / "winter_pixels.npy").string());
   const fs::path dir = fs::path(::testing::TempDir()) / ("ros_messages_" + std::to_string(::getpid()));
   fs::create_directories(dir);

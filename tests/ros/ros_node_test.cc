@@ -5,8 +5,9 @@
 // the same frames as PNG files, and what it publishes equals the localiser's verdicts on those
 // files (computed here as localize does), raw and compressed topics alike; bad images are
 // skipped frames under one throttled warning; a master killed and started again on the same port
-// is registered with again; SIGTERM stops it with exit 0. Skipped, saying why, without roscore
-// and rosbag (Debian's ros-core), the shared Nordland frames, or a network namespace (not root).
+// is registered with again; SIGTERM stops it with exit 0. On the repository's Nordland frames.
+// Skipped, saying why, without roscore and rosbag (Debian's ros-core) or a network namespace
+// (not root).
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -34,6 +35,7 @@
 #include "seqmatchnet/localize/map_bundle.h"
 #include "tests/ros/ros_processes.h"
 #include "tests/support/cli_run.h"
+#include "tests/support/nordland_descriptors.h"
 #include "tests/support/ros_bag_writer.h"
 #include "tests/support/test_support.h"
 
@@ -42,7 +44,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kNordland = fs::path(SEQMATCHNET_SOURCE_DIR) / ".." / "shared" / "data" / "nordland-64x32";
+const fs::path kNordland = fs::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
 const char* kTopic = "/camera/image_raw";
 const double kFirstStamp = 1700000000.0;  // the bag's first frame, then one every 0.1 s
 
@@ -154,7 +156,6 @@ class RosNode : public test::TempFolderTest {
     for (const char* program : {"roscore", "rosbag", "rostopic"}) {
       if (!on_path(program)) GTEST_SKIP() << program << " is not installed (Debian's ros-core): the node's graph tests are skipped";
     }
-    if (!fs::exists(kNordland / "winter_pixels.npy")) GTEST_SKIP() << kNordland << " is absent (the shared Nordland frames)";
     // Before anything of the graph starts: roscpp's XML-RPC servers bind 0.0.0.0.
     const std::string refused = test::enter_private_network();
     if (!refused.empty()) {
@@ -173,8 +174,8 @@ class RosNode : public test::TempFolderTest {
 
   test::RunResult run(const std::string& args) { return test::run_seqmatchnet_in(dir(), args); }
 
-  // The summer map: frames [kMapFrom, kMapTo) as their raw patch-normalised descriptors (the shared
-  // summer_patchnorm.npy rows, which are patchnorm_descriptor of the pixels), placed 10 m apart
+  // The summer map: frames [kMapFrom, kMapTo) as their raw patch-normalised descriptors (derived
+  // from the pixels, as the published summer_patchnorm.npy rows are), placed 10 m apart
   // along a made-up northward line in UTM zone 32N, so that the map has lat / lon.
   void build_map() {
     const int64_t n = kMapTo - kMapFrom;
@@ -187,7 +188,7 @@ class RosNode : public test::TempFolderTest {
     c.manifest.north = true;
     c.manifest.radius = 20;
     c.manifest.provenance = nlohmann::json::object();  // what the map command records; none here
-    c.descriptors = read_descriptor_tensor((kNordland / "summer_patchnorm.npy").string()).slice(0, kMapFrom, kMapTo).contiguous();
+    c.descriptors = test::nordland_patchnorm("summer").slice(0, kMapFrom, kMapTo).contiguous();
     c.positions = torch::zeros({n, 2}, torch::kFloat64);
     c.latlon = torch::zeros({n, 2}, torch::kFloat64);
     for (int64_t i = 0; i < n; ++i) {

@@ -1,7 +1,7 @@
 #pragma once
-// The shared Nordland thumbnails (../shared/data/nordland-64x32 beside the checkout) as a robot
-// sees them: PNG files, and traversal folders (data/route/traversal_folder.h) over them, the
-// frame index as the easting (northing 0, projection none). For the localisation tests.
+// The repository's Nordland thumbnails (data/nordland-64x32) as a robot sees them: PNG files,
+// and traversal folders (data/route/traversal_folder.h) over them, the frame index as the
+// easting (northing 0, projection none). For the localisation tests.
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -18,14 +18,9 @@
 namespace seqmatchnet {
 namespace test {
 
+// {summer,winter}_pixels.npy (uint8 [1800, 32, 64]), positions and names: in every clone.
 inline std::filesystem::path nordland_folder() {
-  return std::filesystem::path(SEQMATCHNET_SOURCE_DIR) / ".." / "shared" / "data" / "nordland-64x32";
-}
-
-// Whether the shared frames are there (tests GTEST_SKIP with nordland_absent() when not).
-inline bool have_nordland() { return std::filesystem::exists(nordland_folder() / "summer_pixels.npy"); }
-inline std::string nordland_absent() {
-  return nordland_folder().string() + " is absent (the shared Nordland frames beside the checkout)";
+  return std::filesystem::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
 }
 
 // Frames [begin, end) of `season` (summer, winter) as <folder>/<i>.png, i the frame index padded

@@ -22,7 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kNordland = fs::path(SEQMATCHNET_SOURCE_DIR) / ".." / "shared" / "data" / "nordland-64x32";
+const fs::path kNordland = fs::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
 
 class ImageMessage : public test::TempFolderTest {
  protected:
@@ -53,7 +53,6 @@ void expect_same_mat(const cv::Mat& a, const cv::Mat& b) {
 }
 
 TEST_F(ImageMessage, NordlandFramesAsMono8MessagesEqualTheirPngFilesWithAndWithoutPaddedRows) {
-  if (!fs::exists(kNordland / "winter_pixels.npy")) GTEST_SKIP() << kNordland << " is absent (the shared Nordland frames)";
   const ImageStack stack = read_npy_image_stack((kNordland / "winter_pixels.npy").string());
   ASSERT_EQ(stack.height, 32);
   ASSERT_EQ(stack.width, 64);
