@@ -41,10 +41,16 @@ int run_localize(const LocalizeArgs& a) {
     if (a.follow) spdlog::info("following {}: Ctrl-C or SIGTERM ends the run", a.images);
     summary = localize_feed(localizer, feed, writer);
   } else {
-    const torch::Tensor rows = read_descriptor_tensor(a.descriptors);
+    // With --bounds, the descriptors and their bounds are read (and checked against each other) together.
+    torch::Tensor rows, bounds;
+    if (a.bounds.empty()) {
+      rows = read_descriptor_tensor(a.descriptors);
+    } else {
+      Traversal query = load_traversal_files("query", {a.descriptors, "", a.bounds});
+      rows = query.descriptors;
+      bounds = query.seq_bounds;
+    }
     check_query_rows(localizer.manifest(), rows, a.descriptors);
-    const torch::Tensor bounds =
-        a.bounds.empty() ? torch::Tensor() : load_traversal_files("query", {a.descriptors, "", a.bounds}).seq_bounds;
     RowWriter writer(a.out, a.options.top_k);
     summary = localize_rows(localizer, rows, bounds, torch::Tensor(), read_frame_names(a.names, rows.size(0), a.descriptors), writer);
   }

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Writes the shared Nordland thumbnails as image folders, the way a camera log would hold them.
+"""Writes the repository's Nordland thumbnails (data/nordland-64x32) as image folders, the way a camera log would hold them.
 
 data/nordland-64x32 ships its frames as pixel arrays ({summer,winter}_pixels.npy,
 uint8 [1800, 32, 64]); a user holds folders of images. This writes OUT/summer/ and OUT/winter/
@@ -38,7 +38,7 @@ def main() -> int:
     for season in ("summer", "winter"):
         source = os.path.join(args.data, f"{season}_pixels.npy")
         if not os.path.exists(source):
-            print(f"scripts/nordland-to-png.py: {source}: not found (the shared Nordland frames)", file=sys.stderr)
+            print(f"scripts/nordland-to-png.py: {source}: not found (the Nordland frames, data/nordland-64x32 in the repository)", file=sys.stderr)
             return 2
         pixels = np.load(source)
         folder = os.path.join(args.out, season)

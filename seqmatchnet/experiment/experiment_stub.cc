@@ -46,11 +46,12 @@ void ExperimentStubOptions::check() const {
 ExperimentStub experiment_stub(const TraversalFolder& reference, const TraversalFolder& query,
                                const ExperimentStubOptions& o) {
   o.check();
-  make_db_struct(reference, query, "train", "stub", o.eval_radius, o.positive_radius);  // the same checks: one zone
+  // The .db's checks (one UTM zone, ...), and the positions it read for them.
+  const DbStruct db = make_db_struct(reference, query, "train", "stub", o.eval_radius, o.positive_radius);
   const std::string reference_dir = folder_name(reference.dir), query_dir = folder_name(query.dir);
   ExperimentStub stub;
   if (o.splits != "none") {
-    stub.splits = split_by_distance(read_traversal_positions(reference), read_traversal_positions(query),
+    stub.splits = split_by_distance(db.utm_db, db.utm_q,
                                     parse_split_shares(o.splits, "--splits"), o.positive_radius, kStubSeqLen,
                                     reference_dir + "/", query_dir + "/");
   }

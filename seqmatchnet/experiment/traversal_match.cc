@@ -22,6 +22,15 @@ namespace seqmatchnet {
 
 namespace {
 
+// FILE.npy -> FILE<suffix>.npy, e.g. FILE_distances.npy (also for .h5 and file.h5:/dataset).
+std::string suffixed_path(const std::string& out, const std::string& suffix) {
+  const auto colon = out.find(':');
+  const std::string file = colon == std::string::npos ? out : out.substr(0, colon);
+  const std::filesystem::path p(file);
+  const std::string renamed = (p.parent_path() / (p.stem().string() + suffix + p.extension().string())).string();
+  return colon == std::string::npos ? renamed : renamed + out.substr(colon);
+}
+
 // The confidence's radius without one given and without a model that records one.
 constexpr double kDefaultRadius = RadiusOptions{}.eval;
 
@@ -179,7 +188,7 @@ TraversalMatch match_traversals(const TraversalMatchOptions& options, const torc
   return out;
 }
 
-std::string write_traversal_match(TraversalMatch& match, const std::string& out) {
+std::string write_traversal_match(const TraversalMatch& match, const std::string& out) {
   if (match.distances.defined()) {
     // The inputs are done with: their memory goes back to the kernel for the output's page cache.
     release_free_memory();
@@ -196,12 +205,5 @@ std::string write_traversal_match(TraversalMatch& match, const std::string& out)
                      suffixed_path(out, "_distances"), match.radius, suffixed_path(out, "_confidence"));
 }
 
-std::string suffixed_path(const std::string& out, const std::string& suffix) {
-  const auto colon = out.find(':');
-  const std::string file = colon == std::string::npos ? out : out.substr(0, colon);
-  const std::filesystem::path p(file);
-  const std::string renamed = (p.parent_path() / (p.stem().string() + suffix + p.extension().string())).string();
-  return colon == std::string::npos ? renamed : renamed + out.substr(colon);
-}
 
 }  // namespace seqmatchnet

@@ -69,9 +69,6 @@ TraversalMatch match_traversals(const TraversalMatchOptions& options, const torc
 
 // Writes `match` to `out` (the matrix; or the indices, and <out>_distances / <out>_confidence
 // beside it), atomically; returns a line saying what was written where.
-std::string write_traversal_match(TraversalMatch& match, const std::string& out);
-
-// FILE.npy -> FILE<suffix>.npy, e.g. FILE_distances.npy (also for .h5 and file.h5:/dataset).
-std::string suffixed_path(const std::string& out, const std::string& suffix);
+std::string write_traversal_match(const TraversalMatch& match, const std::string& out);
 
 }  // namespace seqmatchnet

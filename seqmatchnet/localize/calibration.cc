@@ -15,6 +15,33 @@
 
 namespace seqmatchnet {
 
+OperatingPoint threshold_at_precision(const torch::Tensor& confidence, const torch::Tensor& correct,
+                                      int64_t with_true_match, double target) {
+  const torch::Tensor c = confidence.to(torch::kCPU, torch::kFloat64).contiguous();
+  const torch::Tensor ok = correct.to(torch::kCPU, torch::kBool).contiguous();
+  const int64_t m = c.size(0);
+  const double* conf = c.data_ptr<double>();
+  const bool* hit = ok.data_ptr<bool>();
+  std::vector<int64_t> order(static_cast<size_t>(m));
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return conf[a] < conf[b]; });
+  OperatingPoint best;
+  int64_t accepted = 0, right = 0;
+  for (size_t i = 0; i < order.size();) {
+    const double t = conf[order[i]];
+    if (!std::isfinite(t)) break;  // never accepted
+    for (; i < order.size() && conf[order[i]] == t; ++i, ++accepted) right += hit[order[i]] ? 1 : 0;
+    const double precision = static_cast<double>(right) / static_cast<double>(accepted);
+    if (precision >= target) {
+      best.threshold = t;
+      best.precision = precision;
+      best.recall = with_true_match > 0 ? static_cast<double>(right) / static_cast<double>(with_true_match) : 0.0;
+      best.accepted = accepted;
+    }
+  }
+  return best;
+}
+
 namespace {
 
 // One pass of the localiser over the drive.
@@ -58,37 +85,15 @@ OperatingPoint point_of(const DriveRun& run, double threshold, int64_t with_true
   return point;
 }
 
-}  // namespace
+// What every search mode's calibration starts from: the drive's frames with a true match in the
+// map, and the global pass over the drive (its confidences are tracking's candidate thresholds).
+struct GlobalPass {
+  int64_t with_true_match = 0;
+  DriveRun run;
+};
 
-OperatingPoint threshold_at_precision(const torch::Tensor& confidence, const torch::Tensor& correct,
-                                      int64_t with_true_match, double target) {
-  const torch::Tensor c = confidence.to(torch::kCPU, torch::kFloat64).contiguous();
-  const torch::Tensor ok = correct.to(torch::kCPU, torch::kBool).contiguous();
-  const int64_t m = c.size(0);
-  const double* conf = c.data_ptr<double>();
-  const bool* hit = ok.data_ptr<bool>();
-  std::vector<int64_t> order(static_cast<size_t>(m));
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return conf[a] < conf[b]; });
-  OperatingPoint best;
-  int64_t accepted = 0, right = 0;
-  for (size_t i = 0; i < order.size();) {
-    const double t = conf[order[i]];
-    if (!std::isfinite(t)) break;  // never accepted
-    for (; i < order.size() && conf[order[i]] == t; ++i, ++accepted) right += hit[order[i]] ? 1 : 0;
-    const double precision = static_cast<double>(right) / static_cast<double>(accepted);
-    if (precision >= target) {
-      best.threshold = t;
-      best.precision = precision;
-      best.recall = with_true_match > 0 ? static_cast<double>(right) / static_cast<double>(with_true_match) : 0.0;
-      best.accepted = accepted;
-    }
-  }
-  return best;
-}
-
-MapCalibration calibrate(std::shared_ptr<const LoadedMap> map, const CalibrationDrive& drive, SearchMode search,
-                         double target_precision, const LocalizerOptions& base) {
+GlobalPass global_pass(const std::shared_ptr<const LoadedMap>& map, const CalibrationDrive& drive,
+                       double target_precision, const LocalizerOptions& base) {
   if (!(target_precision > 0 && target_precision <= 1)) {
     throw UserError("--target-precision: expected a precision in (0, 1], got " + std::to_string(target_precision));
   }
@@ -98,12 +103,23 @@ MapCalibration calibrate(std::shared_ptr<const LoadedMap> map, const Calibration
     throw UserError(drive.source + ": positions of " + std::to_string(drive.positions.size(1)) + " columns, the map's have " +
                     std::to_string(map->positions.size(1)));
   }
-  const int64_t with_true_match =
+  GlobalPass pass;
+  pass.with_true_match =
       (nearest_reference_distance(map->positions, drive.positions) <= map->manifest.radius).sum().item<int64_t>();
   LocalizerOptions o = base;
   o.search = SearchMode::kGlobal;
   o.threshold = 0;  // global matches and confidences do not depend on it
-  const DriveRun global = run_drive(map, drive, o);
+  pass.run = run_drive(map, drive, o);
+  return pass;
+}
+
+MapCalibration calibrate_from(const GlobalPass& pass, const std::shared_ptr<const LoadedMap>& map,
+                              const CalibrationDrive& drive, SearchMode search, double target_precision,
+                              const LocalizerOptions& base) {
+  const int64_t m = drive.embedded.size(0);
+  const int64_t with_true_match = pass.with_true_match;
+  const DriveRun& global = pass.run;
+  LocalizerOptions o = base;
   OperatingPoint point = threshold_at_precision(global.confidence, global.correct, with_true_match, target_precision);
   DriveRun chosen = global;
   if (search == SearchMode::kTrack) {
@@ -164,6 +180,22 @@ MapCalibration calibrate(std::shared_ptr<const LoadedMap> map, const Calibration
                  choice_name(search), point.threshold, point.accepted, m, point.precision, point.recall);
   }
   return c;
+}
+
+}  // namespace
+
+MapCalibration calibrate(std::shared_ptr<const LoadedMap> map, const CalibrationDrive& drive, SearchMode search,
+                         double target_precision, const LocalizerOptions& base) {
+  return calibrate_from(global_pass(map, drive, target_precision, base), map, drive, search, target_precision, base);
+}
+
+std::pair<MapCalibration, MapCalibration> calibrate_global_and_track(std::shared_ptr<const LoadedMap> map,
+                                                                     const CalibrationDrive& drive,
+                                                                     double target_precision,
+                                                                     const LocalizerOptions& base) {
+  const GlobalPass pass = global_pass(map, drive, target_precision, base);
+  MapCalibration global = calibrate_from(pass, map, drive, SearchMode::kGlobal, target_precision, base);
+  return {std::move(global), calibrate_from(pass, map, drive, SearchMode::kTrack, target_precision, base)};
 }
 
 }  // namespace seqmatchnet

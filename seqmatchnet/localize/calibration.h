@@ -56,4 +56,11 @@ OperatingPoint threshold_at_precision(const torch::Tensor& confidence, const tor
 MapCalibration calibrate(std::shared_ptr<const LoadedMap> map, const CalibrationDrive& drive, SearchMode search,
                          double target_precision, const LocalizerOptions& base = {});
 
+// Both search modes' calibrations, {global, track}, as calibrate() gives them, with the global
+// pass over the drive (which tracking's candidate thresholds come from) run once for both.
+std::pair<MapCalibration, MapCalibration> calibrate_global_and_track(std::shared_ptr<const LoadedMap> map,
+                                                                     const CalibrationDrive& drive,
+                                                                     double target_precision,
+                                                                     const LocalizerOptions& base = {});
+
 }  // namespace seqmatchnet

@@ -75,6 +75,7 @@ struct Localizer::Impl {
   OnlineLocalizer global;
   TrackScorer tracker;
   torch::Tensor positions;  // [N, P] float64, contiguous
+  torch::Tensor latlon;     // [N, 2] float64, contiguous; undefined without a UTM zone
 
   // The trailing window: the last L embedded frames (ring), how many since the last restart.
   torch::Tensor recent;
@@ -97,6 +98,7 @@ struct Localizer::Impl {
         global(map->descriptors, map->seq_bounds, map->manifest.seq_len, map->manifest.velocities),
         tracker(map->descriptors, map->seq_bounds, map->manifest.seq_len, map->manifest.velocities),
         positions(map->positions.to(torch::kCPU, torch::kFloat64).contiguous()),
+        latlon(map->latlon.defined() ? map->latlon.to(torch::kCPU, torch::kFloat64).contiguous() : torch::Tensor()),
         recent(torch::zeros({map->manifest.seq_len, map->manifest.dim}, torch::kFloat32)) {}
 
   void restart_window() {
@@ -196,9 +198,10 @@ struct Localizer::Impl {
     const int64_t dims = positions.size(1);
     row.x = p[best * dims];
     row.y = dims > 1 ? p[best * dims + 1] : LocalizedFrame::kNan;
-    if (map->latlon.defined()) {
-      row.lat = map->latlon[best][0].item<double>();
-      row.lon = map->latlon[best][1].item<double>();
+    if (latlon.defined()) {
+      const double* ll = latlon.data_ptr<double>();
+      row.lat = ll[best * 2];
+      row.lon = ll[best * 2 + 1];
     }
     // Near-best: within spread_margin of the best distance, among the ranks scored.
     double xx = 0, xy = 0, yy = 0;

@@ -116,9 +116,10 @@ DriveFrames read_drive(const MapSource& s, const MapInput& input, int utm_zone, 
     f.positions = tensor_of(read_traversal_positions(t));
     f.seq_bounds = torch::empty({t.frames, 2}, torch::kLong);
     const auto bounds = read_traversal_seq_bounds(t);
+    auto b = f.seq_bounds.accessor<int64_t, 2>();
     for (int64_t i = 0; i < t.frames; ++i) {
-      f.seq_bounds[i][0] = bounds[static_cast<size_t>(i)].first;
-      f.seq_bounds[i][1] = bounds[static_cast<size_t>(i)].second;
+      b[i][0] = bounds[static_cast<size_t>(i)].first;
+      b[i][1] = bounds[static_cast<size_t>(i)].second;
     }
     if (!t.timestamps.empty()) f.timestamps = tensor_of(read_position_matrix(t.timestamps)).select(1, 0).contiguous();
     f.zone = t.projected ? t.zone : 0;
@@ -169,10 +170,12 @@ std::optional<ExportFacts> stage_model(const MapModelSource& model, const MapSta
     }
     export_model(loaded.model, seq_len > 0 ? seq_len : loaded.state.seq_len, target, model.provenance);
   } else if (!model.export_file.empty()) {
-    read_export_facts(model.export_file);  // refuse a damaged or foreign file before copying it
+    // Verified before it is copied (a damaged or foreign file is refused); the copy is the same bytes.
+    const ExportFacts facts = read_export_facts(model.export_file);
     std::error_code error;
     fs::copy_file(model.export_file, target, fs::copy_options::overwrite_existing, error);
     if (error) throw UserError(model.export_file + ": cannot copy into the map: " + error.message());
+    return facts;
   } else {
     return std::nullopt;
   }
@@ -309,8 +312,7 @@ MapManifest build_map(const MapSource& reference, const MapModelSource& model, c
     for (const auto& [file, digest] : q.sha256.items()) digests += file + " " + digest.get<std::string>() + "\n";
     d.sha256 = sha256_hex(digests);
     const auto staged = std::make_shared<const LoadedMap>(staging.staged(c));
-    m.global = calibrate(staged, d, SearchMode::kGlobal, o.target_precision, o.localizer);
-    m.track = calibrate(staged, d, SearchMode::kTrack, o.target_precision, o.localizer);
+    std::tie(m.global, m.track) = calibrate_global_and_track(staged, d, o.target_precision, o.localizer);
   }
   return staging.commit(std::move(c));
 }

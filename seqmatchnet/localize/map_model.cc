@@ -58,9 +58,7 @@ ExportFacts read_export_facts(const std::string& path) {
 
 struct MapModel::Impl {
   MapManifest manifest;
-  std::string path;
   Precision precision = Precision::kFp32;
-  bool has_module = false;
   mutable torch::jit::Module module;
 
   torch::Tensor run(const torch::Tensor& rows) const {
@@ -83,12 +81,10 @@ MapModel::MapModel(const MapManifest& manifest, const std::string& model_path, P
     : impl_(std::make_unique<Impl>()) {
   if (precision == Precision::kAuto) throw std::logic_error("MapModel: resolve precision auto first");
   impl_->manifest = manifest;
-  impl_->path = model_path;
   impl_->precision = precision;
   if (manifest.model == MapModelKind::kNone) return;
   const ExportSummary summary = inspect_export(model_path);
   impl_->module = load_module(model_path);
-  impl_->has_module = true;
   const ExportFacts f = facts_of(model_path, summary, impl_->module);
   const MapInput& in = manifest.input;
   if (f.kind != manifest.model) {

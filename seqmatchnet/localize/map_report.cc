@@ -38,7 +38,7 @@ void write_map_report(const std::string& path, const MapManifest& m, const std::
   report::HtmlPage page("map", m.provenance.value("reference", nlohmann::json::object()).value("source", ""));
   page.heading("The map");
   page.facts({{"frames", std::to_string(m.frames)},
-              {"model", choice_name(m.model) + (m.model_sha256.empty() ? "" : " (model.pt)")},
+              {"model", choice_name(m.model) + (m.model == MapModelKind::kNone ? "" : " (model.pt)")},
               {"frame input", input_text(m)},
               {"embedded dimension", std::to_string(m.dim) + " (" + choice_name(m.embedding_precision) + ")"},
               {"sequence length L", std::to_string(m.seq_len)},

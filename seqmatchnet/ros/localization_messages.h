@@ -17,7 +17,6 @@
 #include <seqmatchnet_msgs/Match.h>
 
 #include "seqmatchnet/localize/localizer.h"
-#include "seqmatchnet/localize/map_manifest.h"
 
 namespace seqmatchnet {
 

@@ -10,10 +10,8 @@
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -22,6 +20,7 @@
 
 #include "seqmatchnet/common/error.h"
 #include "seqmatchnet/common/stop_request.h"
+#include "seqmatchnet/common/stopwatch.h"
 #include "seqmatchnet/data/images/image_message.h"
 #include "seqmatchnet/localize/row_writer.h"
 #include "seqmatchnet/ros/localization_messages.h"
@@ -31,8 +30,6 @@ namespace seqmatchnet {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // At most one warning per period, saying how many were held back since the last one.
 class WarningThrottle {

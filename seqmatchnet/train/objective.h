@@ -1,11 +1,11 @@
 #pragma once
-// How a model learns, chosen once by how it is matched (model/model.h, matching()), so that the
-// trainer, its resume and its data-parallel steps hold one Model and never ask its kind:
-//   sequence matching    (transform, cnn, image_model, SeqNet S1): the triplet loss of Eq. 2
+// How a model learns, chosen once by its family (a frame encoder or a sequence descriptor), so
+// that the trainer, its resume and its data-parallel steps hold one Model and never ask its kind:
+//   sequence matching    (transform, cnn, image_model): the triplet loss of Eq. 2
 //                        on the sequence distance of Eq. 3 (loss.h), hard negatives mined by
 //                        train.mining over the frames' embeddings, sharded over the ranks
 //                        (mining.h, data_parallel.h: mine_chunk);
-//   window descriptors   (SeqNet S_L): the Euclidean triplet loss on one descriptor per window
+//   window descriptors   (SeqNet S_L, S1 too): the Euclidean triplet loss on one descriptor per window
 //                        and mining by the same distance, as the authors' SeqNet release
 //                        trains (sequence_training.h; data_parallel.h: mine_all).
 

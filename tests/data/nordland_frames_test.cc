@@ -8,8 +8,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "seqmatchnet/common/sha256.h"
 #include "seqmatchnet/data/dataset.h"
@@ -63,11 +65,13 @@ TEST(NordlandFrames, TheRepositorysFramesAreWhatTheirReadmeSays) {
 }
 
 TEST(NordlandFrames, DescriptorsDerivedFromThePixelsAreThePublishedOnesBitForBit) {
+  std::vector<torch::Tensor> derived;  // each season's, for the published files below
   for (const Season& s : kSeasons) {
     SCOPED_TRACE(s.name);
     const std::string pixels = kFrames + s.name + "_pixels.npy";
     // On load (a config's pixels without descriptors) and through `describe --pixels`.
     const torch::Tensor loaded = patchnorm_of_pixels(read_pixel_tensor(pixels), 8, pixels);
+    derived.push_back(loaded);
     const torch::Tensor described = describe_pixels(pixels, DescribeOptions{}, torch::kCPU).descriptors;
     ASSERT_EQ(loaded.sizes(), (std::vector<int64_t>{1800, 2048}));
     EXPECT_EQ(sha256_of(loaded), s.patchnorm_sha256);
@@ -78,10 +82,10 @@ TEST(NordlandFrames, DescriptorsDerivedFromThePixelsAreThePublishedOnesBitForBit
     GTEST_SKIP() << "checked by checksum only: the published *_patchnorm.npy are not beside the checkout (" << shared
                  << ")";
   }
-  for (const Season& s : kSeasons) {
-    const std::string pixels = kFrames + s.name + "_pixels.npy";
+  for (size_t i = 0; i < std::size(kSeasons); ++i) {
+    const Season& s = kSeasons[i];
     const torch::Tensor published = read_descriptor_tensor((shared / (std::string(s.name) + "_patchnorm.npy")).string());
-    EXPECT_TRUE(torch::equal(patchnorm_of_pixels(read_pixel_tensor(pixels), 8, pixels), published)) << s.name;
+    EXPECT_TRUE(torch::equal(derived[i], published)) << s.name;
   }
 }
 

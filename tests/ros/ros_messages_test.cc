@@ -17,6 +17,7 @@
 #include "seqmatchnet/data/io/npy.h"
 #include "seqmatchnet/ros/localization_messages.h"
 #include "seqmatchnet/ros/ros_node_options.h"
+#include "tests/support/nordland_traversal.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -154,7 +155,7 @@ TEST(RosMessages, MatchCarriesEveryFieldOfTheRow) {
 }
 
 TEST(RosMessages, NordlandFramesAsSensorMsgsImagesDecodeAsTheirPngFiles) {
-  const fs::path data = fs::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
+  const fs::path data = test::nordland_folder();
   const ImageStack stack = read_npy_image_stack((data / "winter_pixels.npy").string());
   const fs::path dir = fs::path(::testing::TempDir()) / ("ros_messages_" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -44,7 +44,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kNordland = fs::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
+const fs::path kNordland = test::nordland_folder();
 const char* kTopic = "/camera/image_raw";
 const double kFirstStamp = 1700000000.0;  // the bag's first frame, then one every 0.1 s
 

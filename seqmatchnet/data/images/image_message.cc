@@ -47,13 +47,14 @@ bool machine_is_big_endian() {
   return first == 0;
 }
 
-}  // namespace
-
+// The encodings a raw image may have, comma-separated, for messages.
 std::string raw_image_encodings() {
   std::string out;
   for (const RawEncoding& e : kRawEncodings) out += std::string(out.empty() ? "" : ", ") + e.name;
   return out;
 }
+
+}  // namespace
 
 std::string raw_image_problem(const RawImageMessage& image) {
   const RawEncoding* e = raw_encoding(image.encoding);

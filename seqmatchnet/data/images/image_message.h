@@ -37,9 +37,6 @@ RawImageMessage raw_image_message(const ImageMessage& image) {
           image.data.data(), image.data.size()};
 }
 
-// The encodings a raw image may have, comma-separated, for messages.
-std::string raw_image_encodings();
-
 // Why the image cannot be decoded, in one line, or "" when it can:
 //   "encoding 'bayer_rggb8' is not supported (expected one of mono8, mono16, ...)"
 //   "image is 0 x 4 pixels, expected at least 1 x 1"

@@ -15,6 +15,7 @@
 #include "seqmatchnet/data/images/image_message.h"
 #include "seqmatchnet/data/images/image_source.h"
 #include "seqmatchnet/data/io/npy.h"
+#include "tests/support/nordland_traversal.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -22,7 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kNordland = fs::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
+const fs::path kNordland = test::nordland_folder();
 
 class ImageMessage : public test::TempFolderTest {
  protected:
