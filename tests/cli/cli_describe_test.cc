@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/support/cli_run.h"
+#include "tests/support/nordland_traversal.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -180,17 +181,8 @@ TEST_F(CliDescribe, BadInputIsOneLineAndWritesNothing) {
 // metrics of train from the descriptor files `describe` writes of the same images; eval of the
 // run's config.yaml and match with --reference-images / --query-images use the cache.
 TEST_F(CliDescribe, TrainFromImagesEqualsTrainFromTheDescriptorsDescribeWrote) {
-  const fs::path nordland = fs::path(SEQMATCHNET_SOURCE_DIR) / "data" / "nordland-64x32";
   const int n = 400;
-  for (const std::string season : {"summer", "winter"}) {
-    const std::string raw = test::read_file((nordland / (season + "_pixels.npy")).string());
-    const size_t header = raw.size() - size_t{1800} * 32 * 64;
-    fs::create_directories(path(season));
-    for (int i = 0; i < n; ++i) {
-      cv::Mat image(32, 64, CV_8UC1, const_cast<char*>(raw.data() + header + size_t(i) * 32 * 64));
-      ASSERT_TRUE(cv::imwrite(path(season + "/" + std::to_string(i) + ".png"), image));
-    }
-  }
+  for (const std::string season : {"summer", "winter"}) test::write_nordland_pngs(season, 0, n, path(season));
   Matrix<double> positions(n, 1);
   for (int i = 0; i < n; ++i) positions(i, 0) = i;
   write_matrix(path("positions.npy"), positions);

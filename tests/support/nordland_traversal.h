@@ -13,6 +13,7 @@
 
 #include "seqmatchnet/common/matrix.h"
 #include "seqmatchnet/data/io/matrix_io.h"
+#include "seqmatchnet/data/io/npy.h"
 #include "tests/support/test_support.h"
 
 namespace seqmatchnet {
@@ -26,12 +27,13 @@ inline std::filesystem::path nordland_folder() {
 // Frames [begin, end) of `season` (summer, winter) as <folder>/<i>.png, i the frame index padded
 // to 4 digits so that name order is frame order.
 inline void write_nordland_pngs(const std::string& season, int begin, int end, const std::filesystem::path& folder) {
-  const std::string raw = read_file((nordland_folder() / (season + "_pixels.npy")).string());
-  const size_t frame = size_t{32} * 64, header = raw.size() - size_t{1800} * frame;
+  const ImageStack stack = read_npy_image_stack((nordland_folder() / (season + "_pixels.npy")).string());
+  const size_t frame = static_cast<size_t>(stack.height * stack.width);
   std::filesystem::create_directories(folder);
   char name[32];
   for (int i = begin; i < end; ++i) {
-    cv::Mat image(32, 64, CV_8UC1, const_cast<char*>(raw.data() + header + size_t(i) * frame));
+    cv::Mat image(static_cast<int>(stack.height), static_cast<int>(stack.width), CV_8UC1,
+                  const_cast<uint8_t*>(stack.pixels.data() + size_t(i) * frame));
     std::snprintf(name, sizeof(name), "%04d.png", i);
     if (!cv::imwrite((folder / name).string(), image)) throw std::runtime_error("cannot write a test PNG");
   }
